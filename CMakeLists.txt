@@ -1,0 +1,39 @@
+cmake_minimum_required(VERSION 3.20)
+project(csrd VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+# Deterministic floating point: no fused multiply-add contraction, so results do not
+# depend on how the compiler schedules an expression.
+add_compile_options(-Wall -Wextra -Wno-maybe-uninitialized -ffp-contract=off)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(TBB REQUIRED)
+find_package(OpenSSL REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenImageIO REQUIRED)
+find_package(CLI11 QUIET)
+find_package(GTest REQUIRED)
+
+# Where the binary finds scenes/ and assets/ unless CSRD_DATA_DIR says otherwise.
+set(CSRD_DATA_DIR "${CMAKE_SOURCE_DIR}" CACHE PATH "Folder holding scenes/ and assets/")
+
+enable_testing()
+include(GoogleTest)
+
+add_subdirectory(core)
+add_subdirectory(assets)
+add_subdirectory(generator)
+if(EXISTS "${CMAKE_SOURCE_DIR}/eval/CMakeLists.txt")
+  add_subdirectory(eval)
+endif()
+add_subdirectory(cli)
+add_subdirectory(tests)

@@ -1,0 +1,18 @@
+# One test binary per module; each file under tests/<module>/ is part of it.
+function(csrd_add_test_binary name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE CSRD_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+file(GLOB core_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp)
+csrd_add_test_binary(core_tests SOURCES ${core_test_sources} LIBS csrd_core)
+
+foreach(module assets generator eval cli)
+  file(GLOB module_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
+  if(module_sources AND TARGET csrd_${module})
+    csrd_add_test_binary(${module}_tests SOURCES ${module_sources} LIBS csrd_${module})
+  endif()
+endforeach()
