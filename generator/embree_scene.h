@@ -1,0 +1,84 @@
+// Embree scenes: one device per process; a city layout committed once as a static
+// scene and instanced into each frame's top-level scene, where the posed people are
+// plain triangle geometries re-built every frame.
+#pragma once
+
+#include <embree3/rtcore.h>
+
+#include <memory>
+#include <vector>
+
+#include "core/geometry.h"
+#include "core/triangle_mesh.h"
+
+namespace csrd {
+
+// The process-wide Embree device. Embree reports errors through a callback that must
+// not throw; they are recorded and turned into exceptions by check_embree().
+RTCDevice embree_device();
+void check_embree(const char* what);
+
+class StaticScene {
+ public:
+  explicit StaticScene(std::vector<TriangleMesh> meshes);
+  ~StaticScene();
+  StaticScene(const StaticScene&) = delete;
+  StaticScene& operator=(const StaticScene&) = delete;
+
+  RTCScene handle() const { return scene_; }
+  const std::vector<TriangleMesh>& meshes() const { return meshes_; }
+
+ private:
+  std::vector<TriangleMesh> meshes_;  // geometry id = index
+  RTCScene scene_ = nullptr;
+};
+
+struct PersonGeometry {
+  int subject_id = 0;
+  TriangleMesh mesh;  // world frame
+};
+
+struct SceneHit {
+  bool hit = false;
+  float t = 0.0f;
+  int subject_id = 0;  // 0 = not a person
+  const TriangleMesh* mesh = nullptr;
+  unsigned prim_id = 0;
+  float u = 0.0f, v = 0.0f;  // barycentrics of the hit triangle
+  Eigen::Vector3f geometric_normal = Eigen::Vector3f::UnitZ();  // unnormalised, world
+};
+
+class FrameScene {
+ public:
+  // Mask bit of the static city; person k gets bit (k % 31).
+  static constexpr unsigned kCityMask = 0x80000000u;
+
+  FrameScene(std::shared_ptr<const StaticScene> city, std::vector<PersonGeometry> people);
+  ~FrameScene();
+  FrameScene(const FrameScene&) = delete;
+  FrameScene& operator=(const FrameScene&) = delete;
+
+  RTCScene handle() const { return scene_; }
+  const std::vector<PersonGeometry>& people() const { return people_; }
+  const StaticScene& city() const { return *city_; }
+  static unsigned person_mask(size_t person_index) { return 1u << (person_index % 31); }
+
+  SceneHit intersect(const Vec3& origin, const Vec3& direction, double t_near, double t_far,
+                     unsigned mask = 0xFFFFFFFFu) const;
+  bool occluded(const Vec3& origin, const Vec3& direction, double t_near, double t_far,
+                unsigned mask = 0xFFFFFFFFu) const;
+
+  // Resolves the ids Embree reports for a hit (instance id, geometry id).
+  const TriangleMesh& mesh_of(unsigned inst_id, unsigned geom_id) const;
+  int subject_of(unsigned inst_id, unsigned geom_id) const;
+
+ private:
+  std::shared_ptr<const StaticScene> city_;
+  std::vector<PersonGeometry> people_;  // geometry id = 1 + index (0 is the city instance)
+  RTCScene scene_ = nullptr;
+};
+
+// Commits a triangle mesh as a new geometry of `scene` under `geom_id`.
+void attach_triangle_mesh(RTCScene scene, const TriangleMesh& mesh, unsigned geom_id, unsigned mask);
+
+}  // namespace csrd

@@ -1,0 +1,384 @@
+#include "generator/scene_config.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace csrd {
+
+namespace {
+
+ConfigField num(std::string path, double def, double lo, double hi, std::string unit,
+                std::string doc) {
+  return {std::move(path), FieldType::kNumber, def, lo, hi, std::move(unit), std::move(doc), {}};
+}
+ConfigField integer(std::string path, int def, double lo, double hi, std::string unit,
+                    std::string doc) {
+  return {std::move(path), FieldType::kInt, def, lo, hi, std::move(unit), std::move(doc), {}};
+}
+ConfigField text(std::string path, std::string def, std::string doc,
+                 std::vector<std::string> choices = {}) {
+  return {std::move(path), FieldType::kString, def, 1, 0, "", std::move(doc), std::move(choices)};
+}
+
+}  // namespace
+
+const std::vector<ConfigField>& config_schema() {
+  static const std::vector<ConfigField> schema = {
+      text("/name", "custom", "Name of the scene config (presets: csrd2, csrd5)"),
+      text("/description", "", "Free text"),
+      text("/preset", "", "Base preset this file extends (user scene files only)"),
+      {"/seed", FieldType::kInt, 2024, 0, 4294967295.0, "", "Dataset seed; frame f draws from the stream (seed, f)", {}},
+      integer("/views", 2, 1, 25, "", "Rendered first-person views per frame (worn by the first camera wearers)"),
+      integer("/splits/train", 1000, 0, 1e7, "frames", "Training frames (numbered first)"),
+      integer("/splits/test", 1000, 0, 1e7, "frames", "Test frames (numbered after the training frames)"),
+      integer("/image/width", 1024, 16, 8192, "px", "FPV and top image width"),
+      integer("/image/height", 768, 16, 8192, "px", "FPV and top image height"),
+      num("/image/focal_mm", 5.7, 0.5, 100, "mm", "Focal length; fx = width * focal_mm / sensor_width_mm (LocoNet's assumption)"),
+      num("/image/sensor_width_mm", 7.2, 0.5, 100, "mm", "Sensor width"),
+      num("/image/sensor_height_mm", 5.4, 0.5, 100, "mm", "Sensor height; fy = height * focal_mm / sensor_height_mm"),
+      text("/image/format", "jpg", "RGB image file format", {"jpg", "png"}),
+      integer("/image/jpeg_quality", 92, 1, 100, "", "JPEG quality"),
+      integer("/image/samples_per_pixel", 4, 1, 64, "", "Stratified anti-aliasing samples per pixel (RGB only; ids use the pixel centre)"),
+      num("/area/size_x_m", 25, 2, 500, "m", "Registration area extent along world x (centred on the origin)"),
+      num("/area/size_y_m", 25, 2, 500, "m", "Registration area extent along world y"),
+      integer("/people/walkers_min", 5, 0, 500, "", "Fewest free walkers per frame"),
+      integer("/people/walkers_max", 20, 0, 500, "", "Most free walkers per frame"),
+      integer("/people/camera_wearers", 5, 1, 25, "", "People wearing a head camera (>= views); they are subjects too"),
+      num("/people/min_distance_m", 0.7, 0.3, 10, "m", "Least distance between two people's ground points (bodies never overlap either)"),
+      num("/people/prop_clearance_m", 0.2, 0, 5, "m", "Least gap between a body and a prop or building"),
+      num("/people/walking_share", 0.6, 0, 1, "", "Share of people walking (the rest stand)"),
+      num("/people/height_min_m", 1.5, 1.0, 2.2, "m", "Shortest body height"),
+      num("/people/height_max_m", 1.95, 1.0, 2.2, "m", "Tallest body height"),
+      num("/camera/head_turn_deg_max", 15, 0, 90, "deg", "Camera yaw = wearer's facing + a head turn drawn in [-max, max]"),
+      num("/camera/pitch_deg_min", -4, -89, 89, "deg", "Lowest camera pitch (negative = looking down)"),
+      num("/camera/pitch_deg_max", 2, -89, 89, "deg", "Highest camera pitch"),
+      num("/camera/roll_deg_max", 2, 0, 45, "deg", "Camera roll drawn in [-max, max]"),
+      num("/camera/band", 0.35, 0.0, 0.5, "", "Camera wearers stand this share of the area's half-size or less from its edge"),
+      num("/camera/aim_spread_deg", 20, 0, 180, "deg", "Wearers face a common focus point near the centre, +- this spread"),
+      num("/camera/arc_deg", 200, 0, 360, "deg", "Rendered cameras stand around the focus within an arc of this size"),
+      integer("/appearance/identities", 1266, 1, 100000, "", "Distinct reproducible identities (PersonX has 1,266)"),
+      num("/appearance/lookalike_share", 0.15, 0, 1, "", "Share of identities that copy another identity's clothing"),
+      {"/appearance/humans", FieldType::kStringList,
+       Json::array({"assets/humans/human_a.gltf", "assets/humans/human_b.gltf",
+                    "assets/humans/human_c.gltf", "assets/humans/human_d.gltf"}),
+       1, 0, "", "Rigged glTF humanoids (Mixamo joint names; see assets/README.md), relative to the data dir or absolute", {}},
+      integer("/city/layouts", 16, 1, 100000, "", "Distinct city layouts; frame f stands in layout (seed, f) mod layouts"),
+      integer("/city/trees_inside_max", 3, 0, 50, "", "Most trees inside the area"),
+      integer("/city/props_inside_max", 6, 0, 100, "", "Most street furniture items (benches, bins, lamps, bollards) inside the area"),
+      integer("/city/cars_inside_max", 2, 0, 20, "", "Most parked cars on the area's road"),
+      integer("/city/props_around", 40, 0, 1000, "", "Trees, lamps and cars around the area"),
+      num("/environment/sun_elevation_deg_min", 25, 5, 90, "deg", "Lowest sun elevation"),
+      num("/environment/sun_elevation_deg_max", 70, 5, 90, "deg", "Highest sun elevation"),
+      num("/environment/sun_azimuth_deg_min", -180, -180, 180, "deg", "Sun heading range start"),
+      num("/environment/sun_azimuth_deg_max", 180, -180, 180, "deg", "Sun heading range end"),
+      num("/top_view/margin_m", 2, 0, 100, "m", "Top view covers the area plus this margin on every side"),
+  };
+  return schema;
+}
+
+std::string config_schema_markdown() {
+  std::ostringstream out;
+  out << "| field | type | unit | range | default | meaning |\n|---|---|---|---|---|---|\n";
+  for (const auto& f : config_schema()) {
+    const char* type = f.type == FieldType::kInt      ? "int"
+                       : f.type == FieldType::kNumber ? "number"
+                       : f.type == FieldType::kBool   ? "bool"
+                       : f.type == FieldType::kString ? "string"
+                                                      : "list of strings";
+    std::string range;
+    if ((f.type == FieldType::kInt || f.type == FieldType::kNumber) && f.min <= f.max) {
+      std::ostringstream r;
+      r << f.min << " .. " << f.max;
+      range = r.str();
+    } else if (!f.choices.empty()) {
+      for (size_t i = 0; i < f.choices.size(); ++i) range += (i ? ", " : "") + f.choices[i];
+    }
+    std::string def = f.default_value.dump();
+    out << "| `" << f.path.substr(1) << "` | " << type << " | " << f.unit << " | " << range
+        << " | `" << def << "` | " << f.doc << " |\n";
+  }
+  return out.str();
+}
+
+std::filesystem::path data_dir() {
+  if (const char* env = std::getenv("CSRD_DATA_DIR"); env && *env) return env;
+  return CSRD_DEFAULT_DATA_DIR;
+}
+
+std::vector<std::string> preset_names() {
+  std::vector<std::string> names;
+  const auto dir = data_dir() / "scenes";
+  if (std::filesystem::is_directory(dir))
+    for (const auto& e : std::filesystem::directory_iterator(dir))
+      if (e.path().extension() == ".json") names.push_back(e.path().stem().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+std::filesystem::path preset_path(const std::string& preset) {
+  if (preset.find('/') != std::string::npos || preset.size() > 5 &&
+                                                   preset.substr(preset.size() - 5) == ".json")
+    return preset;
+  const auto path = data_dir() / "scenes" / (preset + ".json");
+  if (!std::filesystem::exists(path)) {
+    std::string known;
+    for (const auto& n : preset_names()) known += (known.empty() ? "" : ", ") + n;
+    throw InputError("--preset", "", "unknown preset '" + preset + "' (known: " + known + ")");
+  }
+  return path;
+}
+
+namespace {
+
+const ConfigField* find_field(const std::string& path) {
+  for (const auto& f : config_schema())
+    if (f.path == path) return &f;
+  return nullptr;
+}
+
+bool is_group(const std::string& path) {
+  for (const auto& f : config_schema())
+    if (f.path.rfind(path + "/", 0) == 0) return true;
+  return false;
+}
+
+// Merges `overlay` (from `source`) into `base`, rejecting unknown keys and recording
+// which source set each field so later errors can name it.
+void merge_checked(Json& base, const Json& overlay, const std::string& source,
+                   const std::string& prefix, std::map<std::string, std::string>& origin) {
+  if (!overlay.is_object())
+    throw InputError(source, prefix.empty() ? "/" : prefix, "expected an object");
+  for (auto& [key, value] : overlay.items()) {
+    const std::string path = prefix + "/" + key;
+    if (find_field(path)) {
+      base[key] = value;
+      origin[path] = source;
+    } else if (is_group(path)) {
+      if (!base.contains(key)) base[key] = Json::object();
+      merge_checked(base[key], value, source, path, origin);
+    } else {
+      throw InputError(source, path, "unknown field (see `csrd presets --fields` for the list)");
+    }
+  }
+}
+
+Json defaults_json() {
+  Json j = Json::object();
+  for (const auto& f : config_schema()) {
+    if (f.path == "/preset") continue;
+    j[Json::json_pointer(f.path)] = f.default_value;
+  }
+  return j;
+}
+
+Json parse_set_value(const std::string& text) {
+  // Accepts JSON literals (numbers, true/false, arrays); anything else is a string.
+  try {
+    return Json::parse(text);
+  } catch (const nlohmann::json::parse_error&) {
+    return Json(text);
+  }
+}
+
+std::string source_of(const std::map<std::string, std::string>& origin, const std::string& path,
+                      const std::string& fallback) {
+  auto it = origin.find(path);
+  return it == origin.end() ? fallback : it->second;
+}
+
+SceneConfig typed_config(const Json& merged, const std::map<std::string, std::string>& origin,
+                         const std::string& fallback_source) {
+  // Type and range checks for every field.
+  for (const auto& f : config_schema()) {
+    const Json::json_pointer ptr(f.path);
+    if (!merged.contains(ptr)) continue;
+    const JsonView v(merged.at(ptr), source_of(origin, f.path, fallback_source), f.path);
+    switch (f.type) {
+      case FieldType::kInt: {
+        if (!v.json().is_number_integer()) v.fail("expected an integer");
+        const double x = v.json().get<double>();
+        if (f.min <= f.max && (x < f.min || x > f.max)) {
+          std::ostringstream m;
+          m << "value " << v.json().dump() << " is out of range [" << f.min << ", " << f.max << "]";
+          v.fail(m.str());
+        }
+        break;
+      }
+      case FieldType::kNumber: {
+        const double x = v.as_number();
+        if (f.min <= f.max && (x < f.min || x > f.max)) {
+          std::ostringstream m;
+          m << "value " << x << (f.unit.empty() ? "" : " " + f.unit) << " is out of range ["
+            << f.min << ", " << f.max << "]";
+          v.fail(m.str());
+        }
+        break;
+      }
+      case FieldType::kBool:
+        v.as_bool();
+        break;
+      case FieldType::kString: {
+        const std::string s = v.as_string();
+        if (!f.choices.empty() && std::find(f.choices.begin(), f.choices.end(), s) == f.choices.end()) {
+          std::string c;
+          for (const auto& x : f.choices) c += (c.empty() ? "" : ", ") + x;
+          v.fail("'" + s + "' is not one of: " + c);
+        }
+        break;
+      }
+      case FieldType::kStringList:
+        v.expect_array();
+        if (v.size() == 0) v.fail("expected at least one entry");
+        for (size_t i = 0; i < v.size(); ++i) v.at(i).as_string();
+        break;
+    }
+  }
+  auto get = [&](const std::string& path) { return merged.at(Json::json_pointer(path)); };
+  auto fail = [&](const std::string& path, const std::string& msg) {
+    throw InputError(source_of(origin, path, fallback_source), path, msg);
+  };
+
+  SceneConfig c;
+  c.resolved = merged;
+  c.name = get("/name").get<std::string>();
+  c.description = get("/description").get<std::string>();
+  c.seed = get("/seed").get<uint64_t>();
+  c.views = get("/views").get<int>();
+  c.train_frames = get("/splits/train").get<int>();
+  c.test_frames = get("/splits/test").get<int>();
+  c.width = get("/image/width").get<int>();
+  c.height = get("/image/height").get<int>();
+  c.focal_mm = get("/image/focal_mm").get<double>();
+  c.sensor_width_mm = get("/image/sensor_width_mm").get<double>();
+  c.sensor_height_mm = get("/image/sensor_height_mm").get<double>();
+  c.image_format = get("/image/format").get<std::string>();
+  c.jpeg_quality = get("/image/jpeg_quality").get<int>();
+  c.samples_per_pixel = get("/image/samples_per_pixel").get<int>();
+  c.area_x_m = get("/area/size_x_m").get<double>();
+  c.area_y_m = get("/area/size_y_m").get<double>();
+  c.walkers_min = get("/people/walkers_min").get<int>();
+  c.walkers_max = get("/people/walkers_max").get<int>();
+  c.camera_wearers = get("/people/camera_wearers").get<int>();
+  c.min_distance_m = get("/people/min_distance_m").get<double>();
+  c.prop_clearance_m = get("/people/prop_clearance_m").get<double>();
+  c.walking_share = get("/people/walking_share").get<double>();
+  c.height_min_m = get("/people/height_min_m").get<double>();
+  c.height_max_m = get("/people/height_max_m").get<double>();
+  c.head_turn_deg_max = get("/camera/head_turn_deg_max").get<double>();
+  c.pitch_deg_min = get("/camera/pitch_deg_min").get<double>();
+  c.pitch_deg_max = get("/camera/pitch_deg_max").get<double>();
+  c.roll_deg_max = get("/camera/roll_deg_max").get<double>();
+  c.camera_band = get("/camera/band").get<double>();
+  c.aim_spread_deg = get("/camera/aim_spread_deg").get<double>();
+  c.camera_arc_deg = get("/camera/arc_deg").get<double>();
+  c.identities = get("/appearance/identities").get<int>();
+  c.lookalike_share = get("/appearance/lookalike_share").get<double>();
+  c.humans = get("/appearance/humans").get<std::vector<std::string>>();
+  c.layouts = get("/city/layouts").get<int>();
+  c.trees_inside_max = get("/city/trees_inside_max").get<int>();
+  c.props_inside_max = get("/city/props_inside_max").get<int>();
+  c.cars_inside_max = get("/city/cars_inside_max").get<int>();
+  c.props_around = get("/city/props_around").get<int>();
+  c.sun_elevation_deg_min = get("/environment/sun_elevation_deg_min").get<double>();
+  c.sun_elevation_deg_max = get("/environment/sun_elevation_deg_max").get<double>();
+  c.sun_azimuth_deg_min = get("/environment/sun_azimuth_deg_min").get<double>();
+  c.sun_azimuth_deg_max = get("/environment/sun_azimuth_deg_max").get<double>();
+  c.top_margin_m = get("/top_view/margin_m").get<double>();
+
+  // Combinations.
+  if (c.walkers_min > c.walkers_max)
+    fail("/people/walkers_min", "walkers_min (" + std::to_string(c.walkers_min) +
+                                    ") is larger than walkers_max (" +
+                                    std::to_string(c.walkers_max) + ")");
+  if (c.views > c.camera_wearers)
+    fail("/views", "views (" + std::to_string(c.views) + ") exceed camera_wearers (" +
+                       std::to_string(c.camera_wearers) + "): every view is worn by a person");
+  if (c.height_min_m > c.height_max_m) fail("/people/height_min_m", "height_min_m > height_max_m");
+  if (c.pitch_deg_min > c.pitch_deg_max) fail("/camera/pitch_deg_min", "pitch_deg_min > pitch_deg_max");
+  if (c.sun_elevation_deg_min > c.sun_elevation_deg_max)
+    fail("/environment/sun_elevation_deg_min", "sun_elevation_deg_min > sun_elevation_deg_max");
+  if (c.sun_azimuth_deg_min > c.sun_azimuth_deg_max)
+    fail("/environment/sun_azimuth_deg_min", "sun_azimuth_deg_min > sun_azimuth_deg_max");
+  if (c.total_frames() <= 0) fail("/splits/test", "the dataset must have at least one frame");
+  // Packing bound: discs of diameter min_distance cannot cover more than ~half the area
+  // with random placement, so a denser request is impossible, not merely slow.
+  const int people_max = c.walkers_max + c.camera_wearers;
+  const double disc_area = 3.14159265358979323846 * 0.25 * c.min_distance_m * c.min_distance_m;
+  const double area = c.area_x_m * c.area_y_m;
+  if (people_max * disc_area > 0.5 * area) {
+    std::ostringstream m;
+    m << "impossible request: " << people_max << " people (walkers_max + camera_wearers) at least "
+      << c.min_distance_m << " m apart do not fit in a " << c.area_x_m << " m x " << c.area_y_m
+      << " m area (at most " << static_cast<int>(0.5 * area / disc_area) << " fit)";
+    fail("/people/walkers_max", m.str());
+  }
+  return c;
+}
+
+}  // namespace
+
+SceneConfig config_from_json(const Json& merged_in, const std::string& source) {
+  Json merged = defaults_json();
+  std::map<std::string, std::string> origin;
+  merge_checked(merged, merged_in, source, "", origin);
+  merged.erase("preset");
+  return typed_config(merged, origin, source);
+}
+
+SceneConfig resolve_config(const ConfigRequest& request) {
+  Json merged = defaults_json();
+  std::map<std::string, std::string> origin;
+
+  std::string preset = request.preset;
+  Json scene;
+  std::string scene_source;
+  if (!request.scene_file.empty()) {
+    scene_source = request.scene_file;
+    scene = read_json_file(request.scene_file);
+    if (!scene.is_object()) throw InputError(scene_source, "/", "expected a JSON object");
+    if (scene.contains("preset")) {
+      if (!scene["preset"].is_string()) throw InputError(scene_source, "/preset", "expected a string");
+      preset = scene["preset"].get<std::string>();
+    }
+  }
+  if (!preset.empty()) {
+    const auto path = preset_path(preset);
+    const Json base = read_json_file(path);
+    merge_checked(merged, base, path.string(), "", origin);
+  }
+  if (!scene.is_null()) merge_checked(merged, scene, scene_source, "", origin);
+  merged.erase("preset");
+
+  for (const std::string& assignment : request.set) {
+    const auto eq = assignment.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw InputError("--set", assignment, "expected key=value, e.g. people.walkers_max=12");
+    std::string key = assignment.substr(0, eq);
+    std::string path = "/" + key;
+    std::replace(path.begin(), path.end(), '.', '/');
+    if (!find_field(path)) throw InputError("--set", path, "unknown field (see `csrd presets --fields`)");
+    merged[Json::json_pointer(path)] = parse_set_value(assignment.substr(eq + 1));
+    origin[path] = "--set";
+  }
+  if (request.seed) {
+    merged["seed"] = *request.seed;
+    origin["/seed"] = "--seed";
+  }
+  if (request.frames) {
+    if (*request.frames <= 0) throw InputError("--frames", "", "must be positive");
+    const int train = merged["splits"]["train"].get<int>(), test = merged["splits"]["test"].get<int>();
+    const double train_share = train + test > 0 ? double(train) / (train + test) : 0.0;
+    const int new_train = static_cast<int>(std::lround(*request.frames * train_share));
+    merged["splits"]["train"] = new_train;
+    merged["splits"]["test"] = *request.frames - new_train;
+    origin["/splits/train"] = origin["/splits/test"] = "--frames";
+  }
+  return typed_config(merged, origin, preset.empty() ? "config" : preset_path(preset).string());
+}
+
+}  // namespace csrd
