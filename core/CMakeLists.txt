@@ -2,6 +2,8 @@ add_library(csrd_core
   annotation.cpp
   camera.cpp
   coco.cpp
+  dataset_manifest.cpp
+  detections.cpp predictions.cpp
   error.cpp
   geometry.cpp
   json_io.cpp

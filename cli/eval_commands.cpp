@@ -1,0 +1,207 @@
+// csrd eval / leaderboard / viz: scoring a submission, the leaderboards beside the
+// paper's numbers, and figures of a frame.
+#include <iostream>
+#include <sstream>
+
+#include "cli/command_registry.h"
+#include "core/error.h"
+#include "core/json_io.h"
+#include "eval/evaluation.h"
+#include "eval/leaderboard.h"
+#include "eval/metrics_report.h"
+#include "eval/plots.h"
+
+namespace csrd::cli {
+namespace {
+
+struct EvalArgs {
+  std::string dataset, detections, detections_gt, pred, split = "test", protocol = "all", out;
+  bool per_frame = false, per_pair = false, curves = false;
+  double gate_m = kMatchGateM;
+};
+
+void add_input_options(CLI::App* c, EvalArgs& a) {
+  c->add_option("--dataset", a.dataset, "Dataset folder (holds dataset.json and frames/)")
+      ->required();
+  c->add_option("--detections", a.detections,
+                "Detections the method used: detections.jsonl or a folder of <frame>.json")
+      ->required();
+  c->add_option("--detections-gt", a.detections_gt,
+                "Id sidecar of the detections (default: <detections>_gt beside them)");
+  c->add_option("--pred", a.pred, "Submission (predictions.json, format of docs/metrics.md §1)")
+      ->required();
+}
+
+EvalPaths paths_of(const EvalArgs& a) { return {a.dataset, a.detections, a.detections_gt, a.pred}; }
+
+std::string eval_command_line(const EvalArgs& a) {
+  std::ostringstream c;
+  c << "csrd eval --dataset " << a.dataset << " --detections " << a.detections;
+  if (!a.detections_gt.empty()) c << " --detections-gt " << a.detections_gt;
+  c << " --pred " << a.pred << " --split " << a.split << " --protocol " << a.protocol;
+  if (a.gate_m != kMatchGateM) c << " --gate " << a.gate_m;
+  return c.str();
+}
+
+void run_eval(const EvalArgs& a) {
+  EvalOptions o;
+  o.split = a.split;
+  o.protocol = parse_protocol(a.protocol);
+  o.match_gate_m = a.gate_m;
+  if (!(a.gate_m > 0)) throw InputError("command line", "--gate", "must be positive");
+  // Everything is read and validated before the output folder is touched.
+  const EvalData data = load_eval_data(paths_of(a), a.split);
+  const EvalResult result = evaluate(data, o);
+  std::filesystem::path out = a.out;
+  if (out.empty()) {
+    const std::filesystem::path p(a.pred);
+    out = p.parent_path() / (p.stem().string() + "_eval");
+  }
+  ReportOptions ro;
+  ro.per_frame = a.per_frame;
+  ro.per_pair = a.per_pair;
+  ro.command = eval_command_line(a);
+  std::cout << metrics_table(result) << "\n";
+  auto files = write_metrics_report(out, result, ro);
+  if (a.curves) {
+    const auto c = write_accuracy_curves(result, out);
+    files.insert(files.end(), c.begin(), c.end());
+  }
+  for (const auto& f : files) std::cout << "wrote " << f.string() << "\n";
+}
+
+void add_eval(CLI::App& app) {
+  auto a = std::make_shared<EvalArgs>();
+  CLI::App* c = app.add_subcommand(
+      "eval", "Score a submission against a dataset (cameras, subjects, association, CSRD-R)");
+  c->footer(
+      "Metrics (docs/metrics.md): camera registration Cam.Pos/Ori (Avg, @0.5/1/1.5 m, "
+      "@5/10/15 deg, coverage),\nsubject registration under the `id` protocol (the paper's) "
+      "and the strict `match` protocol\n(Hungarian, 2 m gate, precision/recall/F1, MODA), "
+      "association Precision/Recall/F1 (frame mean\nand pooled), CSRD-R geometric similarity. "
+      "The submission is validated first; any error names\nthe frame and field, exits with "
+      "code 2 and writes nothing.\n\nWrites <out>/metrics.json, metrics.csv (and "
+      "per_frame.csv, per_pair.csv, curves_*.png on request).");
+  add_input_options(c, *a);
+  c->add_option("--split", a->split, "Split to score: train, val, test or all")
+      ->capture_default_str();
+  c->add_option("--protocol", a->protocol, "Subject protocol(s) to report: id, match or all")
+      ->check(CLI::IsMember({"id", "match", "all"}))
+      ->capture_default_str();
+  c->add_option("--gate", a->gate_m, "Match protocol gate in meters")->capture_default_str();
+  c->add_option("--out", a->out, "Output folder (default: <pred stem>_eval beside the submission)");
+  c->add_flag("--per-frame", a->per_frame, "Also write per_frame.csv and per-frame metrics");
+  c->add_flag("--per-pair", a->per_pair, "Also write the per-view-pair breakdown (per_pair.csv)");
+  c->add_flag("--curves", a->curves,
+              "Also draw accuracy-vs-threshold curves (curves_position.png, "
+              "curves_orientation.png, curves.csv)");
+  c->callback([a] { run_eval(*a); });
+}
+
+struct BoardArgs {
+  std::string board = "csrd2", sort, format = "md", add, name, command, import_paper, write;
+  bool dry_run = false;
+};
+
+void run_leaderboard(const BoardArgs& a) {
+  Leaderboard b;
+  std::filesystem::path file = leaderboard_path(a.board);
+  if (!a.import_paper.empty()) {
+    b = leaderboard_from_paper_results(read_json_file(a.import_paper), a.board);
+    file = a.write.empty() ? file : std::filesystem::path(a.write);
+  } else {
+    b = read_leaderboard(file);
+  }
+  if (!a.add.empty()) {
+    if (a.name.empty()) throw InputError("command line", "--name", "--add needs --name");
+    add_measured_row(b, read_json_file(a.add), a.name, a.command, a.add);
+  }
+  const LeaderboardView view{a.sort};
+  std::cout << (a.format == "csv" ? leaderboard_csv(b, view) : leaderboard_markdown(b, view));
+  if ((!a.add.empty() || !a.import_paper.empty()) && !a.dry_run) {
+    write_leaderboard(file, b);
+    std::cerr << "wrote " << file.string() << "\n";
+  }
+}
+
+void add_leaderboard(CLI::App& app) {
+  auto a = std::make_shared<BoardArgs>();
+  CLI::App* c = app.add_subcommand(
+      "leaderboard", "Print a leaderboard (paper rows + rows measured by csrd), add a row");
+  c->footer(
+      "Boards: csrd2 (2 views: paper Tables 1-3) and csrd5 (5 views: paper Table 4), kept in\n"
+      "eval/leaderboards/. Paper rows are the published numbers on the original CSRD data and "
+      "are\nalways shown apart from rows measured by csrd.\n\nExamples:\n"
+      "  csrd leaderboard --board csrd2 --sort Cam.Pos@1\n"
+      "  csrd leaderboard --board csrd2 --add out/metrics.json --name my-method\n"
+      "  csrd leaderboard --board csrd5 --import-paper paper-results.json   (rebuild paper rows)");
+  c->add_option("--board", a->board, "csrd2, csrd5 or a leaderboard .json file")
+      ->capture_default_str();
+  c->add_option("--sort", a->sort,
+                "Sort each section by this metric column (Avg: ascending, rates: descending)");
+  c->add_option("--format", a->format, "Output format: md or csv")
+      ->check(CLI::IsMember({"md", "csv"}))
+      ->capture_default_str();
+  c->add_option("--add", a->add, "metrics.json of `csrd eval` to add as a measured row");
+  c->add_option("--name", a->name, "Method name of the added row");
+  c->add_option("--command", a->command,
+                "Command that made the numbers (default: the one recorded in metrics.json)");
+  c->add_flag("--dry-run", a->dry_run, "Show the board with the new row but do not save it");
+  c->add_option("--import-paper", a->import_paper,
+                "Rebuild the board's paper rows from a paper-results.json (drops measured rows)");
+  c->add_option("--write", a->write, "With --import-paper: file to write (default: the board)");
+  c->callback([a] { run_leaderboard(*a); });
+}
+
+struct VizArgs {
+  EvalArgs eval;
+  int frame = -1;
+  std::string out = "viz";
+  bool curves = false;
+};
+
+void run_viz(const VizArgs& a) {
+  const DatasetManifest m = read_dataset_manifest(a.eval.dataset);
+  const ManifestFrame* mf = m.find_frame(a.frame);
+  if (!mf)
+    throw InputError("command line", "--frame",
+                     "frame " + std::to_string(a.frame) + " is not in the dataset");
+  EvalOptions o;
+  o.split = mf->split;  // the frame's split, so only that split must be covered
+  const EvalData data = load_eval_data(paths_of(a.eval), o.split);
+  const EvalResult result = evaluate(data, o);
+  auto files = write_frame_figures(data, result, a.frame, a.eval.dataset, a.out);
+  if (a.curves) {
+    const auto c = write_accuracy_curves(result, a.out);
+    files.insert(files.end(), c.begin(), c.end());
+  }
+  for (const auto& f : files) std::cout << "wrote " << f.string() << "\n";
+}
+
+void add_viz(CLI::App& app) {
+  auto a = std::make_shared<VizArgs>();
+  CLI::App* c = app.add_subcommand(
+      "viz", "Draw a frame: BEV of true vs predicted, FPV overlays, contact sheet");
+  c->footer(
+      "bev_<frame>.png: the reference view's ego BEV (x forward = up, y left = left), metre "
+      "grid,\ntrue cameras/subjects in grey-green, predicted in colour, FOV wedges, facing "
+      "arrows, lines\nfrom each predicted subject to its matched truth (match protocol).\n"
+      "fpv_<frame>_view<k>.png: detections (box + skeleton) coloured by predicted subject, on "
+      "the\nimage when images/view<k>/<frame>.jpg|png exists, else on a grey canvas.\n"
+      "sheet_<frame>.png: all views side by side. --curves: accuracy-vs-threshold curves of "
+      "the\nframe's split.");
+  add_input_options(c, a->eval);
+  c->add_option("--frame", a->frame, "Frame number")->required();
+  c->add_option("--out", a->out, "Output folder")->capture_default_str();
+  c->add_flag("--curves", a->curves, "Also draw the accuracy-vs-threshold curves of the split");
+  c->callback([a] { run_viz(*a); });
+}
+
+RegisterCommands reg([](CLI::App& app) {
+  add_eval(app);
+  add_leaderboard(app);
+  add_viz(app);
+});
+
+}  // namespace
+}  // namespace csrd::cli

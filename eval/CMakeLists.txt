@@ -1,0 +1,28 @@
+# csrd_eval: the benchmark's metrics (cameras, subjects, association, CSRD-R similarity),
+# the evaluation of a submission, reports, leaderboards and plots.
+add_library(csrd_eval
+  association_metrics.cpp
+  camera_metrics.cpp
+  ego_truth.cpp
+  error_stats.cpp
+  evaluation.cpp
+  geometric_similarity.cpp
+  hungarian.cpp
+  leaderboard.cpp
+  metrics_report.cpp
+  plots.cpp
+  subject_metrics.cpp
+)
+target_link_libraries(csrd_eval PUBLIC csrd_core PRIVATE ${OpenCV_LIBS})
+target_include_directories(csrd_eval PRIVATE ${OpenCV_INCLUDE_DIRS})
+# Where `csrd leaderboard --board csrd2` finds the committed boards.
+target_compile_definitions(csrd_eval PRIVATE
+  CSRD_LEADERBOARD_DIR="${CMAKE_CURRENT_SOURCE_DIR}/leaderboards")
+
+# Speed of scoring (Google Benchmark); built on request, never run by ctest.
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(eval_bench bench/eval_bench.cpp)
+  target_link_libraries(eval_bench PRIVATE csrd_eval benchmark::benchmark)
+  set_target_properties(eval_bench PROPERTIES EXCLUDE_FROM_ALL ON)
+endif()

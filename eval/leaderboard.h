@@ -1,0 +1,58 @@
+// Leaderboards (metrics.md §7): rows of method results beside the paper's published
+// numbers. Paper rows (kind "paper") come from the reference numbers and were measured
+// on the original CSRD data (Unity/PersonX); measured rows (kind "measured") were made
+// by `csrd eval` on a csrd dataset and name it and the command. The two are always
+// shown apart, never ranked together.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/json_io.h"
+
+namespace csrd {
+
+struct LeaderboardRow {
+  std::string kind;  // "paper" or "measured"
+  std::string method;
+  std::string source;   // "paper Table 1, Table 2, original CSRD" / "measured on <dataset id>"
+  std::string dataset;  // "original CSRD-II (Unity/PersonX)" / the dataset id
+  std::string command;  // measured rows: how the numbers were made
+  std::map<std::string, double> metrics;  // NaN = not reported
+};
+
+struct Leaderboard {
+  std::string board;  // "csrd2", "csrd5"
+  std::string title;
+  std::string note;
+  std::vector<std::string> columns;  // metrics shown, in order
+  std::vector<LeaderboardRow> rows;
+};
+
+Json to_json(const Leaderboard& board);
+Leaderboard leaderboard_from_json(const Json& json, const std::string& file);
+Leaderboard read_leaderboard(const std::filesystem::path& path);
+void write_leaderboard(const std::filesystem::path& path, const Leaderboard& board);
+
+// "csrd2" / "csrd5" -> the committed file under eval/leaderboards (or $CSRD_DATA_DIR/
+// eval/leaderboards); anything else is a path.
+std::filesystem::path leaderboard_path(const std::string& board_or_file);
+
+// Builds a board's paper rows from the reference numbers (paper-results.json layout):
+// csrd2 = Tables 1-3 (rows of the same method merged), csrd5 = Table 4.
+Leaderboard leaderboard_from_paper_results(const Json& reference, const std::string& board);
+
+// Adds (or replaces: same method and dataset) the measured row of a metrics.json.
+void add_measured_row(Leaderboard& board, const Json& metrics_json, const std::string& name,
+                      const std::string& command, const std::string& metrics_file);
+
+struct LeaderboardView {
+  std::string sort_metric;  // empty: file order
+};
+std::string leaderboard_markdown(const Leaderboard& board, const LeaderboardView& view);
+std::string leaderboard_csv(const Leaderboard& board, const LeaderboardView& view);
+
+}  // namespace csrd
