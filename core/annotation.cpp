@@ -108,7 +108,8 @@ Json to_json(const FrameAnnotation& f) {
     Json cj;
     cj["view"] = c.view;
     cj["wearer_id"] = c.wearer_id;
-    for (auto& [k, v] : camera_json(c.camera).items()) cj[k] = v;
+    const Json camera = camera_json(c.camera);
+    for (auto& [k, v] : camera.items()) cj[k] = v;
     cj["position"] = vec_json(c.position, kMeters);
     cj["yaw_deg"] = round_to(c.yaw_deg, kDegrees);
     cj["pitch_deg"] = round_to(c.pitch_deg, kDegrees);

@@ -69,6 +69,8 @@ StaticScene::~StaticScene() {
 FrameScene::FrameScene(std::shared_ptr<const StaticScene> city, std::vector<PersonGeometry> people)
     : city_(std::move(city)), people_(std::move(people)) {
   scene_ = rtcNewScene(embree_device());
+  // Rebuilt every frame; measured: LOW builds no faster here than MEDIUM, which traces faster.
+  rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_MEDIUM);
   RTCGeometry instance = rtcNewGeometry(embree_device(), RTC_GEOMETRY_TYPE_INSTANCE);
   rtcSetGeometryInstancedScene(instance, city_->handle());
   const float identity[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};

@@ -64,8 +64,8 @@ const std::vector<ConfigField>& config_schema() {
       integer("/appearance/identities", 1266, 1, 100000, "", "Distinct reproducible identities (PersonX has 1,266)"),
       num("/appearance/lookalike_share", 0.15, 0, 1, "", "Share of identities that copy another identity's clothing"),
       {"/appearance/humans", FieldType::kStringList,
-       Json::array({"assets/humans/human_a.gltf", "assets/humans/human_b.gltf",
-                    "assets/humans/human_c.gltf", "assets/humans/human_d.gltf"}),
+       Json::array({"assets/humans/human_slim_short.gltf", "assets/humans/human_slim_long.gltf",
+                    "assets/humans/human_broad_short.gltf", "assets/humans/human_broad_long.gltf"}),
        1, 0, "", "Rigged glTF humanoids (Mixamo joint names; see assets/README.md), relative to the data dir or absolute", {}},
       integer("/city/layouts", 16, 1, 100000, "", "Distinct city layouts; frame f stands in layout (seed, f) mod layouts"),
       integer("/city/trees_inside_max", 3, 0, 50, "", "Most trees inside the area"),
@@ -99,7 +99,9 @@ std::string config_schema_markdown() {
       for (size_t i = 0; i < f.choices.size(); ++i) range += (i ? ", " : "") + f.choices[i];
     }
     std::string def = f.default_value.dump();
-    out << "| `" << f.path.substr(1) << "` | " << type << " | " << f.unit << " | " << range
+    std::string key = f.path.substr(1);
+    std::replace(key.begin(), key.end(), '/', '.');
+    out << "| `" << key << "` | " << type << " | " << f.unit << " | " << range
         << " | `" << def << "` | " << f.doc << " |\n";
   }
   return out.str();

@@ -1,0 +1,129 @@
+#include "generator/scene_config.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "core/error.h"
+
+namespace csrd {
+namespace {
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::filesystem::path write_temp(const std::string& name, const std::string& text) {
+  const auto path = std::filesystem::temp_directory_path() / ("csrd_config_test_" + name);
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(SceneConfig, PresetsResolveWithTheirDocumentedScale) {
+  ConfigRequest r;
+  r.preset = "csrd2";
+  const SceneConfig c2 = resolve_config(r);
+  EXPECT_EQ(c2.views, 2);
+  EXPECT_EQ(c2.train_frames, 1000);
+  EXPECT_EQ(c2.test_frames, 1000);
+  EXPECT_EQ(c2.width, 1024);
+  EXPECT_EQ(c2.height, 768);
+  EXPECT_EQ(c2.walkers_min, 5);
+  EXPECT_EQ(c2.walkers_max, 20);
+  EXPECT_EQ(c2.camera_wearers, 5);
+  r.preset = "csrd5";
+  const SceneConfig c5 = resolve_config(r);
+  EXPECT_EQ(c5.views, 5);
+  EXPECT_EQ(c5.train_frames, 0);
+  EXPECT_EQ(c5.test_frames, 1000);
+}
+
+TEST(SceneConfig, SetOverridesAndFramesKeepSplitProportions) {
+  ConfigRequest r;
+  r.preset = "csrd2";
+  r.set = {"people.walkers_max=12", "image.format=png"};
+  r.frames = 20;
+  const SceneConfig c = resolve_config(r);
+  EXPECT_EQ(c.walkers_max, 12);
+  EXPECT_EQ(c.image_format, "png");
+  EXPECT_EQ(c.train_frames, 10);
+  EXPECT_EQ(c.test_frames, 10);
+  EXPECT_EQ(c.split_of(9), "train");
+  EXPECT_EQ(c.split_of(10), "test");
+}
+
+TEST(SceneConfig, UnknownFieldNamesFileAndPath) {
+  const auto path = write_temp("unknown.json", R"({"preset": "csrd2", "people": {"walkerz_max": 3}})");
+  ConfigRequest r;
+  r.scene_file = path.string();
+  const std::string e = error_of([&] { resolve_config(r); });
+  EXPECT_NE(e.find(path.string()), std::string::npos) << e;
+  EXPECT_NE(e.find("/people/walkerz_max"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown field"), std::string::npos) << e;
+}
+
+TEST(SceneConfig, WrongTypeAndOutOfRangeNameTheField) {
+  const auto path = write_temp("type.json", R"({"preset": "csrd2", "views": "two"})");
+  ConfigRequest r;
+  r.scene_file = path.string();
+  std::string e = error_of([&] { resolve_config(r); });
+  EXPECT_NE(e.find("/views"), std::string::npos) << e;
+  EXPECT_NE(e.find("expected an integer"), std::string::npos) << e;
+  EXPECT_NE(e.find(path.string()), std::string::npos) << e;
+
+  ConfigRequest s;
+  s.set = {"camera.pitch_deg_max=120"};
+  e = error_of([&] { resolve_config(s); });
+  EXPECT_NE(e.find("--set"), std::string::npos) << e;
+  EXPECT_NE(e.find("/camera/pitch_deg_max"), std::string::npos) << e;
+  EXPECT_NE(e.find("out of range"), std::string::npos) << e;
+
+  ConfigRequest bad_set;
+  bad_set.set = {"people.walkers_max"};
+  EXPECT_NE(error_of([&] { resolve_config(bad_set); }).find("key=value"), std::string::npos);
+}
+
+TEST(SceneConfig, ImpossibleCombinationsAreRejected) {
+  ConfigRequest crowd;
+  crowd.set = {"area.size_x_m=2", "area.size_y_m=2", "people.walkers_min=35", "people.walkers_max=35"};
+  std::string e = error_of([&] { resolve_config(crowd); });
+  EXPECT_NE(e.find("impossible request"), std::string::npos) << e;
+  EXPECT_NE(e.find("/people/walkers_max"), std::string::npos) << e;
+
+  ConfigRequest order;
+  order.set = {"people.walkers_min=9", "people.walkers_max=3"};
+  EXPECT_NE(error_of([&] { resolve_config(order); }).find("/people/walkers_min"), std::string::npos);
+
+  ConfigRequest views;
+  views.set = {"views=6"};
+  EXPECT_NE(error_of([&] { resolve_config(views); }).find("exceed camera_wearers"), std::string::npos);
+
+  ConfigRequest preset;
+  preset.preset = "csrd9";
+  EXPECT_NE(error_of([&] { resolve_config(preset); }).find("unknown preset 'csrd9'"), std::string::npos);
+}
+
+TEST(SceneConfig, BrokenJsonNamesTheFile) {
+  const auto path = write_temp("broken.json", R"({"preset": "csrd2", "views": )");
+  ConfigRequest r;
+  r.scene_file = path.string();
+  const std::string e = error_of([&] { resolve_config(r); });
+  EXPECT_NE(e.find(path.string()), std::string::npos) << e;
+  EXPECT_NE(e.find("invalid JSON"), std::string::npos) << e;
+}
+
+TEST(SceneConfig, EveryFieldIsDocumented) {
+  for (const auto& f : config_schema()) {
+    EXPECT_FALSE(f.doc.empty()) << f.path;
+    if (f.type == FieldType::kNumber || f.type == FieldType::kInt) EXPECT_LE(f.min, f.max) << f.path;
+  }
+  EXPECT_NE(config_schema_markdown().find("`people.walkers_max`"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace csrd
