@@ -1,0 +1,600 @@
+#include "generator/renderer.h"
+
+#include <tbb/blocked_range2d.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cmath>
+#include <limits>
+
+#include "core/error.h"
+#include "core/rng.h"
+#include "generator/shading.h"
+
+namespace csrd {
+
+namespace {
+
+constexpr int kTile = 16;  // pixels per tile side; a tile is 4x4 packets of 4x4 pixels
+constexpr int kTilePixels = kTile * kTile;
+constexpr int kMaxSamples = 64;
+constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr uint32_t kSkyKey = 0xFFFFFFFFu;
+
+using Vec3f = Eigen::Vector3f;
+
+uint64_t mix64(uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+// A pixel's random stream: SplitMix64 from a state derived from (image seed, x, y).
+struct PixelRng {
+  PixelRng(uint64_t image_key, int x, int y)
+      : state(mix64(image_key +
+                    mix64((static_cast<uint64_t>(y) << 32) | static_cast<uint32_t>(x)))) {}
+  float next() {
+    state += 0x9e3779b97f4a7c15ull;
+    return static_cast<float>(mix64(state) >> 40) * (1.0f / 16777216.0f);  // [0, 1)
+  }
+  uint64_t state;
+};
+
+// What pass 1 keeps of the centre ray of every pixel.
+struct CentreHit {
+  float t = kInf;
+  uint32_t key = kSkyKey;  // object and material: neighbours with other keys are edges
+  unsigned inst = 0, geom = 0, prim = 0;
+  float u = 0, v = 0;
+  Vec3f p = Vec3f::Zero();   // hit point, world
+  Vec3f ng = Vec3f::Zero();  // unit geometric normal facing the ray
+  uint8_t sun = 0;           // sun visible
+};
+
+struct Surface {
+  Vec3f ns;  // shading normal facing the ray
+  Rgb albedo;
+};
+
+// Unit geometric normal facing the ray; degenerate triangles (zero area) face it head-on.
+Vec3f facing_normal(float nx, float ny, float nz, const Vec3f& dir) {
+  Vec3f n(nx, ny, nz);
+  const float len = n.norm();
+  if (!(len > 1e-20f) || !std::isfinite(len)) return -dir;
+  n /= len;
+  return n.dot(dir) > 0.0f ? Vec3f(-n) : n;
+}
+
+float offset_for(float t) { return 5e-4f + 2e-5f * t; }  // self-intersection offset, m
+
+const Material& material_of(const TriangleMesh& mesh, unsigned prim, uint16_t* index = nullptr) {
+  static const Material kDefault;
+  if (mesh.triangle_material.empty() || mesh.materials.empty()) {
+    if (index) *index = 0;
+    return kDefault;
+  }
+  const uint16_t m = mesh.triangle_material[prim];
+  if (index) *index = m;
+  return mesh.materials[m];
+}
+
+uint32_t key_of(unsigned inst, unsigned geom, uint16_t material) {
+  const uint32_t object = (inst == RTC_INVALID_GEOMETRY_ID ? 0x8000u : 0u) | (geom & 0x7fffu);
+  return (object << 16) | material;
+}
+
+Surface eval_surface(const FrameScene& scene, unsigned inst, unsigned geom, unsigned prim, float bu,
+                     float bv, const Vec3f& p, const Vec3f& ng, const Vec3f& dir, float t,
+                     float pixel_angle) {
+  const TriangleMesh& mesh = scene.mesh_of(inst, geom);
+  const uint32_t i0 = mesh.indices[3 * prim], i1 = mesh.indices[3 * prim + 1],
+                 i2 = mesh.indices[3 * prim + 2];
+  const float w0 = 1.0f - bu - bv;
+  Surface s;
+  if (!mesh.normals.empty()) {
+    s.ns = w0 * mesh.normals[i0] + bu * mesh.normals[i1] + bv * mesh.normals[i2];
+    const float len = s.ns.norm();
+    s.ns = len > 1e-12f ? Vec3f(s.ns / len) : ng;
+    if (s.ns.dot(dir) > 0.0f) s.ns = -s.ns;
+  } else {
+    s.ns = ng;
+  }
+  Eigen::Vector2f uv;
+  if (!mesh.uvs.empty()) {
+    uv = w0 * mesh.uvs[i0] + bu * mesh.uvs[i1] + bv * mesh.uvs[i2];
+  } else if (std::abs(ng.z()) > 0.7f) {
+    uv = Eigen::Vector2f(p.x(), p.y());
+  } else {
+    uv = Eigen::Vector2f(p.x() * -ng.y() + p.y() * ng.x(), p.z());
+  }
+  // Pixel footprint on the surface: grows with distance and obliquity (geometric mean
+  // of the two axes of the footprint ellipse).
+  const float cos_view = std::max(0.02f, std::abs(ng.dot(dir)));
+  const float footprint = t * pixel_angle / std::sqrt(cos_view);
+  s.albedo = pattern_albedo(material_of(mesh, prim), uv, footprint);
+  return s;
+}
+
+// Orthonormal basis around a unit normal (Duff et al. 2017).
+void basis(const Vec3f& n, Vec3f& b1, Vec3f& b2) {
+  const float sign = std::copysign(1.0f, n.z());
+  const float a = -1.0f / (sign + n.z());
+  const float b = n.x() * n.y() * a;
+  b1 = Vec3f(1.0f + sign * n.x() * n.x() * a, sign * b, -sign * n.x());
+  b2 = Vec3f(b, sign + n.y() * n.y() * a, -n.y());
+}
+
+// Cosine-weighted direction around n; k of count strata in azimuth.
+Vec3f cosine_direction(const Vec3f& n, int k, int count, PixelRng& rng) {
+  Vec3f b1, b2;
+  basis(n, b1, b2);
+  const float phi = 2.0f * static_cast<float>(kPi) * (k + rng.next()) / count;
+  const float r2 = rng.next();
+  const float r = std::sqrt(r2);
+  return (r * std::cos(phi)) * b1 + (r * std::sin(phi)) * b2 + std::sqrt(1.0f - r2) * n;
+}
+
+struct RayRec {
+  Vec3f o, d;
+  float tfar;
+  int sample;  // index of the sample this ray belongs to
+};
+
+void init_context(RTCIntersectContext& context, bool coherent) {
+  rtcInitIntersectContext(&context);
+  context.flags =
+      coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+}
+
+// Occlusion of a list of rays in 16-ray packets; occluded[i] = 1 when ray i is blocked.
+void occluded_batch(RTCScene scene, const RayRec* rays, int n, uint8_t* occluded) {
+  RTCIntersectContext context;
+  init_context(context, false);
+  for (int base = 0; base < n; base += 16) {
+    RTCRay16 packet;
+    alignas(64) int valid[16];
+    for (int i = 0; i < 16; ++i) {
+      const bool on = base + i < n;
+      valid[i] = on ? -1 : 0;
+      const RayRec& r = rays[on ? base + i : base];
+      packet.org_x[i] = r.o.x();
+      packet.org_y[i] = r.o.y();
+      packet.org_z[i] = r.o.z();
+      packet.dir_x[i] = r.d.x();
+      packet.dir_y[i] = r.d.y();
+      packet.dir_z[i] = r.d.z();
+      packet.tnear[i] = 0.0f;
+      packet.tfar[i] = r.tfar;
+      packet.time[i] = 0.0f;
+      packet.mask[i] = 0xFFFFFFFFu;
+      packet.id[i] = i;
+      packet.flags[i] = 0;
+    }
+    rtcOccluded16(valid, scene, &context, &packet);
+    for (int i = 0; i < 16 && base + i < n; ++i) occluded[base + i] = packet.tfar[i] < 0.0f;
+  }
+}
+
+// Fills a 16-ray packet with camera rays through the given image points.
+void fill_camera_packet(RTCRayHit16& rh, int* valid, const CameraRays& rays, const float* u,
+                        const float* v, const bool* on, unsigned mask) {
+  for (int i = 0; i < 16; ++i) {
+    valid[i] = on[i] ? -1 : 0;
+    const Vec3f d = rays.direction(u[i], v[i]);
+    rh.ray.org_x[i] = rays.origin.x();
+    rh.ray.org_y[i] = rays.origin.y();
+    rh.ray.org_z[i] = rays.origin.z();
+    rh.ray.dir_x[i] = d.x();
+    rh.ray.dir_y[i] = d.y();
+    rh.ray.dir_z[i] = d.z();
+    rh.ray.tnear[i] = 0.0f;
+    rh.ray.tfar[i] = kInf;
+    rh.ray.time[i] = 0.0f;
+    rh.ray.mask[i] = mask;
+    rh.ray.id[i] = i;
+    rh.ray.flags[i] = 0;
+    rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+  }
+}
+
+// Traces the centre rays of the 4x4 pixel block at (x0, y0).
+void trace_centre_block(RTCScene scene, const CameraRays& rays, int x0, int y0, int width,
+                        int height, unsigned mask, RTCRayHit16& rh, bool* on) {
+  alignas(64) int valid[16];
+  float u[16], v[16];
+  for (int i = 0; i < 16; ++i) {
+    const int x = x0 + (i & 3), y = y0 + (i >> 2);
+    on[i] = x < width && y < height;
+    u[i] = static_cast<float>(x) + 0.5f;
+    v[i] = static_cast<float>(y) + 0.5f;
+  }
+  fill_camera_packet(rh, valid, rays, u, v, on, mask);
+  RTCIntersectContext context;
+  init_context(context, true);
+  rtcIntersect16(valid, scene, &context, &rh);
+}
+
+int num_tiles(int n) { return (n + kTile - 1) / kTile; }
+
+// One shading sample: a surface point (or sky) with its light terms.
+struct Sample {
+  int slot = 0;  // pixel within the tile
+  bool hit = false;
+  Rgb colour = Rgb::Zero();  // sky radiance when !hit
+  Rgb albedo = Rgb::Zero();
+  Vec3f ns = Vec3f::UnitZ();
+  float t = 0.0f;
+  float sun_cos = 0.0f;  // max(0, ns . to_sun) when the shadow ray is free
+  uint8_t sun = 0;
+  float ao = 0.0f;  // free sky-occlusion rays
+  int ao_rays = 0;
+};
+
+struct TileScratch {
+  std::vector<Sample> samples;
+  std::vector<RayRec> primary, shadow, sky;
+  std::vector<uint8_t> blocked;
+};
+
+// True when two neighbouring centre hits belong to different surfaces (object,
+// material, plane) or lighting (sun visibility): the pixels between them need AA.
+bool differs(const CentreHit& a, const CentreHit& b) {
+  if (a.key != b.key) return true;
+  if (a.key == kSkyKey) return false;
+  if (a.sun != b.sun) return true;
+  if (a.ng.dot(b.ng) < 0.98f) return true;
+  return std::abs(a.ng.dot(b.p - a.p)) > 0.005f + 0.002f * a.t;
+}
+
+}  // namespace
+
+CameraRays::CameraRays(const PinholeCamera& camera) {
+  origin = camera.position_in_world().cast<float>();
+  const Mat3 world_from_pixel_d = camera.cam_from_world.linear().transpose() * camera.K.inverse();
+  world_from_pixel = world_from_pixel_d.cast<float>();
+}
+
+void trace_centre_ids(const FrameScene& scene, const PinholeCamera& camera, int x0, int y0, int x1,
+                      int y1, unsigned mask, std::vector<uint16_t>& ids) {
+  x0 = std::max(0, x0), y0 = std::max(0, y0);
+  x1 = std::min(camera.width, x1), y1 = std::min(camera.height, y1);
+  const int w = std::max(0, x1 - x0), h = std::max(0, y1 - y0);
+  ids.assign(static_cast<size_t>(w) * h, 0);
+  const CameraRays rays(camera);
+  for (int by = y0; by < y1; by += 4)
+    for (int bx = x0; bx < x1; bx += 4) {
+      RTCRayHit16 rh;
+      bool on[16];
+      trace_centre_block(scene.handle(), rays, bx, by, x1, y1, mask, rh, on);
+      for (int i = 0; i < 16; ++i) {
+        if (!on[i] || rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+        const int x = bx + (i & 3) - x0, y = by + (i >> 2) - y0;
+        ids[static_cast<size_t>(y) * w + x] =
+            static_cast<uint16_t>(scene.subject_of(rh.hit.instID[0][i], rh.hit.geomID[i]));
+      }
+    }
+  check_embree("tracing id rays");
+}
+
+RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
+                         const Environment& env, const RenderSettings& settings,
+                         uint64_t pixel_seed) {
+  if (camera.width <= 0 || camera.height <= 0)
+    throw InputError("render settings", "width/height", "the camera has an empty image");
+  if (settings.samples_per_pixel < 1 || settings.samples_per_pixel > kMaxSamples)
+    throw InputError("render settings", "samples_per_pixel",
+                     "must be in [1, 64], got " + std::to_string(settings.samples_per_pixel));
+  for (const auto& person : scene.people())
+    CSRD_CHECK(person.subject_id > 0 && person.subject_id <= 0xFFFF, "subject id out of 16 bits");
+
+  const int W = camera.width, H = camera.height;
+  const size_t n_pixels = static_cast<size_t>(W) * H;
+  RenderedView out;
+  out.width = W;
+  out.height = H;
+  out.depth.assign(n_pixels, kInf);
+  out.ids.assign(n_pixels, 0);
+  if (settings.shade) out.rgb.assign(3 * n_pixels, 0);
+
+  const CameraRays rays(camera);
+  const SunSky sky = make_sun_sky(env);
+  const Vec3f to_sun = sky.to_sun;
+  const RTCScene handle = scene.handle();
+  std::vector<CentreHit> centre(n_pixels);
+  std::atomic<uint64_t> ray_count{0};
+  const int tiles_x = num_tiles(W), tiles_y = num_tiles(H);
+
+  // Pass 1: centre rays (ids, depth) and their sun shadow rays.
+  tbb::parallel_for(tbb::blocked_range2d<int>(0, tiles_y, 0, tiles_x), [&](const auto& r) {
+    uint64_t count = 0;
+    for (int ty = r.rows().begin(); ty < r.rows().end(); ++ty)
+      for (int tx = r.cols().begin(); tx < r.cols().end(); ++tx)
+        for (int by = ty * kTile; by < std::min(H, (ty + 1) * kTile); by += 4)
+          for (int bx = tx * kTile; bx < std::min(W, (tx + 1) * kTile); bx += 4) {
+            RTCRayHit16 rh;
+            bool on[16];
+            trace_centre_block(handle, rays, bx, by, W, H, 0xFFFFFFFFu, rh, on);
+            RTCRay16 shadow;
+            alignas(64) int shadow_valid[16];
+            int n_shadow = 0;
+            for (int i = 0; i < 16; ++i) {
+              shadow_valid[i] = 0;
+              if (!on[i]) continue;
+              ++count;
+              const size_t pix = static_cast<size_t>(by + (i >> 2)) * W + bx + (i & 3);
+              CentreHit& c = centre[pix];
+              if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+              const Vec3f d(rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]);
+              c.t = rh.ray.tfar[i];
+              c.inst = rh.hit.instID[0][i];
+              c.geom = rh.hit.geomID[i];
+              c.prim = rh.hit.primID[i];
+              c.u = rh.hit.u[i];
+              c.v = rh.hit.v[i];
+              c.p = rays.origin + c.t * d;
+              c.ng = facing_normal(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i], d);
+              uint16_t material = 0;
+              material_of(scene.mesh_of(c.inst, c.geom), c.prim, &material);
+              c.key = key_of(c.inst, c.geom, material);
+              out.depth[pix] = c.t;
+              out.ids[pix] = static_cast<uint16_t>(scene.subject_of(c.inst, c.geom));
+              if (!settings.shade || c.ng.dot(to_sun) <= 0.0f) continue;
+              const Vec3f o = c.p + offset_for(c.t) * c.ng;
+              shadow_valid[i] = -1;
+              shadow.org_x[i] = o.x();
+              shadow.org_y[i] = o.y();
+              shadow.org_z[i] = o.z();
+              ++n_shadow;
+            }
+            if (n_shadow == 0) continue;
+            for (int i = 0; i < 16; ++i) {
+              shadow.dir_x[i] = to_sun.x();
+              shadow.dir_y[i] = to_sun.y();
+              shadow.dir_z[i] = to_sun.z();
+              shadow.tnear[i] = 0.0f;
+              shadow.tfar[i] = kInf;
+              shadow.time[i] = 0.0f;
+              shadow.mask[i] = 0xFFFFFFFFu;
+              shadow.id[i] = i;
+              shadow.flags[i] = 0;
+              if (!shadow_valid[i]) shadow.org_x[i] = shadow.org_y[i] = shadow.org_z[i] = 0.0f;
+            }
+            RTCIntersectContext context;
+            // Incoherent on purpose: rtcOccluded16 with the COHERENT flag through the
+            // city instance never returns (Embree 3.13.5); intersect16 is fine.
+            init_context(context, false);
+            rtcOccluded16(shadow_valid, handle, &context, &shadow);
+            count += n_shadow;
+            for (int i = 0; i < 16; ++i)
+              if (shadow_valid[i])
+                centre[static_cast<size_t>(by + (i >> 2)) * W + bx + (i & 3)].sun =
+                    shadow.tfar[i] >= 0.0f;
+          }
+    ray_count += count;
+  });
+  check_embree("tracing primary rays");
+  if (!settings.shade) {
+    out.rays_traced = ray_count;
+    return out;
+  }
+
+  // Pass 2: shading, per tile.
+  const int spp = settings.samples_per_pixel;
+  const int sky_n = std::max(0, settings.sky_samples);
+  const int sky_per_sub = sky_n == 0 ? 0 : std::max(1, (sky_n + spp - 1) / spp);
+  const float radius = settings.sky_occlusion_radius_m;
+  const float pixel_angle = static_cast<float>(1.0 / camera.K(0, 0));
+  const uint64_t image_key = hash_keys({pixel_seed, kRenderStream});
+
+  tbb::parallel_for(tbb::blocked_range2d<int>(0, tiles_y, 0, tiles_x), [&](const auto& r) {
+    thread_local TileScratch scratch;
+    uint64_t count = 0;
+    for (int ty = r.rows().begin(); ty < r.rows().end(); ++ty)
+      for (int tx = r.cols().begin(); tx < r.cols().end(); ++tx) {
+        const int x0 = tx * kTile, y0 = ty * kTile;
+        const int x1 = std::min(W, x0 + kTile), y1 = std::min(H, y0 + kTile);
+        std::array<uint8_t, kTilePixels> edge{};
+        std::array<int, kTilePixels> first{}, n_samples{};
+        auto& samples = scratch.samples;
+        auto& primary = scratch.primary;
+        auto& shadow = scratch.shadow;
+        auto& skyr = scratch.sky;
+        samples.clear();
+        primary.clear();
+        shadow.clear();
+        skyr.clear();
+
+        // Edges and the samples of each pixel (centre hit, or spp new rays on edges).
+        for (int y = y0; y < y1; ++y)
+          for (int x = x0; x < x1; ++x) {
+            const int slot = (y - y0) * kTile + (x - x0);
+            const CentreHit& c = centre[static_cast<size_t>(y) * W + x];
+            bool e = false;
+            if (x > 0) e |= differs(c, centre[static_cast<size_t>(y) * W + x - 1]);
+            if (x + 1 < W) e |= differs(c, centre[static_cast<size_t>(y) * W + x + 1]);
+            if (y > 0) e |= differs(c, centre[static_cast<size_t>(y - 1) * W + x]);
+            if (y + 1 < H) e |= differs(c, centre[static_cast<size_t>(y + 1) * W + x]);
+            edge[slot] = e && spp > 1;
+            PixelRng rng(image_key, x, y);
+            first[slot] = static_cast<int>(samples.size());
+            if (!edge[slot]) {
+              Sample s;
+              s.slot = slot;
+              if (c.key == kSkyKey) {
+                s.colour = sky_radiance(sky, rays.direction(x + 0.5f, y + 0.5f));
+              } else {
+                const Vec3f d = (c.p - rays.origin).normalized();
+                const Surface surf = eval_surface(scene, c.inst, c.geom, c.prim, c.u, c.v, c.p,
+                                                  c.ng, d, c.t, pixel_angle);
+                s.hit = true;
+                s.albedo = surf.albedo;
+                s.ns = surf.ns;
+                s.t = c.t;
+                s.sun = c.sun;
+                s.sun_cos = std::max(0.0f, surf.ns.dot(to_sun));
+                const Vec3f o = c.p + offset_for(c.t) * c.ng;
+                for (int k = 0; k < sky_n; ++k)
+                  skyr.push_back({o, cosine_direction(c.ng, k, sky_n, rng), radius,
+                                  static_cast<int>(samples.size())});
+              }
+              samples.push_back(s);
+              n_samples[slot] = 1;
+              continue;
+            }
+            // Latin-hypercube stratified sub-pixel positions.
+            std::array<int, kMaxSamples> perm;
+            for (int i = 0; i < spp; ++i) perm[i] = i;
+            for (int i = spp - 1; i > 0; --i)
+              std::swap(perm[i], perm[std::min(i, static_cast<int>(rng.next() * (i + 1)))]);
+            for (int i = 0; i < spp; ++i) {
+              const float u = x + (perm[i] + rng.next()) / spp;
+              const float v = y + (i + rng.next()) / spp;
+              Sample s;
+              s.slot = slot;
+              primary.push_back(
+                  {rays.origin, rays.direction(u, v), kInf, static_cast<int>(samples.size())});
+              samples.push_back(s);
+            }
+            n_samples[slot] = spp;
+          }
+
+        // Edge samples: trace, then queue their shadow and sky rays.
+        RTCIntersectContext context;
+        init_context(context, false);
+        for (size_t base = 0; base < primary.size(); base += 16) {
+          RTCRayHit16 rh;
+          alignas(64) int valid[16];
+          for (int i = 0; i < 16; ++i) {
+            const bool on = base + i < primary.size();
+            valid[i] = on ? -1 : 0;
+            const RayRec& rr = primary[on ? base + i : base];
+            rh.ray.org_x[i] = rr.o.x();
+            rh.ray.org_y[i] = rr.o.y();
+            rh.ray.org_z[i] = rr.o.z();
+            rh.ray.dir_x[i] = rr.d.x();
+            rh.ray.dir_y[i] = rr.d.y();
+            rh.ray.dir_z[i] = rr.d.z();
+            rh.ray.tnear[i] = 0.0f;
+            rh.ray.tfar[i] = kInf;
+            rh.ray.time[i] = 0.0f;
+            rh.ray.mask[i] = 0xFFFFFFFFu;
+            rh.ray.id[i] = i;
+            rh.ray.flags[i] = 0;
+            rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+            rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+          }
+          rtcIntersect16(valid, handle, &context, &rh);
+          for (int i = 0; i < 16 && base + i < primary.size(); ++i) {
+            const RayRec& rr = primary[base + i];
+            Sample& s = samples[rr.sample];
+            ++count;
+            if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) {
+              s.colour = sky_radiance(sky, rr.d);
+              continue;
+            }
+            s.hit = true;
+            s.t = rh.ray.tfar[i];
+            const Vec3f p = rr.o + s.t * rr.d;
+            const Vec3f ng = facing_normal(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i], rr.d);
+            const Surface surf =
+                eval_surface(scene, rh.hit.instID[0][i], rh.hit.geomID[i], rh.hit.primID[i],
+                             rh.hit.u[i], rh.hit.v[i], p, ng, rr.d, s.t, pixel_angle);
+            s.albedo = surf.albedo;
+            s.ns = surf.ns;
+            s.sun_cos = std::max(0.0f, surf.ns.dot(to_sun));
+            // Sky rays carry ng until their directions are drawn below.
+            const Vec3f o = p + offset_for(s.t) * ng;
+            if (ng.dot(to_sun) > 0.0f) shadow.push_back({o, to_sun, kInf, rr.sample});
+            for (int k = 0; k < sky_per_sub; ++k) skyr.push_back({o, ng, radius, rr.sample});
+          }
+        }
+        // Sky directions of edge samples, drawn per pixel in sample order so that the
+        // stream does not depend on how rays were batched.
+        {
+          int last_pixel_slot = -1;
+          PixelRng rng(0, 0, 0);
+          for (auto& rr : skyr) {
+            const Sample& s = samples[rr.sample];
+            if (!edge[s.slot]) continue;
+            if (s.slot != last_pixel_slot) {
+              const int x = x0 + s.slot % kTile, y = y0 + s.slot / kTile;
+              rng = PixelRng(image_key ^ 0x5ca1ab1eull, x, y);
+              last_pixel_slot = s.slot;
+            }
+            const int k = (rr.sample - first[s.slot]);
+            rr.d = cosine_direction(rr.d, k, n_samples[s.slot], rng);
+          }
+        }
+        auto& blocked = scratch.blocked;
+        blocked.resize(std::max(shadow.size(), skyr.size()));
+        occluded_batch(handle, shadow.data(), static_cast<int>(shadow.size()), blocked.data());
+        for (size_t i = 0; i < shadow.size(); ++i) samples[shadow[i].sample].sun = !blocked[i];
+        occluded_batch(handle, skyr.data(), static_cast<int>(skyr.size()), blocked.data());
+        for (size_t i = 0; i < skyr.size(); ++i) {
+          Sample& s = samples[skyr[i].sample];
+          s.ao += blocked[i] ? 0.0f : 1.0f;
+          s.ao_rays += 1;
+        }
+        count += shadow.size() + skyr.size();
+
+        // Sky occlusion of centre-shaded pixels: averaged over the 3x3 pixels of the
+        // same surface within the tile (a cheap, edge-aware denoise).
+        std::array<float, kTilePixels> ao_raw{}, ao{};
+        for (int slot = 0; slot < kTilePixels; ++slot) {
+          if (n_samples[slot] != 1) continue;
+          const Sample& s = samples[first[slot]];
+          ao_raw[slot] = s.ao_rays ? s.ao / s.ao_rays : 1.0f;
+        }
+        for (int y = y0; y < y1; ++y)
+          for (int x = x0; x < x1; ++x) {
+            const int slot = (y - y0) * kTile + (x - x0);
+            if (edge[slot] || !samples[first[slot]].hit) continue;
+            const CentreHit& c = centre[static_cast<size_t>(y) * W + x];
+            float sum = 0.0f;
+            int n = 0;
+            for (int dy = -1; dy <= 1; ++dy)
+              for (int dx = -1; dx <= 1; ++dx) {
+                const int xx = x + dx, yy = y + dy;
+                if (xx < x0 || xx >= x1 || yy < y0 || yy >= y1) continue;
+                const int s2 = (yy - y0) * kTile + (xx - x0);
+                if (edge[s2]) continue;
+                if (differs(c, centre[static_cast<size_t>(yy) * W + xx])) continue;
+                sum += ao_raw[s2];
+                ++n;
+              }
+            ao[slot] = n ? sum / n : ao_raw[slot];
+          }
+
+        // Compose.
+        for (int y = y0; y < y1; ++y)
+          for (int x = x0; x < x1; ++x) {
+            const int slot = (y - y0) * kTile + (x - x0);
+            Rgb sum = Rgb::Zero();
+            for (int k = 0; k < n_samples[slot]; ++k) {
+              const Sample& s = samples[first[slot] + k];
+              if (!s.hit) {
+                sum += s.colour;
+                continue;
+              }
+              const float a = edge[slot] ? (s.ao_rays ? s.ao / s.ao_rays : 1.0f) : ao[slot];
+              const Rgb light = (s.sun ? s.sun_cos : 0.0f) * sky.sun_irradiance +
+                                a * hemisphere_irradiance(sky, s.ns);
+              sum += apply_haze(sky, s.albedo.cwiseProduct(light), s.t);
+            }
+            sum /= static_cast<float>(n_samples[slot]);
+            uint8_t* px = &out.rgb[3 * (static_cast<size_t>(y) * W + x)];
+            for (int ch = 0; ch < 3; ++ch) px[ch] = linear_to_srgb8(sum[ch]);
+          }
+      }
+    ray_count += count;
+  });
+  check_embree("shading");
+  out.rays_traced = ray_count;
+  return out;
+}
+
+}  // namespace csrd

@@ -1,0 +1,59 @@
+// The Embree renderer: RGB (sun with hard shadows + occluded sky light, procedural
+// textures, sky background), depth (range along the pixel ray) and subject ids of one
+// pinhole view of a FrameScene.
+//
+// How it spends rays: pass 1 traces one ray through every pixel centre (16-ray
+// packets over 4x4 pixel blocks) plus its sun shadow ray; ids and depth come from it.
+// Pass 2 shades each pixel from that centre hit, except on edges (neighbouring centre
+// hits differ in object, material, plane or sun visibility), where it traces
+// `samples_per_pixel` stratified rays instead. Every random number of a pixel comes
+// from a stream derived from (pixel_seed, x, y), so images do not depend on threads
+// or tile order.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "core/annotation.h"
+#include "core/camera.h"
+#include "generator/embree_scene.h"
+
+namespace csrd {
+
+struct RenderSettings {
+  int samples_per_pixel = 4;  // stratified anti-aliasing samples on edges, RGB only (1..64)
+  bool shade = true;          // false: ids + depth only (rgb stays empty)
+  int sky_samples = 3;        // sky-occlusion rays per shaded pixel (filtered over 3x3 pixels)
+  float sky_occlusion_radius_m = 3.0f;  // beyond this an occluder does not darken sky light
+};
+
+struct RenderedView {
+  int width = 0, height = 0;
+  std::vector<uint8_t> rgb;   // sRGB 8-bit interleaved, row-major
+  std::vector<float> depth;   // range along the pixel ray, m; +inf for sky
+  std::vector<uint16_t> ids;  // subject id of the pixel-centre ray, 0 = not a person
+  uint64_t rays_traced = 0;   // every ray (primary, shadow, sky occlusion), for benchmarks
+};
+
+RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
+                         const Environment& env, const RenderSettings& settings,
+                         uint64_t pixel_seed);
+
+// Camera rays in float, exactly as the renderer makes them: the unit world direction
+// through image point (u, v) (pixel centres at +0.5).
+struct CameraRays {
+  explicit CameraRays(const PinholeCamera& camera);
+  Eigen::Vector3f origin;
+  Eigen::Matrix3f world_from_pixel;  // R^T K^-1
+  Eigen::Vector3f direction(float u, float v) const {
+    return (world_from_pixel * Eigen::Vector3f(u, v, 1.0f)).normalized();
+  }
+};
+
+// Subject ids of the pixel-centre rays over [x0, x1) x [y0, y1) traced with `mask`,
+// row-major into `ids` (resized); the same rays as render_view's id buffer.
+void trace_centre_ids(const FrameScene& scene, const PinholeCamera& camera, int x0, int y0, int x1,
+                      int y1, unsigned mask, std::vector<uint16_t>& ids);
+
+}  // namespace csrd
