@@ -28,7 +28,7 @@ void add_input_options(CLI::App* c, EvalArgs& a) {
       ->required();
   c->add_option("--detections-gt", a.detections_gt,
                 "Id sidecar of the detections (default: <detections>_gt beside them)");
-  c->add_option("--pred", a.pred, "Submission (predictions.json, format of docs/metrics.md §1)")
+  c->add_option("--pred", a.pred, "Submission (predictions.json, format in eval/README.md)")
       ->required();
 }
 
@@ -75,7 +75,7 @@ void add_eval(CLI::App& app) {
   CLI::App* c = app.add_subcommand(
       "eval", "Score a submission against a dataset (cameras, subjects, association, CSRD-R)");
   c->footer(
-      "Metrics (docs/metrics.md): camera registration Cam.Pos/Ori (Avg, @0.5/1/1.5 m, "
+      "Metrics (eval/README.md): camera registration Cam.Pos/Ori (Avg, @0.5/1/1.5 m, "
       "@5/10/15 deg, coverage),\nsubject registration under the `id` protocol (the paper's) "
       "and the strict `match` protocol\n(Hungarian, 2 m gate, precision/recall/F1, MODA), "
       "association Precision/Recall/F1 (frame mean\nand pooled), CSRD-R geometric similarity. "
