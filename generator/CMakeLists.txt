@@ -1,7 +1,12 @@
 add_library(csrd_generator
   city_layout.cpp
   city_meshes.cpp
+  detections_import.cpp
+  detector_model.cpp
   embree_scene.cpp
+  export_coco.cpp
+  export_csrd.cpp
+  export_wildtrack.cpp
   image_io.cpp
   mesh_builder.cpp
   renderer.cpp
@@ -12,6 +17,8 @@ add_library(csrd_generator
 target_link_libraries(csrd_generator
   PUBLIC csrd_core embree
   PRIVATE TBB::tbb OpenImageIO::OpenImageIO)
+# export_wildtrack writes OpenCV FileStorage XML; PUBLIC so tests can read it back.
+target_link_libraries(csrd_generator PUBLIC ${OpenCV_LIBS})
 
 # Renderer benchmark (Google Benchmark); built when the library is there, never run by ctest.
 find_package(benchmark QUIET)

@@ -1,0 +1,106 @@
+// csrd detect: detections (no ids) + the id sidecar, from the simulated detector model
+// or from a real detector's output (--from).
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "cli/command_registry.h"
+#include "core/dataset_manifest.h"
+#include "core/detections.h"
+#include "core/error.h"
+#include "generator/detections_import.h"
+#include "generator/detector_model.h"
+
+namespace csrd::cli {
+namespace {
+
+struct DetectArgs {
+  std::string dataset;
+  std::string model = "pifpaf";
+  std::string out;
+  std::string from;
+  std::string split;
+  std::vector<std::string> set;
+  uint64_t seed = 0;
+  double min_iou = 0.5;
+  bool params = false;
+};
+
+void add_detect(CLI::App& app) {
+  auto args = std::make_shared<DetectArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "detect",
+      "Detections (boxes + 17 keypoints per view, no ids) and the id sidecar of a dataset");
+  cmd->add_option("--dataset", args->dataset, "Dataset folder (holding dataset.json)");
+  cmd->add_option("--model", args->model, "Simulated detector: none (ground truth), pifpaf, hard")
+      ->capture_default_str();
+  cmd->add_option("--from", args->from,
+                  "Ingest a real detector's output instead (format: docs/detections.md)");
+  cmd->add_option("--out", args->out,
+                  "Detections JSON Lines file (default <dataset>/detections_<model>.jsonl); the "
+                  "sidecar goes beside it as <name>_gt.jsonl");
+  cmd->add_option("--seed", args->seed, "Detector seed (default: the dataset's seed)");
+  cmd->add_option("--set", args->set,
+                  "Override a model parameter, e.g. --set sigma_height_frac=0.02 (repeatable)");
+  cmd->add_option("--split", args->split, "Only frames of this split (train or test)");
+  cmd->add_option("--min-iou", args->min_iou,
+                  "--from: least box IoU of a detection matched to a subject")
+      ->capture_default_str();
+  cmd->add_flag("--params", args->params,
+                "Print every model parameter with its value per model (Markdown) and exit");
+  cmd->callback([args, cmd] {
+    if (args->params) {
+      std::cout << detector_params_markdown();
+      return;
+    }
+    if (args->dataset.empty()) throw InputError("command line", "--dataset", "required");
+    const std::filesystem::path root = args->dataset;
+    const DatasetManifest manifest = read_dataset_manifest(root);
+    std::optional<std::string> split;
+    if (!args->split.empty()) split = args->split;
+    // Everything is read and checked before anything is written.
+    const std::vector<FrameAnnotation> frames = read_dataset_frames(root, manifest, split);
+    DetectionSet detections;
+    DetectionIdSet ids;
+    DetectionStats stats;
+    std::string what;
+    if (!args->from.empty()) {
+      if (cmd->count("--model") || !args->set.empty())
+        throw InputError("command line", "--from",
+                         "--from ingests a file; --model and --set do not apply");
+      ImportResult r = import_detections(args->from, frames, args->min_iou);
+      detections = std::move(r.detections);
+      ids = std::move(r.ids);
+      stats = r.stats;
+      what = "imported " + std::to_string(r.images) + " images from " + args->from;
+    } else {
+      DetectorParams params = detector_params_for_model(args->model, "command line");
+      for (const auto& s : args->set) set_detector_param(params, s, "--set");
+      validate_detector_params(params, "--set");
+      const uint64_t seed = cmd->count("--seed") ? args->seed : manifest.seed;
+      for (const auto& f : frames) {
+        FrameDetectionResult r = simulate_frame_detections(f, params, seed);
+        stats.add(r);
+        ids.frames.emplace(f.frame, std::move(r.ids));
+        detections.frames.emplace(f.frame, std::move(r.detections));
+      }
+      what = "model " + args->model + ", seed " + std::to_string(seed);
+    }
+    const std::filesystem::path out =
+        args->out.empty()
+            ? root / ("detections_" + (args->from.empty() ? args->model : std::string("from")) +
+                      ".jsonl")
+            : std::filesystem::path(args->out);
+    const std::filesystem::path ids_path = default_detection_ids_path(out);
+    if (!out.parent_path().empty()) std::filesystem::create_directories(out.parent_path());
+    write_detections_jsonl(out, detections);
+    write_detection_ids_jsonl(ids_path, ids);
+    std::printf("csrd detect: %s -> %s (ids: %s)\n%s", what.c_str(), out.string().c_str(),
+                ids_path.string().c_str(), stats.summary().c_str());
+  });
+}
+
+const RegisterCommands registration([](CLI::App& app) { add_detect(app); });
+
+}  // namespace
+}  // namespace csrd::cli
