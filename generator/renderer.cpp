@@ -2,6 +2,7 @@
 
 #include <tbb/blocked_range2d.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <array>
@@ -128,13 +129,29 @@ void basis(const Vec3f& n, Vec3f& b1, Vec3f& b2) {
 }
 
 // Cosine-weighted direction around n; k of count strata in azimuth.
+// cos/sin of 1024 azimuths: sky-occlusion directions do not need finer azimuths, and
+// libm's sincos was a visible share of the shading time.
+struct AzimuthTable {
+  static constexpr int kSize = 1024;
+  std::array<float, kSize> c, s;
+  AzimuthTable() {
+    for (int i = 0; i < kSize; ++i) {
+      const double phi = 2.0 * kPi * (i + 0.5) / kSize;
+      c[i] = static_cast<float>(std::cos(phi));
+      s[i] = static_cast<float>(std::sin(phi));
+    }
+  }
+};
+
 Vec3f cosine_direction(const Vec3f& n, int k, int count, PixelRng& rng) {
+  static const AzimuthTable table;
   Vec3f b1, b2;
   basis(n, b1, b2);
-  const float phi = 2.0f * static_cast<float>(kPi) * (k + rng.next()) / count;
+  const int a = std::min(AzimuthTable::kSize - 1,
+                         static_cast<int>((k + rng.next()) / count * AzimuthTable::kSize));
   const float r2 = rng.next();
   const float r = std::sqrt(r2);
-  return (r * std::cos(phi)) * b1 + (r * std::sin(phi)) * b2 + std::sqrt(1.0f - r2) * n;
+  return (r * table.c[a]) * b1 + (r * table.s[a]) * b2 + std::sqrt(1.0f - r2) * n;
 }
 
 struct RayRec {
@@ -304,77 +321,90 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
   const SunSky sky = make_sun_sky(env);
   const Vec3f to_sun = sky.to_sun;
   const RTCScene handle = scene.handle();
-  std::vector<CentreHit> centre(n_pixels);
+  // The centre hits of the last image, kept per calling thread: allocating and
+  // zeroing ~40 MB per image cost more than tracing it. Pass 1 overwrites every entry.
+  thread_local std::vector<CentreHit> centre_buffer;
+  if (settings.shade && centre_buffer.size() < n_pixels) centre_buffer.resize(n_pixels);
+  CentreHit* const centre = centre_buffer.data();
   std::atomic<uint64_t> ray_count{0};
   const int tiles_x = num_tiles(W), tiles_y = num_tiles(H);
 
   // Pass 1: centre rays (ids, depth) and their sun shadow rays.
-  tbb::parallel_for(tbb::blocked_range2d<int>(0, tiles_y, 0, tiles_x), [&](const auto& r) {
-    uint64_t count = 0;
-    for (int ty = r.rows().begin(); ty < r.rows().end(); ++ty)
-      for (int tx = r.cols().begin(); tx < r.cols().end(); ++tx)
-        for (int by = ty * kTile; by < std::min(H, (ty + 1) * kTile); by += 4)
-          for (int bx = tx * kTile; bx < std::min(W, (tx + 1) * kTile); bx += 4) {
-            RTCRayHit16 rh;
-            bool on[16];
-            trace_centre_block(handle, rays, bx, by, W, H, 0xFFFFFFFFu, rh, on);
-            RTCRay16 shadow;
-            alignas(64) int shadow_valid[16];
-            int n_shadow = 0;
-            for (int i = 0; i < 16; ++i) {
-              shadow_valid[i] = 0;
-              if (!on[i]) continue;
-              ++count;
-              const size_t pix = static_cast<size_t>(by + (i >> 2)) * W + bx + (i & 3);
-              CentreHit& c = centre[pix];
-              if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
-              const Vec3f d(rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]);
-              c.t = rh.ray.tfar[i];
-              c.inst = rh.hit.instID[0][i];
-              c.geom = rh.hit.geomID[i];
-              c.prim = rh.hit.primID[i];
-              c.u = rh.hit.u[i];
-              c.v = rh.hit.v[i];
-              c.p = rays.origin + c.t * d;
-              c.ng = facing_normal(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i], d);
-              uint16_t material = 0;
-              material_of(scene.mesh_of(c.inst, c.geom), c.prim, &material);
-              c.key = key_of(c.inst, c.geom, material);
-              out.depth[pix] = c.t;
-              out.ids[pix] = static_cast<uint16_t>(scene.subject_of(c.inst, c.geom));
-              if (!settings.shade || c.ng.dot(to_sun) <= 0.0f) continue;
-              const Vec3f o = c.p + offset_for(c.t) * c.ng;
-              shadow_valid[i] = -1;
-              shadow.org_x[i] = o.x();
-              shadow.org_y[i] = o.y();
-              shadow.org_z[i] = o.z();
-              ++n_shadow;
+  // isolate: while waiting, this thread must not pick up another render_view of an
+  // outer parallel loop (it would share the thread-local centre buffer).
+  tbb::this_task_arena::isolate([&] {
+    tbb::parallel_for(tbb::blocked_range2d<int>(0, tiles_y, 0, tiles_x), [&](const auto& r) {
+      uint64_t count = 0;
+      for (int ty = r.rows().begin(); ty < r.rows().end(); ++ty)
+        for (int tx = r.cols().begin(); tx < r.cols().end(); ++tx)
+          for (int by = ty * kTile; by < std::min(H, (ty + 1) * kTile); by += 4)
+            for (int bx = tx * kTile; bx < std::min(W, (tx + 1) * kTile); bx += 4) {
+              RTCRayHit16 rh;
+              bool on[16];
+              trace_centre_block(handle, rays, bx, by, W, H, 0xFFFFFFFFu, rh, on);
+              RTCRay16 shadow;
+              alignas(64) int shadow_valid[16];
+              int n_shadow = 0;
+              for (int i = 0; i < 16; ++i) {
+                shadow_valid[i] = 0;
+                if (!on[i]) continue;
+                ++count;
+                const size_t pix = static_cast<size_t>(by + (i >> 2)) * W + bx + (i & 3);
+                if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) {
+                  if (settings.shade) centre[pix] = CentreHit();
+                  continue;
+                }
+                CentreHit scratch_hit;
+                CentreHit& c = settings.shade ? centre[pix] : scratch_hit;
+                const Vec3f d(rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]);
+                c.t = rh.ray.tfar[i];
+                c.inst = rh.hit.instID[0][i];
+                c.geom = rh.hit.geomID[i];
+                c.prim = rh.hit.primID[i];
+                c.u = rh.hit.u[i];
+                c.v = rh.hit.v[i];
+                c.p = rays.origin + c.t * d;
+                c.ng = facing_normal(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i], d);
+                uint16_t material = 0;
+                material_of(scene.mesh_of(c.inst, c.geom), c.prim, &material);
+                c.key = key_of(c.inst, c.geom, material);
+                c.sun = 0;
+                out.depth[pix] = c.t;
+                out.ids[pix] = static_cast<uint16_t>(scene.subject_of(c.inst, c.geom));
+                if (!settings.shade || c.ng.dot(to_sun) <= 0.0f) continue;
+                const Vec3f o = c.p + offset_for(c.t) * c.ng;
+                shadow_valid[i] = -1;
+                shadow.org_x[i] = o.x();
+                shadow.org_y[i] = o.y();
+                shadow.org_z[i] = o.z();
+                ++n_shadow;
+              }
+              if (n_shadow == 0) continue;
+              for (int i = 0; i < 16; ++i) {
+                shadow.dir_x[i] = to_sun.x();
+                shadow.dir_y[i] = to_sun.y();
+                shadow.dir_z[i] = to_sun.z();
+                shadow.tnear[i] = 0.0f;
+                shadow.tfar[i] = kInf;
+                shadow.time[i] = 0.0f;
+                shadow.mask[i] = 0xFFFFFFFFu;
+                shadow.id[i] = i;
+                shadow.flags[i] = 0;
+                if (!shadow_valid[i]) shadow.org_x[i] = shadow.org_y[i] = shadow.org_z[i] = 0.0f;
+              }
+              RTCIntersectContext context;
+              // Incoherent on purpose: rtcOccluded16 with the COHERENT flag through the
+              // city instance never returns (Embree 3.13.5); intersect16 is fine.
+              init_context(context, false);
+              rtcOccluded16(shadow_valid, handle, &context, &shadow);
+              count += n_shadow;
+              for (int i = 0; i < 16; ++i)
+                if (shadow_valid[i])
+                  centre[static_cast<size_t>(by + (i >> 2)) * W + bx + (i & 3)].sun =
+                      shadow.tfar[i] >= 0.0f;
             }
-            if (n_shadow == 0) continue;
-            for (int i = 0; i < 16; ++i) {
-              shadow.dir_x[i] = to_sun.x();
-              shadow.dir_y[i] = to_sun.y();
-              shadow.dir_z[i] = to_sun.z();
-              shadow.tnear[i] = 0.0f;
-              shadow.tfar[i] = kInf;
-              shadow.time[i] = 0.0f;
-              shadow.mask[i] = 0xFFFFFFFFu;
-              shadow.id[i] = i;
-              shadow.flags[i] = 0;
-              if (!shadow_valid[i]) shadow.org_x[i] = shadow.org_y[i] = shadow.org_z[i] = 0.0f;
-            }
-            RTCIntersectContext context;
-            // Incoherent on purpose: rtcOccluded16 with the COHERENT flag through the
-            // city instance never returns (Embree 3.13.5); intersect16 is fine.
-            init_context(context, false);
-            rtcOccluded16(shadow_valid, handle, &context, &shadow);
-            count += n_shadow;
-            for (int i = 0; i < 16; ++i)
-              if (shadow_valid[i])
-                centre[static_cast<size_t>(by + (i >> 2)) * W + bx + (i & 3)].sun =
-                    shadow.tfar[i] >= 0.0f;
-          }
-    ray_count += count;
+      ray_count += count;
+    });
   });
   check_embree("tracing primary rays");
   if (!settings.shade) {
@@ -390,207 +420,210 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
   const float pixel_angle = static_cast<float>(1.0 / camera.K(0, 0));
   const uint64_t image_key = hash_keys({pixel_seed, kRenderStream});
 
-  tbb::parallel_for(tbb::blocked_range2d<int>(0, tiles_y, 0, tiles_x), [&](const auto& r) {
-    thread_local TileScratch scratch;
-    uint64_t count = 0;
-    for (int ty = r.rows().begin(); ty < r.rows().end(); ++ty)
-      for (int tx = r.cols().begin(); tx < r.cols().end(); ++tx) {
-        const int x0 = tx * kTile, y0 = ty * kTile;
-        const int x1 = std::min(W, x0 + kTile), y1 = std::min(H, y0 + kTile);
-        std::array<uint8_t, kTilePixels> edge{};
-        std::array<int, kTilePixels> first{}, n_samples{};
-        auto& samples = scratch.samples;
-        auto& primary = scratch.primary;
-        auto& shadow = scratch.shadow;
-        auto& skyr = scratch.sky;
-        samples.clear();
-        primary.clear();
-        shadow.clear();
-        skyr.clear();
+  tbb::this_task_arena::isolate([&] {
+    tbb::parallel_for(tbb::blocked_range2d<int>(0, tiles_y, 0, tiles_x), [&](const auto& r) {
+      thread_local TileScratch scratch;
+      uint64_t count = 0;
+      for (int ty = r.rows().begin(); ty < r.rows().end(); ++ty)
+        for (int tx = r.cols().begin(); tx < r.cols().end(); ++tx) {
+          const int x0 = tx * kTile, y0 = ty * kTile;
+          const int x1 = std::min(W, x0 + kTile), y1 = std::min(H, y0 + kTile);
+          std::array<uint8_t, kTilePixels> edge{};
+          std::array<int, kTilePixels> first{}, n_samples{};
+          auto& samples = scratch.samples;
+          auto& primary = scratch.primary;
+          auto& shadow = scratch.shadow;
+          auto& skyr = scratch.sky;
+          samples.clear();
+          primary.clear();
+          shadow.clear();
+          skyr.clear();
 
-        // Edges and the samples of each pixel (centre hit, or spp new rays on edges).
-        for (int y = y0; y < y1; ++y)
-          for (int x = x0; x < x1; ++x) {
-            const int slot = (y - y0) * kTile + (x - x0);
-            const CentreHit& c = centre[static_cast<size_t>(y) * W + x];
-            bool e = false;
-            if (x > 0) e |= differs(c, centre[static_cast<size_t>(y) * W + x - 1]);
-            if (x + 1 < W) e |= differs(c, centre[static_cast<size_t>(y) * W + x + 1]);
-            if (y > 0) e |= differs(c, centre[static_cast<size_t>(y - 1) * W + x]);
-            if (y + 1 < H) e |= differs(c, centre[static_cast<size_t>(y + 1) * W + x]);
-            edge[slot] = e && spp > 1;
-            PixelRng rng(image_key, x, y);
-            first[slot] = static_cast<int>(samples.size());
-            if (!edge[slot]) {
-              Sample s;
-              s.slot = slot;
-              if (c.key == kSkyKey) {
-                s.colour = sky_radiance(sky, rays.direction(x + 0.5f, y + 0.5f));
-              } else {
-                const Vec3f d = (c.p - rays.origin).normalized();
-                const Surface surf = eval_surface(scene, c.inst, c.geom, c.prim, c.u, c.v, c.p,
-                                                  c.ng, d, c.t, pixel_angle);
-                s.hit = true;
-                s.albedo = surf.albedo;
-                s.ns = surf.ns;
-                s.t = c.t;
-                s.sun = c.sun;
-                s.sun_cos = std::max(0.0f, surf.ns.dot(to_sun));
-                const Vec3f o = c.p + offset_for(c.t) * c.ng;
-                for (int k = 0; k < sky_n; ++k)
-                  skyr.push_back({o, cosine_direction(c.ng, k, sky_n, rng), radius,
-                                  static_cast<int>(samples.size())});
-              }
-              samples.push_back(s);
-              n_samples[slot] = 1;
-              continue;
-            }
-            // Latin-hypercube stratified sub-pixel positions.
-            std::array<int, kMaxSamples> perm;
-            for (int i = 0; i < spp; ++i) perm[i] = i;
-            for (int i = spp - 1; i > 0; --i)
-              std::swap(perm[i], perm[std::min(i, static_cast<int>(rng.next() * (i + 1)))]);
-            for (int i = 0; i < spp; ++i) {
-              const float u = x + (perm[i] + rng.next()) / spp;
-              const float v = y + (i + rng.next()) / spp;
-              Sample s;
-              s.slot = slot;
-              primary.push_back(
-                  {rays.origin, rays.direction(u, v), kInf, static_cast<int>(samples.size())});
-              samples.push_back(s);
-            }
-            n_samples[slot] = spp;
-          }
-
-        // Edge samples: trace, then queue their shadow and sky rays.
-        RTCIntersectContext context;
-        init_context(context, false);
-        for (size_t base = 0; base < primary.size(); base += 16) {
-          RTCRayHit16 rh;
-          alignas(64) int valid[16];
-          for (int i = 0; i < 16; ++i) {
-            const bool on = base + i < primary.size();
-            valid[i] = on ? -1 : 0;
-            const RayRec& rr = primary[on ? base + i : base];
-            rh.ray.org_x[i] = rr.o.x();
-            rh.ray.org_y[i] = rr.o.y();
-            rh.ray.org_z[i] = rr.o.z();
-            rh.ray.dir_x[i] = rr.d.x();
-            rh.ray.dir_y[i] = rr.d.y();
-            rh.ray.dir_z[i] = rr.d.z();
-            rh.ray.tnear[i] = 0.0f;
-            rh.ray.tfar[i] = kInf;
-            rh.ray.time[i] = 0.0f;
-            rh.ray.mask[i] = 0xFFFFFFFFu;
-            rh.ray.id[i] = i;
-            rh.ray.flags[i] = 0;
-            rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-            rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
-          }
-          rtcIntersect16(valid, handle, &context, &rh);
-          for (int i = 0; i < 16 && base + i < primary.size(); ++i) {
-            const RayRec& rr = primary[base + i];
-            Sample& s = samples[rr.sample];
-            ++count;
-            if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) {
-              s.colour = sky_radiance(sky, rr.d);
-              continue;
-            }
-            s.hit = true;
-            s.t = rh.ray.tfar[i];
-            const Vec3f p = rr.o + s.t * rr.d;
-            const Vec3f ng = facing_normal(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i], rr.d);
-            const Surface surf =
-                eval_surface(scene, rh.hit.instID[0][i], rh.hit.geomID[i], rh.hit.primID[i],
-                             rh.hit.u[i], rh.hit.v[i], p, ng, rr.d, s.t, pixel_angle);
-            s.albedo = surf.albedo;
-            s.ns = surf.ns;
-            s.sun_cos = std::max(0.0f, surf.ns.dot(to_sun));
-            // Sky rays carry ng until their directions are drawn below.
-            const Vec3f o = p + offset_for(s.t) * ng;
-            if (ng.dot(to_sun) > 0.0f) shadow.push_back({o, to_sun, kInf, rr.sample});
-            for (int k = 0; k < sky_per_sub; ++k) skyr.push_back({o, ng, radius, rr.sample});
-          }
-        }
-        // Sky directions of edge samples, drawn per pixel in sample order so that the
-        // stream does not depend on how rays were batched.
-        {
-          int last_pixel_slot = -1;
-          PixelRng rng(0, 0, 0);
-          for (auto& rr : skyr) {
-            const Sample& s = samples[rr.sample];
-            if (!edge[s.slot]) continue;
-            if (s.slot != last_pixel_slot) {
-              const int x = x0 + s.slot % kTile, y = y0 + s.slot / kTile;
-              rng = PixelRng(image_key ^ 0x5ca1ab1eull, x, y);
-              last_pixel_slot = s.slot;
-            }
-            const int k = (rr.sample - first[s.slot]);
-            rr.d = cosine_direction(rr.d, k, n_samples[s.slot], rng);
-          }
-        }
-        auto& blocked = scratch.blocked;
-        blocked.resize(std::max(shadow.size(), skyr.size()));
-        occluded_batch(handle, shadow.data(), static_cast<int>(shadow.size()), blocked.data());
-        for (size_t i = 0; i < shadow.size(); ++i) samples[shadow[i].sample].sun = !blocked[i];
-        occluded_batch(handle, skyr.data(), static_cast<int>(skyr.size()), blocked.data());
-        for (size_t i = 0; i < skyr.size(); ++i) {
-          Sample& s = samples[skyr[i].sample];
-          s.ao += blocked[i] ? 0.0f : 1.0f;
-          s.ao_rays += 1;
-        }
-        count += shadow.size() + skyr.size();
-
-        // Sky occlusion of centre-shaded pixels: averaged over the 3x3 pixels of the
-        // same surface within the tile (a cheap, edge-aware denoise).
-        std::array<float, kTilePixels> ao_raw{}, ao{};
-        for (int slot = 0; slot < kTilePixels; ++slot) {
-          if (n_samples[slot] != 1) continue;
-          const Sample& s = samples[first[slot]];
-          ao_raw[slot] = s.ao_rays ? s.ao / s.ao_rays : 1.0f;
-        }
-        for (int y = y0; y < y1; ++y)
-          for (int x = x0; x < x1; ++x) {
-            const int slot = (y - y0) * kTile + (x - x0);
-            if (edge[slot] || !samples[first[slot]].hit) continue;
-            const CentreHit& c = centre[static_cast<size_t>(y) * W + x];
-            float sum = 0.0f;
-            int n = 0;
-            for (int dy = -1; dy <= 1; ++dy)
-              for (int dx = -1; dx <= 1; ++dx) {
-                const int xx = x + dx, yy = y + dy;
-                if (xx < x0 || xx >= x1 || yy < y0 || yy >= y1) continue;
-                const int s2 = (yy - y0) * kTile + (xx - x0);
-                if (edge[s2]) continue;
-                if (differs(c, centre[static_cast<size_t>(yy) * W + xx])) continue;
-                sum += ao_raw[s2];
-                ++n;
-              }
-            ao[slot] = n ? sum / n : ao_raw[slot];
-          }
-
-        // Compose.
-        for (int y = y0; y < y1; ++y)
-          for (int x = x0; x < x1; ++x) {
-            const int slot = (y - y0) * kTile + (x - x0);
-            Rgb sum = Rgb::Zero();
-            for (int k = 0; k < n_samples[slot]; ++k) {
-              const Sample& s = samples[first[slot] + k];
-              if (!s.hit) {
-                sum += s.colour;
+          // Edges and the samples of each pixel (centre hit, or spp new rays on edges).
+          for (int y = y0; y < y1; ++y)
+            for (int x = x0; x < x1; ++x) {
+              const int slot = (y - y0) * kTile + (x - x0);
+              const CentreHit& c = centre[static_cast<size_t>(y) * W + x];
+              bool e = false;
+              if (x > 0) e |= differs(c, centre[static_cast<size_t>(y) * W + x - 1]);
+              if (x + 1 < W) e |= differs(c, centre[static_cast<size_t>(y) * W + x + 1]);
+              if (y > 0) e |= differs(c, centre[static_cast<size_t>(y - 1) * W + x]);
+              if (y + 1 < H) e |= differs(c, centre[static_cast<size_t>(y + 1) * W + x]);
+              edge[slot] = e && spp > 1;
+              PixelRng rng(image_key, x, y);
+              first[slot] = static_cast<int>(samples.size());
+              if (!edge[slot]) {
+                Sample s;
+                s.slot = slot;
+                if (c.key == kSkyKey) {
+                  s.colour = sky_radiance(sky, rays.direction(x + 0.5f, y + 0.5f));
+                } else {
+                  const Vec3f d = (c.p - rays.origin).normalized();
+                  const Surface surf = eval_surface(scene, c.inst, c.geom, c.prim, c.u, c.v, c.p,
+                                                    c.ng, d, c.t, pixel_angle);
+                  s.hit = true;
+                  s.albedo = surf.albedo;
+                  s.ns = surf.ns;
+                  s.t = c.t;
+                  s.sun = c.sun;
+                  s.sun_cos = std::max(0.0f, surf.ns.dot(to_sun));
+                  const Vec3f o = c.p + offset_for(c.t) * c.ng;
+                  for (int k = 0; k < sky_n; ++k)
+                    skyr.push_back({o, cosine_direction(c.ng, k, sky_n, rng), radius,
+                                    static_cast<int>(samples.size())});
+                }
+                samples.push_back(s);
+                n_samples[slot] = 1;
                 continue;
               }
-              const float a = edge[slot] ? (s.ao_rays ? s.ao / s.ao_rays : 1.0f) : ao[slot];
-              const Rgb light = (s.sun ? s.sun_cos : 0.0f) * sky.sun_irradiance +
-                                a * hemisphere_irradiance(sky, s.ns);
-              sum += apply_haze(sky, s.albedo.cwiseProduct(light), s.t);
+              // Latin-hypercube stratified sub-pixel positions.
+              std::array<int, kMaxSamples> perm;
+              for (int i = 0; i < spp; ++i) perm[i] = i;
+              for (int i = spp - 1; i > 0; --i)
+                std::swap(perm[i], perm[std::min(i, static_cast<int>(rng.next() * (i + 1)))]);
+              for (int i = 0; i < spp; ++i) {
+                const float u = x + (perm[i] + rng.next()) / spp;
+                const float v = y + (i + rng.next()) / spp;
+                Sample s;
+                s.slot = slot;
+                primary.push_back(
+                    {rays.origin, rays.direction(u, v), kInf, static_cast<int>(samples.size())});
+                samples.push_back(s);
+              }
+              n_samples[slot] = spp;
             }
-            sum /= static_cast<float>(n_samples[slot]);
-            uint8_t* px = &out.rgb[3 * (static_cast<size_t>(y) * W + x)];
-            for (int ch = 0; ch < 3; ++ch) px[ch] = linear_to_srgb8(sum[ch]);
+
+          // Edge samples: trace, then queue their shadow and sky rays.
+          RTCIntersectContext context;
+          init_context(context, false);
+          for (size_t base = 0; base < primary.size(); base += 16) {
+            RTCRayHit16 rh;
+            alignas(64) int valid[16];
+            for (int i = 0; i < 16; ++i) {
+              const bool on = base + i < primary.size();
+              valid[i] = on ? -1 : 0;
+              const RayRec& rr = primary[on ? base + i : base];
+              rh.ray.org_x[i] = rr.o.x();
+              rh.ray.org_y[i] = rr.o.y();
+              rh.ray.org_z[i] = rr.o.z();
+              rh.ray.dir_x[i] = rr.d.x();
+              rh.ray.dir_y[i] = rr.d.y();
+              rh.ray.dir_z[i] = rr.d.z();
+              rh.ray.tnear[i] = 0.0f;
+              rh.ray.tfar[i] = kInf;
+              rh.ray.time[i] = 0.0f;
+              rh.ray.mask[i] = 0xFFFFFFFFu;
+              rh.ray.id[i] = i;
+              rh.ray.flags[i] = 0;
+              rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+              rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+            }
+            rtcIntersect16(valid, handle, &context, &rh);
+            for (int i = 0; i < 16 && base + i < primary.size(); ++i) {
+              const RayRec& rr = primary[base + i];
+              Sample& s = samples[rr.sample];
+              ++count;
+              if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) {
+                s.colour = sky_radiance(sky, rr.d);
+                continue;
+              }
+              s.hit = true;
+              s.t = rh.ray.tfar[i];
+              const Vec3f p = rr.o + s.t * rr.d;
+              const Vec3f ng = facing_normal(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i], rr.d);
+              const Surface surf =
+                  eval_surface(scene, rh.hit.instID[0][i], rh.hit.geomID[i], rh.hit.primID[i],
+                               rh.hit.u[i], rh.hit.v[i], p, ng, rr.d, s.t, pixel_angle);
+              s.albedo = surf.albedo;
+              s.ns = surf.ns;
+              s.sun_cos = std::max(0.0f, surf.ns.dot(to_sun));
+              // Sky rays carry ng until their directions are drawn below.
+              const Vec3f o = p + offset_for(s.t) * ng;
+              if (ng.dot(to_sun) > 0.0f) shadow.push_back({o, to_sun, kInf, rr.sample});
+              for (int k = 0; k < sky_per_sub; ++k) skyr.push_back({o, ng, radius, rr.sample});
+            }
           }
-      }
-    ray_count += count;
+          // Sky directions of edge samples, drawn per pixel in sample order so that the
+          // stream does not depend on how rays were batched.
+          {
+            int last_pixel_slot = -1;
+            PixelRng rng(0, 0, 0);
+            for (auto& rr : skyr) {
+              const Sample& s = samples[rr.sample];
+              if (!edge[s.slot]) continue;
+              if (s.slot != last_pixel_slot) {
+                const int x = x0 + s.slot % kTile, y = y0 + s.slot / kTile;
+                rng = PixelRng(image_key ^ 0x5ca1ab1eull, x, y);
+                last_pixel_slot = s.slot;
+              }
+              const int k = (rr.sample - first[s.slot]);
+              rr.d = cosine_direction(rr.d, k, n_samples[s.slot], rng);
+            }
+          }
+          auto& blocked = scratch.blocked;
+          blocked.resize(std::max(shadow.size(), skyr.size()));
+          occluded_batch(handle, shadow.data(), static_cast<int>(shadow.size()), blocked.data());
+          for (size_t i = 0; i < shadow.size(); ++i) samples[shadow[i].sample].sun = !blocked[i];
+          occluded_batch(handle, skyr.data(), static_cast<int>(skyr.size()), blocked.data());
+          for (size_t i = 0; i < skyr.size(); ++i) {
+            Sample& s = samples[skyr[i].sample];
+            s.ao += blocked[i] ? 0.0f : 1.0f;
+            s.ao_rays += 1;
+          }
+          count += shadow.size() + skyr.size();
+
+          // Sky occlusion of centre-shaded pixels: averaged over the 3x3 pixels of the
+          // same surface within the tile (a cheap, edge-aware denoise).
+          std::array<float, kTilePixels> ao_raw{}, ao{};
+          for (int slot = 0; slot < kTilePixels; ++slot) {
+            if (n_samples[slot] != 1) continue;
+            const Sample& s = samples[first[slot]];
+            ao_raw[slot] = s.ao_rays ? s.ao / s.ao_rays : 1.0f;
+          }
+          for (int y = y0; y < y1; ++y)
+            for (int x = x0; x < x1; ++x) {
+              const int slot = (y - y0) * kTile + (x - x0);
+              if (edge[slot] || !samples[first[slot]].hit) continue;
+              const CentreHit& c = centre[static_cast<size_t>(y) * W + x];
+              float sum = 0.0f;
+              int n = 0;
+              for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                  const int xx = x + dx, yy = y + dy;
+                  if (xx < x0 || xx >= x1 || yy < y0 || yy >= y1) continue;
+                  const int s2 = (yy - y0) * kTile + (xx - x0);
+                  if (edge[s2]) continue;
+                  // Non-edge neighbours with the same key lie on the same surface.
+                  if (centre[static_cast<size_t>(yy) * W + xx].key != c.key) continue;
+                  sum += ao_raw[s2];
+                  ++n;
+                }
+              ao[slot] = n ? sum / n : ao_raw[slot];
+            }
+
+          // Compose.
+          for (int y = y0; y < y1; ++y)
+            for (int x = x0; x < x1; ++x) {
+              const int slot = (y - y0) * kTile + (x - x0);
+              Rgb sum = Rgb::Zero();
+              for (int k = 0; k < n_samples[slot]; ++k) {
+                const Sample& s = samples[first[slot] + k];
+                if (!s.hit) {
+                  sum += s.colour;
+                  continue;
+                }
+                const float a = edge[slot] ? (s.ao_rays ? s.ao / s.ao_rays : 1.0f) : ao[slot];
+                const Rgb light = (s.sun ? s.sun_cos : 0.0f) * sky.sun_irradiance +
+                                  a * hemisphere_irradiance(sky, s.ns);
+                sum += apply_haze(sky, s.albedo.cwiseProduct(light), s.t);
+              }
+              sum /= static_cast<float>(n_samples[slot]);
+              uint8_t* px = &out.rgb[3 * (static_cast<size_t>(y) * W + x)];
+              for (int ch = 0; ch < 3; ++ch) px[ch] = linear_to_srgb8(sum[ch]);
+            }
+        }
+      ray_count += count;
+    });
   });
   check_embree("shading");
   out.rays_traced = ray_count;

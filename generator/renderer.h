@@ -24,7 +24,7 @@ namespace csrd {
 struct RenderSettings {
   int samples_per_pixel = 4;  // stratified anti-aliasing samples on edges, RGB only (1..64)
   bool shade = true;          // false: ids + depth only (rgb stays empty)
-  int sky_samples = 3;        // sky-occlusion rays per shaded pixel (filtered over 3x3 pixels)
+  int sky_samples = 2;        // sky-occlusion rays per shaded pixel (filtered over 3x3 pixels)
   float sky_occlusion_radius_m = 3.0f;  // beyond this an occluder does not darken sky light
 };
 

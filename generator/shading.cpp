@@ -181,7 +181,7 @@ SunSky make_sun_sky(const Environment& env) {
   const double airmass = 1.0 / (std::sin(el) + 0.50572 * std::pow(el_deg + 6.07995, -1.6364));
   const double tau[3] = {0.05, 0.11, 0.24};
   for (int c = 0; c < 3; ++c)
-    sky.sun_irradiance[c] = static_cast<float>(1.15 * std::exp(-tau[c] * (airmass - 1.0)));
+    sky.sun_irradiance[c] = static_cast<float>(1.0 * std::exp(-tau[c] * (airmass - 1.0)));
   const float day = static_cast<float>(0.55 + 0.45 * std::sin(el));
   const Rgb warm = sky.sun_irradiance / sky.sun_irradiance.maxCoeff();
   sky.sky_zenith = Rgb(0.13f, 0.27f, 0.62f) * day;

@@ -4,6 +4,7 @@
 // rates is printed at the end of the run.
 //
 //   render_bench [--benchmark_min_time=2] [--width=1024 --height=768 --spp=4]
+//   render_bench --write-images=/tmp/render_   (writes fpv1..5.png and top.png)
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -23,6 +24,7 @@
 #include "generator/city_layout.h"
 #include "generator/city_meshes.h"
 #include "generator/embree_scene.h"
+#include "generator/image_io.h"
 #include "generator/mesh_builder.h"
 #include "generator/renderer.h"
 #include "generator/scene_config.h"
@@ -217,9 +219,42 @@ void BM_BareEmbreePrimary(benchmark::State& state) {
 }  // namespace
 }  // namespace csrd
 
+namespace csrd {
+namespace {
+// Writes every bench camera's image and a top view (straight down from 31 m, image
+// x = world +x, image up = world +y) as PNG, for looking at them.
+void write_images(const std::string& prefix) {
+  const BenchScene& s = bench_scene();
+  RenderSettings settings;
+  settings.samples_per_pixel = g_spp;
+  std::vector<PinholeCamera> cams = s.cameras;
+  PinholeCamera top;
+  top.width = g_width;
+  top.height = g_height;
+  top.K = intrinsics_from_sensor(g_width, g_height, 5.7, 7.2, 5.4);
+  Mat3 world_from_cam;
+  world_from_cam.col(0) = Vec3::UnitX();   // image x = world +x
+  world_from_cam.col(1) = -Vec3::UnitY();  // image down = world -y
+  world_from_cam.col(2) = -Vec3::UnitZ();  // looking down
+  Rigid3 wfc = Rigid3::Identity();
+  wfc.linear() = world_from_cam;
+  wfc.translation() = Vec3(0, 0, 31.0);
+  top.cam_from_world = wfc.inverse();
+  cams.push_back(top);
+  for (size_t k = 0; k < cams.size(); ++k) {
+    const RenderedView v = render_view(*s.scene, cams[k], s.env, settings, k);
+    const std::string name = k + 1 == cams.size() ? "top" : "fpv" + std::to_string(k + 1);
+    write_rgb_image(prefix + name + ".png", v.width, v.height, v.rgb, 92);
+    std::printf("wrote %s%s.png\n", prefix.c_str(), name.c_str());
+  }
+}
+}  // namespace
+}  // namespace csrd
+
 int main(int argc, char** argv) {
   using namespace csrd;
   std::vector<char*> args;
+  std::string image_prefix;
   for (int i = 0; i < argc; ++i) {
     if (std::strncmp(argv[i], "--width=", 8) == 0)
       g_width = std::atoi(argv[i] + 8);
@@ -227,8 +262,14 @@ int main(int argc, char** argv) {
       g_height = std::atoi(argv[i] + 9);
     else if (std::strncmp(argv[i], "--spp=", 6) == 0)
       g_spp = std::atoi(argv[i] + 6);
+    else if (std::strncmp(argv[i], "--write-images=", 15) == 0)
+      image_prefix = argv[i] + 15;
     else
       args.push_back(argv[i]);
+  }
+  if (!image_prefix.empty()) {
+    write_images(image_prefix);
+    return 0;
   }
   int n = static_cast<int>(args.size());
   benchmark::RegisterBenchmark("BareEmbreePrimary", BM_BareEmbreePrimary)
