@@ -58,7 +58,7 @@ bool surface_visible(const FrameScene& scene, const PinholeCamera& camera, const
 }  // namespace
 
 ViewAnnotation annotate_view(const FrameScene& scene, const CameraAnnotation& cam,
-                             const std::vector<PersonJoints>& people) {
+                             const std::vector<PersonJoints>& people, ListingRule rule) {
   ViewAnnotation view;
   view.view = cam.view;
   const PinholeCamera& camera = cam.camera;
@@ -67,7 +67,7 @@ ViewAnnotation annotate_view(const FrameScene& scene, const CameraAnnotation& ca
     if (geom.subject_id == cam.wearer_id) continue;  // a head camera does not see its wearer
     Box full;
     if (!projected_box(geom.mesh, camera, full) || !box_meets_image(full, camera)) continue;
-    if (!surface_visible(scene, camera, geom.mesh)) continue;
+    if (rule == ListingRule::kSampledSurface && !surface_visible(scene, camera, geom.mesh)) continue;
     ViewSubjectAnnotation a;
     a.id = geom.subject_id;
     a.bbox_full = full;

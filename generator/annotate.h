@@ -33,11 +33,16 @@ inline double visibility_ray_end_m(double joint_distance_m, double surface_depth
 int joint_visibility(const FrameScene& scene, const PinholeCamera& camera, const Vec3& joint_world,
                      double surface_depth_m);
 
-// `people[k]` describes scene.people()[k]. Lists every subject that is in front of the
-// camera and whose surface is visible at one of its sampled vertices; the renderer's
-// id buffer later refines this to exact pixels (apply_id_buffer).
+// Which subjects a view lists before (or without) an id buffer.
+enum class ListingRule {
+  kSampledSurface,  // some sampled vertex of the posed mesh is visible (no images)
+  kAllInView,       // every subject whose box meets the image; the id buffer decides later
+};
+
+// `people[k]` describes scene.people()[k]. With kAllInView, the renderer's id buffer
+// (apply_id_buffer) then keeps exactly the subjects with at least one pixel.
 ViewAnnotation annotate_view(const FrameScene& scene, const CameraAnnotation& camera,
-                             const std::vector<PersonJoints>& people);
+                             const std::vector<PersonJoints>& people, ListingRule rule);
 TopViewAnnotation annotate_top_view(const FrameScene& scene, const PinholeCamera& top_camera);
 
 // Box of a world-frame mesh's vertices in front of the camera; false if none is.

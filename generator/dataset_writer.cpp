@@ -102,7 +102,7 @@ GenerateSummary generate_dataset(const SceneConfig& config, const GenerateOption
   int done = 0;
   tbb::parallel_for(0, count, [&](int i) {
     const int frame = first + i;
-    BuiltFrame built = builder.build(frame);
+    BuiltFrame built = builder.build(frame, options.images ? ListingRule::kAllInView : ListingRule::kSampledSurface);
     FrameResult& r = results[i];
     r.manifest.frame = frame;
     r.manifest.split = built.annotation.split;

@@ -101,7 +101,9 @@ std::vector<PlacedPerson> FrameBuilder::place_people(int frame, Rng& rng, const 
     p.is_camera_wearer = i < c.camera_wearers;
     p.view = i < c.views ? i + 1 : 0;
     p.identity = rng.uniform_int(0, c.identities - 1);
-    const Appearance look = appearance_.appearance(p.identity);
+    Appearance look = appearance_.appearance(p.identity);
+    // A head camera's strap replaces a cap, whose peak would sit in the camera's view.
+    if (p.is_camera_wearer) look.has_hat = false;
     // The identity fixes the body; the config's height range rescales it.
     const double t = std::clamp((look.height_m - 1.50) / 0.45, 0.0, 1.0);
     p.shape.height_m = c.height_min_m + t * (c.height_max_m - c.height_min_m);
@@ -166,7 +168,7 @@ std::vector<PlacedPerson> FrameBuilder::place_people(int frame, Rng& rng, const 
   return people;
 }
 
-BuiltFrame FrameBuilder::build(int frame) const {
+BuiltFrame FrameBuilder::build(int frame, ListingRule rule) const {
   const SceneConfig& c = config_;
   Rng rng = Rng::stream({c.seed, kFrameStream, static_cast<uint64_t>(frame)});
   BuiltFrame out;
@@ -223,7 +225,7 @@ BuiltFrame FrameBuilder::build(int frame) const {
   std::vector<PersonJoints> joints;
   for (size_t k = 0; k < out.people.size(); ++k)
     joints.push_back({out.people[k].id, ann.subjects[k].joints_world, out.people[k].posed.joint_surface_depth_m});
-  for (const auto& cam : ann.cameras) ann.views.push_back(annotate_view(*out.scene, cam, joints));
+  for (const auto& cam : ann.cameras) ann.views.push_back(annotate_view(*out.scene, cam, joints, rule));
   ann.top = annotate_top_view(*out.scene, top_view_camera(c));
   return out;
 }

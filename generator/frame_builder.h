@@ -12,6 +12,7 @@
 #include "assets/posed_human.h"
 #include "core/annotation.h"
 #include "core/rng.h"
+#include "generator/annotate.h"
 #include "generator/city_layout.h"
 #include "generator/embree_scene.h"
 #include "generator/scene_config.h"
@@ -50,8 +51,9 @@ class FrameBuilder {
   explicit FrameBuilder(SceneConfig config);
 
   const SceneConfig& config() const { return config_; }
-  // Pure function of (config, frame); thread-safe.
-  BuiltFrame build(int frame) const;
+  // Pure function of (config, frame, rule); thread-safe. Use kAllInView when the views
+  // will be rendered and their id buffers applied.
+  BuiltFrame build(int frame, ListingRule rule = ListingRule::kSampledSurface) const;
   std::shared_ptr<const CityEntry> city(int layout_index) const;
 
   // The people of a frame without scene or annotations (used by build and tests).

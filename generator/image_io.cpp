@@ -112,6 +112,9 @@ void write_depth_exr(const fs::path& path, int width, int height, const std::vec
   OIIO::ImageSpec spec(width, height, 1, OIIO::TypeDesc::FLOAT);
   spec.channelnames = {"Y"};  // what single-channel readers (OpenCV, OIIO) expect
   spec.attribute("compression", "zip");
+  // OpenImageIO stamps EXR files with the current time unless DateTime is set; a fixed
+  // value keeps the bytes a pure function of the pixels.
+  spec.attribute("DateTime", "1970:01:01 00:00:00");
   write_atomic(path, spec, OIIO::TypeDesc::FLOAT, depth.data());
 }
 
