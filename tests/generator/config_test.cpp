@@ -127,3 +127,16 @@ TEST(SceneConfig, EveryFieldIsDocumented) {
 
 }  // namespace
 }  // namespace csrd
+
+namespace csrd {
+namespace {
+
+TEST(SceneConfig, ScenesReadmeHoldsTheCurrentFieldTable) {
+  // scenes/README.md is regenerated with `csrd presets --fields`; this keeps it current.
+  const std::string readme = read_file_bytes(data_dir() / "scenes" / "README.md");
+  EXPECT_NE(readme.find(config_schema_markdown()), std::string::npos)
+      << "scenes/README.md is stale: rerun `csrd presets --fields` and paste its table";
+}
+
+}  // namespace
+}  // namespace csrd
