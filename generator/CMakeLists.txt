@@ -1,12 +1,15 @@
 add_library(csrd_generator
+  annotate.cpp
   city_layout.cpp
   city_meshes.cpp
+  dataset_writer.cpp
   detections_import.cpp
   detector_model.cpp
   embree_scene.cpp
   export_coco.cpp
   export_csrd.cpp
   export_wildtrack.cpp
+  frame_builder.cpp
   image_io.cpp
   mesh_builder.cpp
   renderer.cpp
@@ -15,7 +18,7 @@ add_library(csrd_generator
   visible_boxes.cpp
 )
 target_link_libraries(csrd_generator
-  PUBLIC csrd_core embree
+  PUBLIC csrd_core csrd_assets embree
   PRIVATE TBB::tbb OpenImageIO::OpenImageIO)
 # export_wildtrack writes OpenCV FileStorage XML; PUBLIC so tests can read it back.
 target_link_libraries(csrd_generator PUBLIC ${OpenCV_LIBS})
