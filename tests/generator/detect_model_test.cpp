@@ -1,0 +1,231 @@
+// Detector model: determinism, `none` = ground truth, pifpaf noise statistics, sidecar ids.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "core/error.h"
+#include "core/json_io.h"
+#include "generator/dataset_writer.h"
+#include "generator/detector_model.h"
+
+namespace csrd {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A 6-frame csrd5 dataset (annotations only), generated once and shared by the test
+// processes of this binary: generated into a private folder, then renamed into place.
+const fs::path& small_dataset() {
+  static const fs::path path = [] {
+    ConfigRequest r;
+    r.preset = "csrd5";
+    r.frames = 6;
+    const SceneConfig config = resolve_config(r);
+    const fs::path final_dir =
+        fs::temp_directory_path() / ("csrd_export_tests_" + dataset_id(config, false));
+    if (fs::exists(final_dir / "dataset.json")) return final_dir;
+    const fs::path tmp = final_dir.string() + ".tmp" + std::to_string(::getpid());
+    fs::remove_all(tmp);
+    GenerateOptions options;
+    options.out = tmp;
+    options.images = false;
+    generate_dataset(config, options);
+    std::error_code ec;
+    fs::rename(tmp, final_dir, ec);  // another process may have won the race: use its copy
+    fs::remove_all(tmp);
+    return final_dir;
+  }();
+  return path;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path p =
+      fs::temp_directory_path() / ("csrd_detect_model_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  return p;
+}
+
+std::vector<FrameAnnotation> frames() {
+  const DatasetManifest m = read_dataset_manifest(small_dataset());
+  return read_dataset_frames(small_dataset(), m, std::nullopt);
+}
+
+TEST(DetectModel, SameSeedSameBytesAndFramesAreIndependent) {
+  const auto fs_ = frames();
+  const DetectorParams p = detector_params_for_model("pifpaf", "test");
+  std::vector<std::string> all;
+  for (const auto& f : fs_)
+    all.push_back(dump_json(to_json(simulate_frame_detections(f, p, 11).detections)));
+  // Again, in reverse order and one frame alone: the same bytes.
+  for (int i = static_cast<int>(fs_.size()) - 1; i >= 0; --i)
+    EXPECT_EQ(dump_json(to_json(simulate_frame_detections(fs_[i], p, 11).detections)), all[i]);
+  EXPECT_EQ(dump_json(to_json(simulate_frame_detections(fs_[3], p, 11).ids)),
+            dump_json(to_json(simulate_frame_detections(fs_[3], p, 11).ids)));
+  // Another seed changes the detections.
+  EXPECT_NE(dump_json(to_json(simulate_frame_detections(fs_[0], p, 12).detections)), all[0]);
+}
+
+TEST(DetectModel, NoneIsTheGroundTruth) {
+  const DetectorParams p = detector_params_for_model("none", "test");
+  for (const auto& f : frames()) {
+    const FrameDetectionResult r = simulate_frame_detections(f, p, 1);
+    EXPECT_EQ(r.false_positives, 0);
+    ASSERT_EQ(r.detections.views.size(), f.views.size());
+    for (size_t vi = 0; vi < f.views.size(); ++vi) {
+      const ViewAnnotation& va = f.views[vi];
+      const ViewDetections& vd = r.detections.views[vi];
+      EXPECT_EQ(vd.view, va.view);
+      const std::vector<int>& ids = r.ids.ids_by_view.at(va.view);
+      std::vector<const ViewSubjectAnnotation*> annotated;
+      for (const auto& a : va.annotations) {
+        Box b;
+        if (detector_visible_box(a, f.find_camera(va.view)->camera, b)) annotated.push_back(&a);
+      }
+      ASSERT_EQ(vd.detections.size(), annotated.size());
+      ASSERT_EQ(ids.size(), annotated.size());
+      for (size_t i = 0; i < ids.size(); ++i) {
+        // Scores tie or not, each id appears once and its detection is exactly its annotation.
+        const auto it =
+            std::find_if(annotated.begin(), annotated.end(),
+                         [&](const ViewSubjectAnnotation* a) { return a->id == ids[i]; });
+        ASSERT_NE(it, annotated.end());
+        const ViewSubjectAnnotation& a = **it;
+        const Detection& d = vd.detections[i];
+        Box b;
+        detector_visible_box(a, f.find_camera(va.view)->camera, b);
+        for (int c = 0; c < 4; ++c) EXPECT_DOUBLE_EQ(d.bbox[c], b[c]);
+        for (int j = 0; j < kNumCocoJoints; ++j) {
+          const Keypoint& t = a.keypoints[j];
+          const DetectedKeypoint& k = d.keypoints[j];
+          if (t.vis == kOutsideImage) {
+            EXPECT_EQ(k.conf, 0.0);
+            continue;
+          }
+          EXPECT_DOUBLE_EQ(
+              k.u, std::clamp(t.u, 0.0,
+                              std::nextafter(double(f.find_camera(va.view)->camera.width), 0.0)));
+          EXPECT_DOUBLE_EQ(
+              k.v, std::clamp(t.v, 0.0,
+                              std::nextafter(double(f.find_camera(va.view)->camera.height), 0.0)));
+          EXPECT_EQ(k.conf, t.vis == kVisible ? 1.0 : 0.5);
+        }
+      }
+      std::set<int> unique(ids.begin(), ids.end());
+      EXPECT_EQ(unique.size(), ids.size());
+    }
+  }
+}
+
+TEST(DetectModel, PifpafNoiseStatisticsAreInTheDocumentedRange) {
+  const auto fs_ = frames();
+  const DetectorParams p = detector_params_for_model("pifpaf", "test");
+  DetectionStats stats;
+  for (const auto& f : fs_) stats.add(simulate_frame_detections(f, p, 5));
+  int missed = 0;
+  for (const auto& [reason, n] : stats.misses) missed += n;
+  const double miss_share = double(missed) / stats.people;
+  const double drop_share = double(stats.joints_dropped) / stats.joints_in_image;
+  std::printf("pifpaf: %d people, missed %.1f%%, median error %.2f px, dropped %.1f%%\n",
+              stats.people, 100 * miss_share, stats.median_keypoint_error_px(), 100 * drop_share);
+  // docs/detections.md: median 1.5-4 px, 10-30 % of in-image joints dropped, 3-25 % missed.
+  EXPECT_GT(stats.median_keypoint_error_px(), 1.5);
+  EXPECT_LT(stats.median_keypoint_error_px(), 4.0);
+  EXPECT_GT(drop_share, 0.10);
+  EXPECT_LT(drop_share, 0.30);
+  EXPECT_GT(miss_share, 0.03);
+  EXPECT_LT(miss_share, 0.25);
+
+  // Without outliers and swaps, errors of visible joints over their sigma follow a
+  // Rayleigh distribution: median sqrt(2 ln 2) = 1.177.
+  DetectorParams q = p;
+  q.outlier_prob = 0.0, q.left_right_swap_prob = 0.0;
+  std::vector<double> ratios;
+  for (const auto& f : fs_) {
+    const FrameDetectionResult r = simulate_frame_detections(f, q, 6);
+    for (const auto& person : r.people) {
+      if (person.detection_index < 0) continue;
+      const ViewAnnotation* va = nullptr;
+      for (const auto& v : f.views)
+        if (v.view == person.view) va = &v;
+      const ViewSubjectAnnotation* a = nullptr;
+      for (const auto& x : va->annotations)
+        if (x.id == person.subject_id) a = &x;
+      const PinholeCamera& cam = f.find_camera(person.view)->camera;
+      const Detection& d = r.detections.find_view(person.view)->detections[person.detection_index];
+      const double h = std::min(a->bbox_full[3] - a->bbox_full[1], 2.0 * cam.height);
+      const double base = std::max(q.sigma_min_px, q.sigma_height_frac * h);
+      for (int j = 0; j < kNumCocoJoints; ++j) {
+        const Keypoint& t = a->keypoints[j];
+        if (t.vis != kVisible || d.keypoints[j].conf <= 0.0) continue;
+        const double scale =
+            j <= kRightEar                      ? q.sigma_scale_face
+            : j <= kRightShoulder               ? q.sigma_scale_shoulder
+            : (j == kLeftHip || j == kRightHip) ? q.sigma_scale_hip
+            : (j == kLeftWrist || j == kRightWrist || j == kLeftAnkle || j == kRightAnkle)
+                ? q.sigma_scale_wrist_ankle
+                : q.sigma_scale_elbow_knee;
+        // Joints near the image border are clamped: skip them.
+        if (t.u < 30 || t.v < 30 || t.u > cam.width - 30 || t.v > cam.height - 30) continue;
+        ratios.push_back(std::hypot(d.keypoints[j].u - t.u, d.keypoints[j].v - t.v) /
+                         (base * scale));
+      }
+    }
+  }
+  ASSERT_GT(ratios.size(), 500u);
+  std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
+  EXPECT_NEAR(ratios[ratios.size() / 2], 1.177, 0.08);
+}
+
+TEST(DetectModel, SidecarIdsNameAnnotatedSubjects) {
+  DetectorParams p = detector_params_for_model("hard", "test");
+  p.false_positives_per_image = 2.0;
+  int fps = 0, nulls = 0;
+  for (const auto& f : frames()) {
+    const FrameDetectionResult r = simulate_frame_detections(f, p, 3);
+    fps += r.false_positives;
+    for (const auto& vd : r.detections.views) {
+      const std::vector<int>& ids = r.ids.ids_by_view.at(vd.view);
+      ASSERT_EQ(ids.size(), vd.detections.size());
+      std::set<int> seen;
+      for (size_t i = 0; i < ids.size(); ++i) {
+        if (i > 0)
+          EXPECT_GE(vd.detections[i - 1].bbox[4], vd.detections[i].bbox[4]);  // sorted by score
+        if (ids[i] == 0) {
+          ++nulls;
+          continue;
+        }
+        EXPECT_TRUE(seen.insert(ids[i]).second);
+        bool annotated = false;
+        for (const auto& va : f.views)
+          if (va.view == vd.view)
+            for (const auto& a : va.annotations) annotated |= a.id == ids[i];
+        EXPECT_TRUE(annotated);
+      }
+    }
+  }
+  EXPECT_EQ(nulls, fps);
+  EXPECT_GT(fps, 0);
+}
+
+TEST(DetectModel, ParametersAreCheckedAndDocumented) {
+  DetectorParams p = detector_params_for_model("pifpaf", "test");
+  set_detector_param(p, "sigma_height_frac=0.02", "--set");
+  EXPECT_DOUBLE_EQ(p.sigma_height_frac, 0.02);
+  set_detector_param(p, "min_visible_joints=6", "--set");
+  EXPECT_EQ(p.min_visible_joints, 6);
+  EXPECT_THROW(set_detector_param(p, "no_such=1", "--set"), InputError);
+  EXPECT_THROW(set_detector_param(p, "miss_prob=abc", "--set"), InputError);
+  EXPECT_THROW(set_detector_param(p, "min_visible_joints=2.5", "--set"), InputError);
+  EXPECT_THROW(detector_params_for_model("openpose", "test"), InputError);
+  p.miss_prob = 1.5;
+  EXPECT_THROW(validate_detector_params(p, "--set"), InputError);
+  const std::string md = detector_params_markdown();
+  for (const auto& info : detector_param_infos())
+    EXPECT_NE(md.find("`" + info.name + "`"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace csrd

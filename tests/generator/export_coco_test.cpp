@@ -1,0 +1,153 @@
+// COCO keypoints export: schema, and keypoints/boxes equal to the canonical annotations.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <map>
+#include <set>
+
+#include "core/coco.h"
+#include "core/json_io.h"
+#include "generator/dataset_writer.h"
+#include "generator/detector_model.h"
+#include "generator/export_coco.h"
+
+namespace csrd {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A 6-frame csrd5 dataset (annotations only), generated once and shared by the test
+// processes of this binary: generated into a private folder, then renamed into place.
+const fs::path& small_dataset() {
+  static const fs::path path = [] {
+    ConfigRequest r;
+    r.preset = "csrd5";
+    r.frames = 6;
+    const SceneConfig config = resolve_config(r);
+    const fs::path final_dir =
+        fs::temp_directory_path() / ("csrd_export_tests_" + dataset_id(config, false));
+    if (fs::exists(final_dir / "dataset.json")) return final_dir;
+    const fs::path tmp = final_dir.string() + ".tmp" + std::to_string(::getpid());
+    fs::remove_all(tmp);
+    GenerateOptions options;
+    options.out = tmp;
+    options.images = false;
+    generate_dataset(config, options);
+    std::error_code ec;
+    fs::rename(tmp, final_dir, ec);  // another process may have won the race: use its copy
+    fs::remove_all(tmp);
+    return final_dir;
+  }();
+  return path;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path p =
+      fs::temp_directory_path() / ("csrd_export_coco_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  return p;
+}
+
+TEST(ExportCoco, SchemaAndKeypointsEqualTheCanonicalOnes) {
+  const fs::path root = small_dataset();
+  const fs::path out = fresh_dir("schema");
+  ExportOptions options;
+  options.out = out;
+  const ExportSummary s = export_coco(root, options);
+  const DatasetManifest manifest = read_dataset_manifest(root);
+  const auto frames = read_dataset_frames(root, manifest, std::nullopt);
+  EXPECT_EQ(s.files, manifest.num_views + 1);  // one split (test)
+  const Json all = read_json_file(out / "annotations" / "person_keypoints_test.json");
+  for (const char* key : {"info", "licenses", "images", "annotations", "categories"})
+    ASSERT_TRUE(all.contains(key)) << key;
+  ASSERT_EQ(all["categories"].size(), 1u);
+  const Json& cat = all["categories"][0];
+  EXPECT_EQ(cat["id"], 1);
+  EXPECT_EQ(cat["name"], "person");
+  ASSERT_EQ(cat["keypoints"].size(), 17u);
+  for (int j = 0; j < kNumCocoJoints; ++j)
+    EXPECT_EQ(cat["keypoints"][j].get<std::string>(), std::string(coco_joint_names()[j]));
+  EXPECT_EQ(cat["keypoints"][0], "nose");
+  EXPECT_EQ(cat["keypoints"][16], "right_ankle");
+  ASSERT_EQ(cat["skeleton"].size(), 19u);
+  for (const auto& e : cat["skeleton"]) {
+    EXPECT_GE(e[0].get<int>(), 1);
+    EXPECT_LE(e[1].get<int>(), 17);
+  }
+  EXPECT_EQ(cat["skeleton"][0],
+            Json::array({16, 14}));  // COCO's first edge: left ankle - left knee
+
+  std::set<int64_t> image_ids, ann_ids;
+  std::map<int64_t, Json> images;
+  for (const auto& im : all["images"]) {
+    EXPECT_TRUE(image_ids.insert(im["id"].get<int64_t>()).second);
+    for (const char* key : {"file_name", "width", "height"}) EXPECT_TRUE(im.contains(key)) << key;
+    images[im["id"].get<int64_t>()] = im;
+  }
+  size_t expected_images = 0, expected_annotations = 0;
+  std::map<int64_t, const ViewSubjectAnnotation*> truth;
+  std::map<int64_t, const FrameAnnotation*> truth_frame;
+  for (const auto& f : frames)
+    for (const auto& v : f.views) {
+      ++expected_images;
+      for (const auto& a : v.annotations) {
+        Box b;
+        if (!detector_visible_box(a, f.find_camera(v.view)->camera, b)) continue;
+        ++expected_annotations;
+        truth[(int64_t(f.frame) * 100 + v.view) * 1000 + a.id] = &a;
+        truth_frame[(int64_t(f.frame) * 100 + v.view) * 1000 + a.id] = &f;
+      }
+    }
+  EXPECT_EQ(all["images"].size(), expected_images);
+  ASSERT_EQ(all["annotations"].size(), expected_annotations);
+  for (const auto& an : all["annotations"]) {
+    const int64_t id = an["id"].get<int64_t>();
+    EXPECT_TRUE(ann_ids.insert(id).second);
+    ASSERT_TRUE(truth.count(id));
+    const ViewSubjectAnnotation& a = *truth[id];
+    EXPECT_TRUE(image_ids.count(an["image_id"].get<int64_t>()));
+    EXPECT_EQ(an["category_id"], 1);
+    EXPECT_EQ(an["iscrowd"], 0);
+    EXPECT_EQ(an["track_id"].get<int>(), a.id);
+    EXPECT_EQ(an["identity"].get<int>(), truth_frame[id]->find_subject(a.id)->identity);
+    const Json& k = an["keypoints"];
+    ASSERT_EQ(k.size(), 51u);
+    int n = 0;
+    for (int j = 0; j < kNumCocoJoints; ++j) {
+      const Keypoint& t = a.keypoints[j];
+      EXPECT_EQ(k[3 * j + 2].get<int>(), t.vis);
+      if (t.vis == kOutsideImage) {
+        EXPECT_EQ(k[3 * j].get<double>(), 0.0);
+        EXPECT_EQ(k[3 * j + 1].get<double>(), 0.0);
+      } else {
+        ++n;
+        EXPECT_DOUBLE_EQ(k[3 * j].get<double>(), t.u);
+        EXPECT_DOUBLE_EQ(k[3 * j + 1].get<double>(), t.v);
+      }
+    }
+    EXPECT_EQ(an["num_keypoints"].get<int>(), n);
+    const Json& b = an["bbox"];
+    ASSERT_EQ(b.size(), 4u);
+    EXPECT_GT(b[2].get<double>(), 0.0);
+    EXPECT_GT(b[3].get<double>(), 0.0);
+    EXPECT_NEAR(an["area"].get<double>(), b[2].get<double>() * b[3].get<double>(), 1e-9);
+    const Json& im = images[an["image_id"].get<int64_t>()];
+    EXPECT_GE(b[0].get<double>(), 0.0);
+    EXPECT_LE(b[0].get<double>() + b[2].get<double>(), im["width"].get<double>() + 1e-9);
+  }
+  // The per-view files partition the all-views file.
+  size_t per_view_annotations = 0;
+  for (int k = 1; k <= manifest.num_views; ++k) {
+    const Json v = read_json_file(out / "annotations" /
+                                  ("person_keypoints_test_view" + std::to_string(k) + ".json"));
+    for (const auto& an : v["annotations"]) {
+      EXPECT_TRUE(ann_ids.count(an["id"].get<int64_t>()));
+      EXPECT_EQ(an["image_id"].get<int64_t>() % 100, k);
+    }
+    per_view_annotations += v["annotations"].size();
+  }
+  EXPECT_EQ(per_view_annotations, all["annotations"].size());
+}
+
+}  // namespace
+}  // namespace csrd
