@@ -157,6 +157,7 @@ struct LoftOptions {
   double exponent = 2.0;
   double cap_start = 1.0, cap_end = 1.0;  // dome depth in radii; 0 = open end
   bool v_is_height = false;               // v = z (horizontal stripes on the torso)
+  int cap_rows = 3;                       // rings per dome cap
 };
 
 template <typename T>
@@ -200,7 +201,7 @@ void add_loft(Part& part, const std::vector<LoftKey>& keys, const LoftOptions& o
     double a, b;
   };
   std::vector<Ring> rings;
-  const int cap_rows = 5;
+  const int cap_rows = std::max(1, opt.cap_rows);
   auto add_cap = [&](const Row& r, const Vec3& t, double depth, bool start) {
     for (int k = 0; k < cap_rows; ++k) {
       const int kk = start ? cap_rows - k : k + 1;
@@ -389,7 +390,7 @@ Human make_human(const BaseSpec& spec) {
         {{-0.015, 0, 1.505}, 0.055, 0.058},
     };
     LoftOptions o;
-    o.ref = X, o.ring = 36, o.subdiv = 5, o.exponent = 2.6, o.cap_start = 0, o.cap_end = 0;
+    o.ref = X, o.ring = 24, o.subdiv = 2, o.exponent = 2.6, o.cap_start = 0, o.cap_end = 0;
     o.v_is_height = true;
     add_loft(upper, keys, o, [&](const Vec3& p) {
       Weights w = chain_weights(sk, spine, p, 0.06);
@@ -409,7 +410,7 @@ Human make_human(const BaseSpec& spec) {
         {{0.0, 0, 0.78}, 0.05, 0.06},
     };
     LoftOptions o;
-    o.ref = X, o.ring = 36, o.exponent = 2.3, o.cap_start = 0.05, o.cap_end = 0.6;
+    o.ref = X, o.ring = 24, o.subdiv = 2, o.exponent = 2.3, o.cap_start = 0.05, o.cap_end = 0.6;
     o.v_is_height = true;
     add_loft(lower, keys, o, [&](const Vec3& p) {
       const int up = p.y() > 0 ? kMxLeftUpLeg : kMxRightUpLeg;
@@ -422,26 +423,26 @@ Human make_human(const BaseSpec& spec) {
            {{{-0.02, 0, 1.44}, 0.05, 0.055},
             {{-0.015, 0, 1.52}, 0.047, 0.05},
             {{-0.005, 0, 1.60}, 0.05, 0.052}},
-           LoftOptions{X, 20, 4, 2.0, 0, 0, false},
+           LoftOptions{X, 12, 2, 2.0, 0, 0, false},
            [&](const Vec3& p) { return chain_weights(sk, spine, p, 0.04); });
 
   // Head: skull, jaw, nose, ears, eyes, brows.
   const Vec3 hc(0.0, 0, 1.638);
   const Vec3 hr(0.098, 0.079, 0.113);
-  add_ellipsoid(skin, hc, axes_of(-X, Y, Z), hr, head_w, 20, 32);
-  add_ellipsoid(skin, {0.03, 0, 1.575}, axes_of(-X, Y, Z), {0.068, 0.062, 0.058}, head_w, 12, 24);
+  add_ellipsoid(skin, hc, axes_of(-X, Y, Z), hr, head_w, 14, 24);
+  add_ellipsoid(skin, {0.03, 0, 1.575}, axes_of(-X, Y, Z), {0.068, 0.062, 0.058}, head_w, 8, 16);
   {
     const Mat3 tilt = Eigen::AngleAxisd(-0.35, Y).toRotationMatrix();
     add_ellipsoid(skin, {0.093, 0, 1.617}, tilt * axes_of(-X, Y, Z), {0.02, 0.014, 0.028}, head_w,
-                  8, 12);
+                  6, 8);
   }
   for (int side : {1, -1}) {
     add_ellipsoid(skin, {-0.008, side * 0.077, 1.628}, axes_of(-X, Y, Z), {0.024, 0.013, 0.033},
-                  head_w, 8, 12);
+                  head_w, 6, 8);
     add_ellipsoid(eyes, {0.082, side * 0.033, 1.648}, axes_of(-X, Y, Z), {0.011, 0.012, 0.009},
-                  head_w, 8, 12);
+                  head_w, 4, 8);
     add_ellipsoid(hair, {0.088, side * 0.035, 1.668}, axes_of(-X, Y, Z), {0.006, 0.02, 0.004},
-                  head_w, 6, 10);
+                  head_w, 4, 6);
   }
   // Hair: a shell over the skull whose edge is the hairline: low at the nape, above the
   // ears at the sides, high on the forehead (so front and back of the head differ).
@@ -454,7 +455,7 @@ Human make_human(const BaseSpec& spec) {
     };
     const double th = spec.long_hair ? 0.016 : 0.011;
     add_ellipsoid(hair, hc + Vec3(-0.004, 0, 0.004), axes_of(-X, Y, Z),
-                  hr + Vec3(th, th, th + 0.004), head_w, 16, 32, tmax);
+                  hr + Vec3(th, th, th + 0.004), head_w, 10, 20, tmax);
     if (spec.long_hair) {
       // Ponytail hanging from the back of the head, with a tie.
       const Vec3 root(-0.105, 0, 1.66);
@@ -464,7 +465,7 @@ Human make_human(const BaseSpec& spec) {
                 {root + Vec3(-0.045, 0, -0.11), 0.03, 0.032},
                 {root + Vec3(-0.04, 0, -0.20), 0.024, 0.026},
                 {root + Vec3(-0.03, 0, -0.27), 0.012, 0.014}},
-               LoftOptions{Y, 16, 4, 2.0, 0.5, 1.0, false}, head_w);
+               LoftOptions{Y, 8, 2, 2.0, 0.5, 1.0, false}, head_w);
     }
   }
   // Arms: sleeve over the upper arm, skin from inside the sleeve to the wrist, hand.
@@ -484,7 +485,7 @@ Human make_human(const BaseSpec& spec) {
               {a + 0.07 * d, 0.053 * L, 0.055 * L},
               {a + 0.16 * d, 0.05 * L, 0.05 * L},
               {a + 0.22 * d, 0.048 * L, 0.048 * L}},
-             LoftOptions{arm_ref, 24, 4, 2.0, 0.6, 0.0, false}, wfn);
+             LoftOptions{arm_ref, 12, 2, 2.0, 0.6, 0.0, false}, wfn);
     add_loft(skin,
              {{a + 0.10 * d, 0.043 * L, 0.043 * L},
               {a + 0.20 * d, 0.04 * L, 0.04 * L},
@@ -492,14 +493,14 @@ Human make_human(const BaseSpec& spec) {
               {e + 0.08 * (w - e), 0.037 * L, 0.04 * L},
               {e + 0.60 * (w - e), 0.03 * L, 0.034 * L},
               {w, 0.024 * L, 0.03 * L}},
-             LoftOptions{arm_ref, 20, 4, 2.0, 0.5, 0.5, false}, wfn);
+             LoftOptions{arm_ref, 12, 2, 2.0, 0.5, 0.5, false}, wfn);
     // Hand: a flat mitten with the palm facing the body, plus a thumb.
     const Vec3 palm_n = Vec3(0, side, 0).cross(d).cross(d).normalized();
     const Vec3 width = d.cross(palm_n).normalized();
     add_ellipsoid(skin, w + 0.07 * d, axes_of(width, palm_n, d), Vec3(0.04 * L, 0.02 * L, 0.08),
-                  wfn, 10, 16);
+                  wfn, 6, 10);
     add_ellipsoid(skin, w + 0.045 * d + 0.03 * width * (left ? 1 : -1) + 0.0 * X,
-                  axes_of(width, palm_n, d), Vec3(0.012, 0.012, 0.035), wfn, 6, 10);
+                  axes_of(width, palm_n, d), Vec3(0.012, 0.012, 0.035), wfn, 4, 6);
   }
   // Legs (trousers to the ankle) and shoes with the toes forward.
   for (int side : {1, -1}) {
@@ -526,7 +527,7 @@ Human make_human(const BaseSpec& spec) {
               {at(0.38, 0.0), 0.058 * L, 0.052 * L},
               {at(0.22, -0.005), 0.046 * L, 0.045 * L},
               {at(0.10, -0.005), 0.047 * L, 0.047 * L}},
-             LoftOptions{X, 24, 5, 2.0, 0.4, 0.0, false}, wfn);
+             LoftOptions{X, 12, 3, 2.0, 0.4, 0.0, false}, wfn);
     // Shoe: a boxy sweep along the foot, flat sole at z = 0.
     const std::vector<int> fchain = {foot, toe};
     auto fw = [&, fchain](const Vec3& p) { return chain_weights(sk, fchain, p, 0.04); };
@@ -541,7 +542,7 @@ Human make_human(const BaseSpec& spec) {
                                                                       {0.18, 0.04, 0.021}}) {
       keys.push_back({{x, yc + side * 0.06 * std::max(0.0, x), hh}, hh, hw});
     }
-    add_loft(shoes, keys, LoftOptions{Z, 24, 4, 3.0, 0.6, 0.8, false}, fw);
+    add_loft(shoes, keys, LoftOptions{Z, 12, 2, 3.0, 0.6, 0.8, false}, fw);
   }
   // Cap with a peak over the forehead.
   {
@@ -550,16 +551,16 @@ Human make_human(const BaseSpec& spec) {
     };
     const double t = spec.long_hair ? 0.03 : 0.024;
     add_ellipsoid(hat, hc + Vec3(-0.005, 0, 0.012), axes_of(-X, Y, Z), hr + Vec3(t, t, t - 0.004),
-                  head_w, 10, 32, tmax);
+                  head_w, 6, 20, tmax);
     const Mat3 tilt = Eigen::AngleAxisd(0.18, Y).toRotationMatrix();
     add_ellipsoid(hat, hc + Vec3(0.105, 0, 0.058), tilt * axes_of(-X, Y, Z), {0.075, 0.085, 0.007},
-                  head_w, 6, 24);
+                  head_w, 4, 12);
   }
   // Backpack on the back with two shoulder straps.
   {
     auto bw = [&](const Vec3& p) { return chain_weights(sk, spine, p, 0.08); };
     const double back_x = -(bb.chest_d + 0.012);
-    add_ellipsoid(bag, {back_x - 0.065, 0, 1.25}, axes_of(-X, Y, Z), {0.075, 0.15, 0.2}, bw, 12, 24,
+    add_ellipsoid(bag, {back_x - 0.065, 0, 1.25}, axes_of(-X, Y, Z), {0.075, 0.15, 0.2}, bw, 8, 16,
                   nullptr, 4.0);
     for (int side : {1, -1}) {
       const double y = side * 0.085;
@@ -569,7 +570,7 @@ Human make_human(const BaseSpec& spec) {
                 {{0.04, y, 1.47}, 0.008, 0.022},
                 {{bb.chest_d + 0.018, y, 1.38}, 0.008, 0.022},
                 {{bb.chest_d + 0.022, y + side * 0.01, 1.22}, 0.008, 0.02}},
-               LoftOptions{Y.cross(Vec3(1, 0, 0.3)).cross(Y), 8, 4, 2.0, 0.5, 0.5, false}, bw);
+               LoftOptions{Y.cross(Vec3(1, 0, 0.3)).cross(Y), 8, 2, 2.0, 0.5, 0.5, false, 2}, bw);
     }
   }
   return Human{sk, {skin, hair, upper, lower, shoes, eyes, hat, bag}};
