@@ -44,7 +44,7 @@ struct DetectorParams {
   // Joint confidences and drops.
   double visible_conf_min = 0.55, visible_conf_max = 0.95;
   double visible_drop_prob = 0.02;
-  double occluded_drop_prob = 0.5;
+  double occluded_drop_prob = 0.3;
   double occluded_conf_min = 0.15, occluded_conf_max = 0.45;
   double keypoint_threshold = 0.15;  // joints under this confidence are reported as (0, 0, 0)
 

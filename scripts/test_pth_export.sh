@@ -9,16 +9,25 @@ csrd="${1:-$here/build/csrd}"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 
-if ! python3 -c "import torch" 2>/dev/null; then
+# Debian's python3-torch serves /usr/bin/python3, which a pyenv/venv python3 may shadow.
+find_python() {
+  for py in python3 /usr/bin/python3; do
+    if "$py" -c "import torch" 2>/dev/null; then echo "$py"; return 0; fi
+  done
+  return 1
+}
+if ! PY="$(find_python)"; then
   echo "installing python3-torch (Debian) ..."
-  if [ "$(id -u)" = 0 ]; then apt-get update -qq && apt-get install -y -qq python3-torch
-  else sudo apt-get update -qq && sudo apt-get install -y -qq python3-torch; fi
+  if [ "$(id -u)" = 0 ]; then apt-get update -qq && apt-get install -y -qq python3-torch >/dev/null
+  else sudo apt-get update -qq && sudo apt-get install -y -qq python3-torch >/dev/null; fi
+  PY="$(find_python)" || { echo "python3-torch installed but no python3 imports torch" >&2; exit 1; }
 fi
+echo "using $PY (torch $("$PY" -c 'import torch; print(torch.__version__)'))"
 
 "$csrd" generate --preset csrd5 --frames 4 --no-images --out "$work/ds" >/dev/null
 "$csrd" export --dataset "$work/ds" --format csrd --out "$work/csrd" 2>/dev/null
-python3 "$here/scripts/csrd_json_to_pth.py" "$work/csrd/annotation"
-python3 - "$work/csrd/annotation" <<'PY'
+"$PY" "$here/scripts/csrd_json_to_pth.py" "$work/csrd/annotation"
+"$PY" - "$work/csrd/annotation" <<'PY'
 import os, sys, torch
 d = sys.argv[1]
 def load(n):
