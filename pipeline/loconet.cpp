@@ -1,0 +1,260 @@
+#include "pipeline/loconet.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <numeric>
+
+#include "core/error.h"
+#include "core/geometry.h"
+
+namespace csrd {
+
+AssumedPinhole AssumedPinhole::for_image(int width, int height) {
+  AssumedPinhole k;
+  k.fx = width * 5.7 / 7.2;
+  k.fy = height * 5.7 / 5.4;
+  k.cx = width / 2.0;
+  k.cy = height / 2.0;
+  return k;
+}
+
+VecX encode_keypoints(const Detection& detection, const AssumedPinhole& pinhole) {
+  VecX in = VecX::Zero(kLocoNetInputs);
+  for (int j = 0; j < kNumCocoJoints; ++j) {
+    const DetectedKeypoint& kp = detection.keypoints[j];
+    if (!(kp.conf > 0.0)) continue;  // missing: zeros and mask 0
+    in(2 * j) = 10.0 * (kp.u - pinhole.cx) / pinhole.fx;
+    in(2 * j + 1) = 10.0 * (kp.v - pinhole.cy) / pinhole.fy;
+    in(2 * kNumCocoJoints + j) = 1.0;
+  }
+  return in;
+}
+
+namespace {
+constexpr double kHuberDelta = 0.1;  // scaled units: 1 m
+}
+
+double loconet_loss(const MatX& out, const MatX& target, MatX* grad) {
+  const double n = static_cast<double>(out.cols());
+  const MatX diff = out - target;
+  double loss = 0;
+  if (grad) grad->resize(out.rows(), out.cols());
+  for (int c = 0; c < out.cols(); ++c) {
+    for (int r = 0; r < 2; ++r) {
+      const double d = diff(r, c), a = std::abs(d);
+      if (a <= kHuberDelta) {
+        loss += 0.5 * d * d / kHuberDelta;
+        if (grad) (*grad)(r, c) = d / kHuberDelta / n;
+      } else {
+        loss += a - 0.5 * kHuberDelta;
+        if (grad) (*grad)(r, c) = (d > 0 ? 1.0 : -1.0) / n;
+      }
+    }
+    for (int r = 2; r < 4; ++r) {
+      loss += 0.5 * diff(r, c) * diff(r, c);
+      if (grad) (*grad)(r, c) = diff(r, c) / n;
+    }
+  }
+  return loss / n;
+}
+
+MatX loconet_target(const std::vector<BevPoint>& points) {
+  MatX t(kLocoNetOutputs, points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    t(0, i) = points[i].x / kLocoNetPositionScaleM;
+    t(1, i) = points[i].y / kLocoNetPositionScaleM;
+    t(2, i) = std::sin(deg_to_rad(points[i].yaw_deg));
+    t(3, i) = std::cos(deg_to_rad(points[i].yaw_deg));
+  }
+  return t;
+}
+
+BevPoint LocoNet::decode(const Eigen::Ref<const VecX>& out) {
+  BevPoint p;
+  p.x = out(0) * kLocoNetPositionScaleM;
+  p.y = out(1) * kLocoNetPositionScaleM;
+  p.yaw_deg = wrap_deg(rad_to_deg(std::atan2(out(2), out(3))));
+  return p;
+}
+
+std::vector<BevPoint> LocoNet::predict(const std::vector<Detection>& detections,
+                                       const AssumedPinhole& pinhole) const {
+  std::vector<BevPoint> points;
+  if (detections.empty()) return points;
+  MatX in(kLocoNetInputs, detections.size());
+  for (size_t i = 0; i < detections.size(); ++i)
+    in.col(i) = encode_keypoints(detections[i], pinhole);
+  const MatX out = net_.forward_eval(in);
+  for (int i = 0; i < out.cols(); ++i) points.push_back(decode(out.col(i)));
+  return points;
+}
+
+// ---- weight file -------------------------------------------------------------------
+
+namespace {
+constexpr const char* kMagic = "csrd-mlp 1";
+}
+
+void LocoNet::save(const std::filesystem::path& path) const {
+  ResidualMlp copy = net_;
+  const std::vector<ParamRef> params = copy.params(true);
+  Json header;
+  header["kind"] = "loconet";
+  const MlpConfig& c = net_.config();
+  header["config"] = {{"input", c.input},
+                      {"hidden", c.hidden},
+                      {"output", c.output},
+                      {"stages", c.stages},
+                      {"dropout", c.dropout}};
+  header["input_encoding"] =
+      "17 x (10(u-cx)/fx, 10(v-cy)/fy) interleaved, 0 when conf == 0; then 17 masks (conf > 0); "
+      "assumed pinhole fx = W*5.7/7.2, fy = H*5.7/5.4, cx = W/2, cy = H/2";
+  header["output_encoding"] = "(x/10 m, y/10 m, sin yaw, cos yaw) in the ego BEV frame";
+  header["dtype"] = "float32 little-endian, row-major";
+  Json tensors = Json::array();
+  for (const auto& p : params) tensors.push_back({{"name", p.name}, {"shape", {p.rows, p.cols}}});
+  header["tensors"] = tensors;
+  header["info"] = info_;
+  std::string bytes = std::string(kMagic) + "\n" + header.dump() + "\n";
+  for (const auto& p : params) {
+    for (int r = 0; r < p.rows; ++r)
+      for (int col = 0; col < p.cols; ++col) {
+        const float f = static_cast<float>(p.value[col * p.rows + r]);  // Eigen: column-major
+        char b[4];
+        std::memcpy(b, &f, 4);  // little-endian hosts only (x86-64, arm64)
+        bytes.append(b, 4);
+      }
+  }
+  write_file_atomic(path, bytes);
+}
+
+LocoNet LocoNet::load(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  if (!std::filesystem::exists(path)) throw InputError(file, "", "weight file not found");
+  const std::string bytes = read_file_bytes(path);
+  const size_t l1 = bytes.find('\n');
+  if (l1 == std::string::npos || bytes.substr(0, l1) != kMagic)
+    throw InputError(file, "", std::string("not a csrd weight file (expected '") + kMagic + "')");
+  const size_t l2 = bytes.find('\n', l1 + 1);
+  if (l2 == std::string::npos) throw InputError(file, "header", "truncated header");
+  const Json header = parse_json_text(bytes.substr(l1 + 1, l2 - l1 - 1), file);
+  const JsonView h(header, file);
+  if (h.at("kind").as_string() != "loconet")
+    throw InputError(file, "/kind", "expected \"loconet\"");
+  MlpConfig c;
+  c.input = h.at("config").at("input").as_int();
+  c.hidden = h.at("config").at("hidden").as_int();
+  c.output = h.at("config").at("output").as_int();
+  c.stages = h.at("config").at("stages").as_int();
+  c.dropout = h.at("config").at("dropout").as_number();
+  if (c.input != kLocoNetInputs || c.output != kLocoNetOutputs)
+    throw InputError(file, "/config", "input/output sizes do not match this LocoNet encoding");
+  LocoNet net(c, 0);
+  if (header.contains("info")) net.info_ = header["info"];
+  std::vector<ParamRef> params = net.net_.params(true);
+  const JsonView tensors = h.at("tensors");
+  if (tensors.size() != params.size())
+    throw InputError(file, "/tensors", "expected " + std::to_string(params.size()) + " tensors");
+  size_t pos = l2 + 1;
+  for (size_t k = 0; k < params.size(); ++k) {
+    const ParamRef& p = params[k];
+    const JsonView t = tensors.at(k);
+    if (t.at("name").as_string() != p.name || t.at("shape").at(size_t{0}).as_int() != p.rows ||
+        t.at("shape").at(size_t{1}).as_int() != p.cols)
+      throw InputError(file, t.path(), "tensor name or shape differs from " + p.name);
+    if (pos + 4ull * p.size() > bytes.size()) throw InputError(file, t.path(), "truncated data");
+    for (int r = 0; r < p.rows; ++r)
+      for (int col = 0; col < p.cols; ++col) {
+        float f;
+        std::memcpy(&f, bytes.data() + pos, 4);
+        pos += 4;
+        if (!std::isfinite(f)) throw InputError(file, t.path(), "non-finite weight");
+        p.value[col * p.rows + r] = f;
+      }
+  }
+  if (pos != bytes.size()) throw InputError(file, "", "trailing bytes after the tensors");
+  return net;
+}
+
+std::filesystem::path default_loconet_path(const std::string& preset) {
+  std::filesystem::path root = CSRD_DEFAULT_DATA_DIR;
+  if (const char* env = std::getenv("CSRD_DATA_DIR"); env && *env) root = env;
+  return root / "assets" / "models" / ("loconet_" + preset + ".bin");
+}
+
+// ---- training ----------------------------------------------------------------------
+
+LocoNetEval evaluate_loconet(const LocoNet& net, const std::vector<LocoNetSample>& samples) {
+  LocoNetEval e;
+  e.count = static_cast<int>(samples.size());
+  if (samples.empty()) return e;
+  MatX in(kLocoNetInputs, samples.size());
+  for (size_t i = 0; i < samples.size(); ++i) in.col(i) = samples[i].input;
+  const MatX out = net.net_const().forward_eval(in);
+  std::vector<double> pos, yaw;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const BevPoint p = LocoNet::decode(out.col(i));
+    pos.push_back(std::hypot(p.x - samples[i].target.x, p.y - samples[i].target.y));
+    yaw.push_back(angle_diff_deg(p.yaw_deg, samples[i].target.yaw_deg));
+  }
+  auto mean = [](const std::vector<double>& v) {
+    return std::accumulate(v.begin(), v.end(), 0.0) / v.size();
+  };
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  e.pos_mean_m = mean(pos);
+  e.pos_median_m = median(pos);
+  e.yaw_mean_deg = mean(yaw);
+  e.yaw_median_deg = median(yaw);
+  return e;
+}
+
+LocoNet train_loconet(const std::vector<LocoNetSample>& samples, const LocoNetTrainOptions& o,
+                      const std::function<void(int, double)>& progress) {
+  CSRD_CHECK(samples.size() >= 2, "LocoNet training needs at least 2 samples");
+  LocoNet net(o.net, hash_keys({o.seed, 0x494e4954ull}));
+  Rng shuffle_rng = Rng::stream({o.seed, 0x53485546ull});
+  Rng dropout_rng = Rng::stream({o.seed, 0x44524f50ull});
+  Adam adam(net.net().params(false), o.lr, o.weight_decay);
+  std::vector<int> order(samples.size());
+  std::iota(order.begin(), order.end(), 0);
+  const int n = static_cast<int>(samples.size());
+  const int steps_per_epoch = (n + o.batch - 1) / o.batch;
+  const int total_steps = steps_per_epoch * o.epochs;
+  int step = 0;
+  for (int epoch = 0; epoch < o.epochs; ++epoch) {
+    for (int i = n - 1; i > 0; --i) std::swap(order[i], order[shuffle_rng.uniform_int(0, i)]);
+    double loss_sum = 0;
+    for (int start = 0; start < n; start += o.batch) {
+      // A last batch of one sample has no batch statistics: fold it into the previous.
+      int end = std::min(n, start + o.batch);
+      if (n - end == 1) end = n;
+      if (end - start < 2) break;
+      MatX in(kLocoNetInputs, end - start), target(kLocoNetOutputs, end - start);
+      std::vector<BevPoint> t;
+      for (int k = start; k < end; ++k) {
+        in.col(k - start) = samples[order[k]].input;
+        t.push_back(samples[order[k]].target);
+      }
+      target = loconet_target(t);
+      const double progress_frac = static_cast<double>(step) / std::max(1, total_steps);
+      adam.set_lr(o.lr_final + 0.5 * (o.lr - o.lr_final) * (1 + std::cos(kPi * progress_frac)));
+      net.net().zero_grad();
+      const MatX out = net.net().forward(in, true, dropout_rng);
+      MatX grad;
+      loss_sum += loconet_loss(out, target, &grad) * (end - start);
+      net.net().backward(grad);
+      adam.step();
+      ++step;
+      if (end == n) break;
+    }
+    if (progress) progress(epoch, loss_sum / n);
+  }
+  return net;
+}
+
+}  // namespace csrd

@@ -1,0 +1,116 @@
+// A small fully connected network in the MonoLoco style, in Eigen: Linear -> BN -> ReLU
+// -> Dropout, residual stages of two such blocks, a linear output layer. Forward,
+// backward and Adam, all deterministic: seeded init and dropout masks (csrd::Rng), and
+// single-threaded Eigen products, so the same seed gives the same bits.
+//
+// Activations are column-major (features x batch): one column per sample.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/rng.h"
+
+namespace csrd {
+
+using MatX = Eigen::MatrixXd;
+using VecX = Eigen::VectorXd;
+
+// One trainable tensor and its gradient, viewed as flat arrays (for Adam and IO).
+struct ParamRef {
+  std::string name;
+  double* value = nullptr;
+  double* grad = nullptr;
+  int rows = 0, cols = 1;
+  int size() const { return rows * cols; }
+};
+
+struct Linear {
+  MatX w;  // out x in
+  VecX b;
+  MatX grad_w;
+  VecX grad_b;
+  MatX x;  // cached input
+
+  void init(int in, int out, Rng& rng);  // PyTorch's default: U(-1/sqrt(in), 1/sqrt(in))
+  MatX forward(const MatX& input);
+  MatX backward(const MatX& grad_out);  // accumulates grads, returns grad of the input
+};
+
+struct BatchNorm {
+  VecX gamma, beta, running_mean, running_var;
+  VecX grad_gamma, grad_beta;
+  MatX x_hat;  // cached normalised input (training)
+  VecX inv_std;
+  double momentum = 0.1, eps = 1e-5;
+
+  void init(int n);
+  // Training uses the batch statistics (biased variance, PyTorch's convention) and
+  // updates the running ones; inference uses the running ones.
+  MatX forward(const MatX& input, bool train);
+  MatX backward(const MatX& grad_out);
+};
+
+// Linear -> BN -> ReLU -> Dropout.
+struct DenseBlock {
+  Linear linear;
+  BatchNorm bn;
+  Eigen::Array<bool, Eigen::Dynamic, Eigen::Dynamic> relu_on;
+  MatX drop_mask;  // 0 or 1/(1-p)
+
+  void init(int in, int out, Rng& rng);
+  MatX forward(const MatX& input, bool train, double dropout, Rng& rng);
+  MatX backward(const MatX& grad_out);
+};
+
+struct MlpConfig {
+  int input = 51;
+  int hidden = 512;
+  int output = 4;
+  int stages = 1;  // residual stages of two dense blocks
+  double dropout = 0.2;
+};
+
+class ResidualMlp {
+ public:
+  ResidualMlp() = default;
+  ResidualMlp(const MlpConfig& config, uint64_t seed);
+
+  const MlpConfig& config() const { return config_; }
+  // train = batch statistics and dropout (masks drawn from `rng`).
+  MatX forward(const MatX& input, bool train, Rng& rng);
+  MatX forward_eval(const MatX& input) const;
+  // After forward(train): back-propagates d loss / d output; returns d loss / d input.
+  MatX backward(const MatX& grad_out);
+  void zero_grad();
+  // Every trainable tensor plus the BN running statistics (grad = nullptr), in a fixed
+  // order: what the weight file stores.
+  std::vector<ParamRef> params(bool with_running_stats);
+
+ private:
+  MlpConfig config_;
+  DenseBlock in_;
+  std::vector<DenseBlock> stage_blocks_;  // 2 per stage
+  std::vector<MatX> stage_inputs_;
+  Linear out_;
+};
+
+// Adam (Kingma & Ba) with optional decoupled weight decay.
+class Adam {
+ public:
+  Adam(std::vector<ParamRef> params, double lr, double weight_decay = 0.0);
+  void step();
+  void set_lr(double lr) { lr_ = lr; }
+  double lr() const { return lr_; }
+
+ private:
+  std::vector<ParamRef> params_;
+  std::vector<VecX> m_, v_;
+  double lr_, weight_decay_;
+  double beta1_ = 0.9, beta2_ = 0.999, eps_ = 1e-8;
+  int t_ = 0;
+};
+
+}  // namespace csrd

@@ -1,0 +1,273 @@
+#include "pipeline/pipeline.h"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include "core/error.h"
+#include "core/geometry.h"
+
+namespace csrd {
+
+// ---- tuned parameters --------------------------------------------------------------
+
+TunedParams read_tuned_params(const std::filesystem::path& path) {
+  TunedParams t;
+  if (!std::filesystem::exists(path)) return t;
+  const Json j = read_json_file(path);
+  const JsonView v(j, path.string());
+  t.min_similarity = v.at("min_similarity").as_number();
+  t.max_angle_deg = v.at("max_angle_deg").as_number();
+  if (v.has("selfsup_min_similarity")) {
+    t.selfsup_min_similarity = v.at("selfsup_min_similarity").as_number();
+    t.selfsup_max_angle_deg = v.at("selfsup_max_angle_deg").as_number();
+  }
+  if (v.has("consensus_min_similarity"))
+    t.consensus_min_similarity = v.at("consensus_min_similarity").as_number();
+  if (v.has("selfsup_weights")) {
+    const JsonView w = v.at("selfsup_weights");
+    if (w.size() != static_cast<size_t>(kAppearanceDims))
+      w.fail("expected " + std::to_string(kAppearanceDims) + " weights");
+    t.selfsup_weights.resize(kAppearanceDims);
+    for (int k = 0; k < kAppearanceDims; ++k) {
+      t.selfsup_weights(k) = w.at(static_cast<size_t>(k)).as_number();
+      if (t.selfsup_weights(k) < 0) w.at(static_cast<size_t>(k)).fail("weights must be >= 0");
+    }
+  }
+  return t;
+}
+
+void write_tuned_params(const std::filesystem::path& path, const TunedParams& t,
+                        const Json& provenance) {
+  Json j;
+  j["format"] = "csrd-registration-params 1";
+  j["min_similarity"] = t.min_similarity;
+  j["max_angle_deg"] = t.max_angle_deg;
+  j["selfsup_min_similarity"] = t.selfsup_min_similarity;
+  j["selfsup_max_angle_deg"] = t.selfsup_max_angle_deg;
+  j["consensus_min_similarity"] = t.consensus_min_similarity;
+  if (t.selfsup_weights.size()) {
+    Json w = Json::array();
+    for (int k = 0; k < t.selfsup_weights.size(); ++k)
+      w.push_back(round_to(t.selfsup_weights(k), 1e-6));
+    j["selfsup_weights"] = w;
+  }
+  j["provenance"] = provenance;
+  write_json_atomic(path, j);
+}
+
+std::filesystem::path default_tuned_params_path(const std::string& preset) {
+  return default_loconet_path(preset).parent_path() / ("registration_" + preset + ".json");
+}
+
+// ---- methods -----------------------------------------------------------------------
+
+const std::vector<std::string>& method_names() {
+  static const std::vector<std::string> names = {
+      "bevsee",           "bevsee-max", "bevsee-random", "bevsee-pairwise", "bevsee-noconstraints",
+      "bevsee-noselfsup", "oracle-ids", "csrd-consensus"};
+  return names;
+}
+
+MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
+  MethodSpec m;
+  m.name = name;
+  m.params.min_similarity = tuned.min_similarity;
+  m.params.max_angle_deg = tuned.max_angle_deg;
+  m.params.consensus_min_similarity = tuned.consensus_min_similarity;
+  const bool has_selfsup = tuned.selfsup_weights.size() == kAppearanceDims;
+  m.appearance = has_selfsup ? AppearanceMode::kSelfSupervised : AppearanceMode::kHistogram;
+  if (has_selfsup) {
+    m.params.min_similarity = tuned.selfsup_min_similarity;
+    m.params.max_angle_deg = tuned.selfsup_max_angle_deg;
+  }
+  if (name == "bevsee") {
+    m.description = "paper method: SAM top-3, centroid selection, constrained matching";
+    if (!has_selfsup)
+      throw InputError("command line", "--method",
+                       "bevsee needs the self-supervised appearance weights (csrd tune "
+                       "--selfsup); use bevsee-noselfsup for the untrained baseline");
+  } else if (name == "bevsee-max") {
+    m.params.selection = CameraSelection::kMax;
+    m.description = "ablation: camera from the most similar pair";
+  } else if (name == "bevsee-random") {
+    m.params.selection = CameraSelection::kRandom;
+    m.description = "ablation: camera from a random candidate (seeded)";
+  } else if (name == "bevsee-pairwise") {
+    m.params.matching = MultiViewMatching::kPairwise;
+    m.description = "ablation: every view matched to the reference only (no cross-view graph)";
+  } else if (name == "bevsee-noconstraints") {
+    m.params.matching = MultiViewMatching::kNoConstraints;
+    m.description = "ablation: union-find clusters without the hierarchical split";
+  } else if (name == "bevsee-noselfsup") {
+    m.appearance = AppearanceMode::kHistogram;
+    m.params.min_similarity = tuned.min_similarity;
+    m.params.max_angle_deg = tuned.max_angle_deg;
+    m.description = "association baseline: untrained HSV histogram similarity";
+  } else if (name == "oracle-ids") {
+    m.appearance = AppearanceMode::kOracleIds;
+    m.params.min_similarity = 0.5;
+    m.params.max_distance_m = 1e9;
+    m.params.max_angle_deg = 180;
+    m.description = "ORACLE upper bound: association from the id sidecar (ground truth)";
+  } else if (name == "csrd-consensus") {
+    m.params.estimator = PoseEstimator::kConsensus;
+    m.description = "csrd: consensus over all pairs + least-squares rigid refinement";
+  } else {
+    std::string list;
+    for (const auto& n : method_names()) list += (list.empty() ? "" : ", ") + n;
+    throw InputError("command line", "--method",
+                     "unknown method '" + name + "' (known: " + list + ")");
+  }
+  return m;
+}
+
+// ---- per-frame work ----------------------------------------------------------------
+
+std::vector<ViewFeatures> extract_features(const FrameInputs& in, const LocoNet& loconet) {
+  std::vector<ViewFeatures> out;
+  const AssumedPinhole pinhole = AssumedPinhole::for_image(in.width, in.height);
+  for (size_t v = 0; v < in.detections->views.size(); ++v) {
+    const ViewDetections& vd = in.detections->views[v];
+    ViewFeatures f;
+    f.view = vd.view;
+    f.points = loconet.predict(vd.detections, pinhole);
+    if (v < in.images.size() && !in.images[v].empty() && !vd.detections.empty())
+      f.appearance = appearance_features(read_bgr_image(in.images[v]), vd.detections);
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+FrameObservation make_observation(int frame, const std::vector<ViewFeatures>& views,
+                                  AppearanceMode mode, const VecX& selfsup_weights,
+                                  const FrameDetectionIds* oracle_ids) {
+  FrameObservation obs;
+  obs.frame = frame;
+  // The reference view is view 1 when present, else the lowest-numbered view.
+  std::vector<const ViewFeatures*> order;
+  for (const auto& v : views) order.push_back(&v);
+  std::stable_sort(order.begin(), order.end(),
+                   [](const ViewFeatures* a, const ViewFeatures* b) { return a->view < b->view; });
+  for (const auto* v : order) obs.views.push_back({v->view, v->points});
+  for (size_t a = 0; a < order.size(); ++a)
+    for (size_t b = a + 1; b < order.size(); ++b) {
+      const int na = static_cast<int>(order[a]->points.size());
+      const int nb = static_cast<int>(order[b]->points.size());
+      MatX s = MatX::Constant(na, nb, 0.5);  // no appearance: every pair equally similar
+      for (int i = 0; i < na; ++i)
+        for (int j = 0; j < nb; ++j) {
+          if (mode == AppearanceMode::kOracleIds) {
+            const int ia = oracle_ids->id_of(order[a]->view, i);
+            const int ib = oracle_ids->id_of(order[b]->view, j);
+            s(i, j) = (ia != 0 && ia == ib) ? 1.0 : 0.0;
+          } else if (mode != AppearanceMode::kNone && !order[a]->appearance.empty() &&
+                     !order[b]->appearance.empty()) {
+            s(i, j) = mode == AppearanceMode::kSelfSupervised
+                          ? weighted_appearance_similarity(order[a]->appearance[i],
+                                                           order[b]->appearance[j], selfsup_weights)
+                          : appearance_similarity(order[a]->appearance[i], order[b]->appearance[j]);
+          }
+        }
+      obs.similarity[{static_cast<int>(a), static_cast<int>(b)}] = std::move(s);
+    }
+  return obs;
+}
+
+FramePrediction to_frame_prediction(int frame, const std::vector<ViewFeatures>& views,
+                                    const FrameRegistration& reg) {
+  FramePrediction fp;
+  fp.frame = frame;
+  int ref = views.empty() ? 1 : views.front().view;
+  for (const auto& v : views) ref = std::min(ref, v.view);
+  fp.reference_view = ref;
+  for (const auto& [view, pose] : reg.cameras)
+    fp.cameras.push_back({view, round_to(pose.x, 1e-4), round_to(pose.y, 1e-4),
+                          round_to(wrap_deg(pose.yaw_deg), 1e-3)});
+  for (const auto& s : reg.subjects) {
+    PredictedSubject ps;
+    ps.x = round_to(s.point.x, 1e-4);
+    ps.y = round_to(s.point.y, 1e-4);
+    ps.yaw_deg = round_to(wrap_deg(s.point.yaw_deg), 1e-3);
+    ps.detections = s.members;
+    fp.subjects.push_back(std::move(ps));
+  }
+  return fp;
+}
+
+std::vector<FrameInputs> frame_inputs(const std::filesystem::path& root,
+                                      const DatasetManifest& manifest,
+                                      const DetectionSet& detections, const std::string& split,
+                                      bool use_images) {
+  // The image size is what the image files have; the manifest's config records it.
+  const JsonView cfg(manifest.config, (root / "dataset.json").string(), "/config");
+  const int width = cfg.at("image").at("width").as_int();
+  const int height = cfg.at("image").at("height").as_int();
+  std::vector<FrameInputs> out;
+  for (const ManifestFrame& mf : manifest.frames) {
+    if (!split.empty() && mf.split != split) continue;
+    const FrameDetections* fd = detections.find_frame(mf.frame);
+    if (!fd) continue;
+    FrameInputs in;
+    in.frame = mf.frame;
+    in.detections = fd;
+    in.width = width;
+    in.height = height;
+    if (use_images && manifest.has_images) {
+      for (const ViewDetections& vd : fd->views) {
+        std::filesystem::path img;
+        const std::string prefix =
+            "images/view" + std::to_string(vd.view) + "/" + frame_stem(mf.frame) + ".";
+        for (const auto& [rel, sha] : mf.files_sha256)
+          if (rel.rfind(prefix, 0) == 0) img = root / rel;
+        in.images.push_back(img);
+      }
+    }
+    out.push_back(in);
+  }
+  return out;
+}
+
+Predictions run_method(const MethodSpec& method, const std::vector<FrameInputs>& frames,
+                       const LocoNet& loconet, const std::string& dataset_id,
+                       const TunedParams& tuned, const DetectionIdSet* oracle_ids) {
+  const bool oracle = method.appearance == AppearanceMode::kOracleIds;
+  CSRD_CHECK(oracle == (oracle_ids != nullptr), "the id sidecar is for oracle-ids only");
+  Predictions p;
+  p.method = method.name;
+  p.dataset = dataset_id;
+  p.frames.resize(frames.size());
+  for (size_t f = 0; f < frames.size(); ++f) {
+    const FrameInputs& in = frames[f];
+    const std::vector<ViewFeatures> views = extract_features(in, loconet);
+    const FrameDetectionIds* ids = oracle ? oracle_ids->find_frame(in.frame) : nullptr;
+    if (oracle && !ids)
+      throw InputError("id sidecar", "frame " + std::to_string(in.frame), "frame missing");
+    const FrameObservation obs =
+        make_observation(in.frame, views, method.appearance, tuned.selfsup_weights, ids);
+    p.frames[f] = to_frame_prediction(in.frame, views, register_frame(obs, method.params));
+  }
+  return p;
+}
+
+Predictions register_dataset(const RegisterRequest& r) {
+  const DatasetManifest manifest = read_dataset_manifest(r.dataset);
+  const std::string preset = manifest.preset.empty() ? "csrd2" : manifest.preset;
+  const TunedParams tuned =
+      read_tuned_params(r.params.empty() ? default_tuned_params_path(preset) : r.params);
+  const MethodSpec method = method_spec(r.method, tuned);
+  const LocoNet loconet =
+      LocoNet::load(r.loconet.empty() ? default_loconet_path(preset) : r.loconet);
+  const DetectionSet detections = read_detections(r.detections);
+  const auto frames = frame_inputs(r.dataset, manifest, detections, r.split, r.use_images);
+  // Only the oracle reads the sidecar; every other method gets a null pointer.
+  std::unique_ptr<DetectionIdSet> ids;
+  if (method.appearance == AppearanceMode::kOracleIds) {
+    const std::filesystem::path p =
+        r.detections_gt.empty() ? default_detection_ids_path(r.detections) : r.detections_gt;
+    ids = std::make_unique<DetectionIdSet>(read_detection_ids(p));
+  }
+  return run_method(method, frames, loconet, manifest.dataset_id, tuned, ids.get());
+}
+
+}  // namespace csrd

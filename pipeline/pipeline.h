@@ -1,0 +1,96 @@
+// Running a registration method over a dataset: observation of each frame (LocoNet on
+// the keypoints, appearance from the image crops), registration, and the submission
+// record. The methods' inputs are the images, the detections and the image size only;
+// `oracle-ids` alone also reads the id sidecar (and says so in its name).
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/dataset_manifest.h"
+#include "core/detections.h"
+#include "core/predictions.h"
+#include "pipeline/appearance.h"
+#include "pipeline/loconet.h"
+#include "pipeline/registration.h"
+
+namespace csrd {
+
+enum class AppearanceMode { kHistogram, kSelfSupervised, kNone, kOracleIds };
+
+struct MethodSpec {
+  std::string name;
+  std::string description;
+  RegistrationParams params;
+  AppearanceMode appearance = AppearanceMode::kHistogram;
+};
+
+// Tuned defaults (assets/models/registration_<preset>.json, written by csrd tune).
+struct TunedParams {
+  // Gates with the untrained histogram similarity (bevsee-noselfsup) ...
+  double min_similarity = 0.25;
+  double max_angle_deg = 180.0;
+  // ... and with the self-supervised one (every other non-oracle method).
+  double selfsup_min_similarity = 0.25;
+  double selfsup_max_angle_deg = 180.0;
+  double consensus_min_similarity = 0.0;
+  VecX selfsup_weights;  // per-bin weights of the self-supervised metric; empty = none
+};
+TunedParams read_tuned_params(const std::filesystem::path& path);
+void write_tuned_params(const std::filesystem::path& path, const TunedParams& tuned,
+                        const Json& provenance);
+std::filesystem::path default_tuned_params_path(const std::string& preset);
+
+const std::vector<std::string>& method_names();
+// InputError("command line", "--method", ...) for an unknown name.
+MethodSpec method_spec(const std::string& name, const TunedParams& tuned);
+
+// Per-frame inputs of the pipeline (no ground truth).
+struct FrameInputs {
+  int frame = 0;
+  const FrameDetections* detections = nullptr;
+  std::vector<std::filesystem::path> images;  // per view of `detections`, may be empty
+  int width = 0, height = 0;
+};
+
+// What the pipeline computes per view once, shared by every method.
+struct ViewFeatures {
+  int view = 0;
+  std::vector<BevPoint> points;
+  std::vector<VecX> appearance;  // empty without an image
+};
+std::vector<ViewFeatures> extract_features(const FrameInputs& in, const LocoNet& loconet);
+
+FrameObservation make_observation(int frame, const std::vector<ViewFeatures>& views,
+                                  AppearanceMode mode, const VecX& selfsup_weights,
+                                  const FrameDetectionIds* oracle_ids);
+
+FramePrediction to_frame_prediction(int frame, const std::vector<ViewFeatures>& views,
+                                    const FrameRegistration& reg);
+
+// Frames of `split` ("" = all) with detections, in frame order.
+std::vector<FrameInputs> frame_inputs(const std::filesystem::path& root,
+                                      const DatasetManifest& manifest,
+                                      const DetectionSet& detections, const std::string& split,
+                                      bool use_images);
+
+// Runs a method over the frames. `oracle_ids` is required for oracle-ids and must be
+// null otherwise (so a non-oracle method cannot see it).
+Predictions run_method(const MethodSpec& method, const std::vector<FrameInputs>& frames,
+                       const LocoNet& loconet, const std::string& dataset_id,
+                       const TunedParams& tuned, const DetectionIdSet* oracle_ids);
+
+// What `csrd register` does: reads the manifest (frame list, image size, image paths)
+// and the detections; the id sidecar only for oracle-ids. Never the annotations.
+struct RegisterRequest {
+  std::filesystem::path dataset, detections, detections_gt;  // gt: oracle-ids only
+  std::string method = "bevsee";
+  std::string split = "test";             // "" = all
+  std::filesystem::path loconet, params;  // empty = the preset's shipped files
+  bool use_images = true;
+};
+Predictions register_dataset(const RegisterRequest& request);
+
+}  // namespace csrd

@@ -1,0 +1,319 @@
+#include "pipeline/registration.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "core/geometry.h"
+
+namespace csrd {
+
+double FrameObservation::sim(int a, int i, int b, int j) const {
+  if (a < b) return similarity.at({a, b})(i, j);
+  return similarity.at({b, a})(j, i);
+}
+
+namespace {
+
+struct UnionFind {
+  std::vector<int> parent;
+  explicit UnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int find(int x) { return parent[x] == x ? x : parent[x] = find(parent[x]); }
+  void unite(int a, int b) {
+    a = find(a), b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+};
+
+struct Node {
+  int view_index, detection;
+  BevPoint p;  // in the reference frame
+};
+
+bool gates_pass(const Node& a, const Node& b, double s, const RegistrationParams& prm,
+                double* dist) {
+  *dist = std::hypot(a.p.x - b.p.x, a.p.y - b.p.y);
+  return *dist <= prm.max_distance_m && s >= prm.min_similarity &&
+         angle_diff_deg(a.p.yaw_deg, b.p.yaw_deg) <= prm.max_angle_deg;
+}
+
+double circular_mean_deg(const std::vector<double>& yaws) {
+  double s = 0, c = 0;
+  for (double y : yaws) s += std::sin(deg_to_rad(y)), c += std::cos(deg_to_rad(y));
+  return wrap_deg(rad_to_deg(std::atan2(s, c)));
+}
+
+RegisteredSubject fuse(const std::vector<int>& member_nodes, const std::vector<Node>& nodes,
+                       const FrameObservation& obs) {
+  std::vector<int> m = member_nodes;
+  // Reference view first, then by view and index: the first is the representative.
+  std::sort(m.begin(), m.end(), [&](int a, int b) {
+    return std::make_pair(nodes[a].view_index, nodes[a].detection) <
+           std::make_pair(nodes[b].view_index, nodes[b].detection);
+  });
+  RegisteredSubject s;
+  for (int k : m) s.members.push_back({obs.views[nodes[k].view_index].view, nodes[k].detection});
+  if (m.size() == 1) {
+    s.point = nodes[m[0]].p;
+  } else if (m.size() == 2) {
+    s.point.x = 0.5 * (nodes[m[0]].p.x + nodes[m[1]].p.x);
+    s.point.y = 0.5 * (nodes[m[0]].p.y + nodes[m[1]].p.y);
+    s.point.yaw_deg = circular_mean_deg({nodes[m[0]].p.yaw_deg, nodes[m[1]].p.yaw_deg});
+  } else {
+    // Paper Eq. 5: the member nearest the centroid stands for the cluster.
+    double cx = 0, cy = 0;
+    for (int k : m) cx += nodes[k].p.x, cy += nodes[k].p.y;
+    cx /= m.size(), cy /= m.size();
+    int best = m[0];
+    double best_d = 1e300;
+    for (int k : m) {
+      const double d = std::hypot(nodes[k].p.x - cx, nodes[k].p.y - cy);
+      if (d < best_d) best_d = d, best = k;
+    }
+    s.point = nodes[best].p;
+  }
+  return s;
+}
+
+std::optional<RelativePose> sam_pose(const std::vector<BevPoint>& ref,
+                                     const std::vector<BevPoint>& unr, const MatX& sim,
+                                     const RegistrationParams& prm, Rng& rng) {
+  const auto pairs = top_k_pairs(sim, prm.top_k);
+  if (pairs.empty()) return std::nullopt;
+  std::vector<RelativePose> cand;
+  for (const auto& p : pairs) cand.push_back(pose_from_pair(ref[p.ref], unr[p.unr]));
+  return cand[select_candidate(cand, prm.selection, rng)];
+}
+
+// Greedy one-to-one matching of transformed unr points to ref points inside the gates;
+// returns (ref, unr, distance).
+struct Match {
+  int ref, unr;
+  double dist;
+};
+std::vector<Match> greedy_matches(const std::vector<BevPoint>& ref,
+                                  const std::vector<BevPoint>& unr_in_ref, const MatX& sim,
+                                  double radius, double max_angle, double min_sim) {
+  std::vector<Match> all;
+  for (size_t i = 0; i < ref.size(); ++i)
+    for (size_t j = 0; j < unr_in_ref.size(); ++j) {
+      const double d = std::hypot(ref[i].x - unr_in_ref[j].x, ref[i].y - unr_in_ref[j].y);
+      if (d > radius || sim(i, j) < min_sim) continue;
+      if (angle_diff_deg(ref[i].yaw_deg, unr_in_ref[j].yaw_deg) > max_angle) continue;
+      all.push_back({static_cast<int>(i), static_cast<int>(j), d});
+    }
+  std::stable_sort(all.begin(), all.end(),
+                   [](const Match& a, const Match& b) { return a.dist < b.dist; });
+  std::vector<char> ur(ref.size(), 0), uu(unr_in_ref.size(), 0);
+  std::vector<Match> out;
+  for (const auto& m : all) {
+    if (ur[m.ref] || uu[m.unr]) continue;
+    ur[m.ref] = uu[m.unr] = 1;
+    out.push_back(m);
+  }
+  return out;
+}
+
+// Gauss-Newton on (θ, t): position residuals / σp and yaw residuals / σθ.
+RelativePose refine_pose(RelativePose t, const std::vector<BevPoint>& ref,
+                         const std::vector<BevPoint>& unr, const std::vector<Match>& m,
+                         const RegistrationParams& prm) {
+  const double wp = 1.0 / prm.consensus_sigma_pos_m;
+  const double wa = 1.0 / deg_to_rad(prm.consensus_sigma_yaw_deg);
+  double th = deg_to_rad(t.yaw_deg);
+  for (int it = 0; it < 10; ++it) {
+    Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d g = Eigen::Vector3d::Zero();
+    const double c = std::cos(th), s = std::sin(th);
+    for (const auto& mm : m) {
+      const BevPoint& a = ref[mm.ref];
+      const BevPoint& b = unr[mm.unr];
+      // r = a - (R b + t)
+      const double rx = a.x - (c * b.x - s * b.y + t.x), ry = a.y - (s * b.x + c * b.y + t.y);
+      Eigen::Vector3d jx(-(-s * b.x - c * b.y), -1, 0), jy(-(c * b.x - s * b.y), 0, -1);
+      H += wp * wp * (jx * jx.transpose() + jy * jy.transpose());
+      g += wp * wp * (jx * rx + jy * ry);
+      const double ra = deg_to_rad(wrap_deg(a.yaw_deg - b.yaw_deg - rad_to_deg(th)));
+      Eigen::Vector3d ja(-1, 0, 0);
+      H += wa * wa * ja * ja.transpose();
+      g += wa * wa * ja * ra;
+    }
+    const Eigen::Vector3d step = -H.ldlt().solve(g);
+    if (!step.allFinite()) break;
+    th += step(0), t.x += step(1), t.y += step(2);
+    if (step.norm() < 1e-9) break;
+  }
+  t.yaw_deg = wrap_deg(rad_to_deg(th));
+  return t;
+}
+
+}  // namespace
+
+std::optional<RelativePose> consensus_pose(const std::vector<BevPoint>& ref,
+                                           const std::vector<BevPoint>& unr, const MatX& sim,
+                                           const RegistrationParams& prm) {
+  if (ref.empty() || unr.empty()) return std::nullopt;
+  // Score of a hypothesis: matched inliers weighted by closeness and similarity.
+  auto score_of = [&](const RelativePose& t, std::vector<Match>* matches) {
+    std::vector<BevPoint> moved;
+    for (const auto& p : unr) moved.push_back(transform_point(t, p));
+    auto m = greedy_matches(ref, moved, sim, prm.consensus_radius_m, prm.consensus_angle_deg,
+                            prm.consensus_min_similarity);
+    double score = 0;
+    for (const auto& x : m)
+      score += (1.0 - 0.5 * x.dist / prm.consensus_radius_m) * (0.5 + sim(x.ref, x.unr));
+    if (matches) *matches = std::move(m);
+    return score;
+  };
+  RelativePose best;
+  double best_score = -1;
+  for (size_t i = 0; i < ref.size(); ++i)
+    for (size_t j = 0; j < unr.size(); ++j) {
+      if (sim(i, j) < prm.consensus_min_similarity) continue;
+      const RelativePose t = pose_from_pair(ref[i], unr[j]);
+      const double s = score_of(t, nullptr);
+      if (s > best_score) best_score = s, best = t;
+    }
+  if (best_score < 0) return std::nullopt;
+  // Refine on the inliers, re-match, refine again.
+  for (int round = 0; round < 3; ++round) {
+    std::vector<Match> m;
+    score_of(best, &m);
+    if (m.empty()) break;
+    best = refine_pose(best, ref, unr, m, prm);
+  }
+  return best;
+}
+
+std::vector<std::vector<std::pair<int, int>>> split_cluster(
+    std::vector<std::pair<int, int>> members, const FrameObservation& obs, double min_similarity) {
+  std::vector<std::vector<std::pair<int, int>>> out;
+  std::sort(members.begin(), members.end());
+  auto has_duplicate = [](const std::vector<std::pair<int, int>>& m) {
+    for (size_t k = 1; k < m.size(); ++k)
+      if (m[k].first == m[k - 1].first) return true;
+    return false;
+  };
+  while (has_duplicate(members)) {
+    // Pivot: the first member of the first non-empty view.
+    const auto pivot = members.front();
+    std::vector<std::pair<int, int>> cluster = {pivot};
+    std::vector<std::pair<int, int>> rest;
+    std::map<int, std::vector<std::pair<int, int>>> by_view;
+    for (size_t k = 1; k < members.size(); ++k) by_view[members[k].first].push_back(members[k]);
+    for (auto& [view, ms] : by_view) {
+      if (view == pivot.first) {
+        rest.insert(rest.end(), ms.begin(), ms.end());
+        continue;
+      }
+      int best = -1;
+      double best_s = -1;
+      for (size_t k = 0; k < ms.size(); ++k) {
+        const double s = obs.sim(pivot.first, pivot.second, ms[k].first, ms[k].second);
+        if (s > best_s) best_s = s, best = static_cast<int>(k);
+      }
+      for (size_t k = 0; k < ms.size(); ++k) {
+        if (static_cast<int>(k) == best && best_s >= min_similarity)
+          cluster.push_back(ms[k]);
+        else
+          rest.push_back(ms[k]);
+      }
+    }
+    out.push_back(cluster);
+    std::sort(rest.begin(), rest.end());
+    members = rest;
+  }
+  if (!members.empty()) out.push_back(members);
+  return out;
+}
+
+FrameRegistration register_frame(const FrameObservation& obs, const RegistrationParams& prm) {
+  FrameRegistration reg;
+  const int nv = static_cast<int>(obs.views.size());
+  if (nv == 0) return reg;
+  // 1. Cameras: every view against the reference (index 0).
+  std::vector<std::optional<RelativePose>> pose(nv);
+  pose[0] = RelativePose{};
+  for (int v = 1; v < nv; ++v) {
+    Rng rng = Rng::stream({prm.seed, static_cast<uint64_t>(obs.frame), static_cast<uint64_t>(v)});
+    const auto& ref = obs.views[0].points;
+    const auto& unr = obs.views[v].points;
+    pose[v] = prm.estimator == PoseEstimator::kConsensus
+                  ? consensus_pose(ref, unr, obs.sim(0, v), prm)
+                  : sam_pose(ref, unr, obs.sim(0, v), prm, rng);
+    if (pose[v]) reg.cameras[obs.views[v].view] = *pose[v];
+  }
+  // 2. Nodes in the reference frame (views that could not be registered are left out).
+  std::vector<Node> nodes;
+  for (int v = 0; v < nv; ++v) {
+    if (!pose[v]) continue;
+    for (size_t i = 0; i < obs.views[v].points.size(); ++i)
+      nodes.push_back({v, static_cast<int>(i), transform_point(*pose[v], obs.views[v].points[i])});
+  }
+  // 3. Candidate pairs across views inside the gates.
+  struct Edge {
+    int a, b;
+    double dist;
+  };
+  std::vector<Edge> edges;
+  for (size_t a = 0; a < nodes.size(); ++a)
+    for (size_t b = a + 1; b < nodes.size(); ++b) {
+      if (nodes[a].view_index == nodes[b].view_index) continue;
+      if (prm.matching == MultiViewMatching::kPairwise && nodes[a].view_index != 0) continue;
+      const double s =
+          obs.sim(nodes[a].view_index, nodes[a].detection, nodes[b].view_index, nodes[b].detection);
+      double d;
+      if (gates_pass(nodes[a], nodes[b], s, prm, &d))
+        edges.push_back({static_cast<int>(a), static_cast<int>(b), d});
+    }
+  std::vector<std::vector<int>> clusters;
+  const bool star = nv == 2 || prm.matching == MultiViewMatching::kPairwise;
+  if (star) {
+    // Greedy by ascending distance, one-to-one per view pair.
+    std::stable_sort(edges.begin(), edges.end(),
+                     [](const Edge& x, const Edge& y) { return x.dist < y.dist; });
+    std::vector<std::vector<char>> used(nodes.size(), std::vector<char>(nv, 0));
+    UnionFind uf(static_cast<int>(nodes.size()));
+    for (const auto& e : edges) {
+      const int va = nodes[e.a].view_index, vb = nodes[e.b].view_index;
+      if (used[e.a][vb] || used[e.b][va]) continue;
+      used[e.a][vb] = used[e.b][va] = 1;
+      uf.unite(e.a, e.b);
+    }
+    std::map<int, std::vector<int>> by_root;
+    for (size_t k = 0; k < nodes.size(); ++k)
+      by_root[uf.find(static_cast<int>(k))].push_back(static_cast<int>(k));
+    for (auto& [r, m] : by_root) clusters.push_back(m);
+  } else {
+    UnionFind uf(static_cast<int>(nodes.size()));
+    for (const auto& e : edges) uf.unite(e.a, e.b);
+    std::map<int, std::vector<int>> by_root;
+    for (size_t k = 0; k < nodes.size(); ++k)
+      by_root[uf.find(static_cast<int>(k))].push_back(static_cast<int>(k));
+    std::map<std::pair<int, int>, int> node_of;
+    for (size_t k = 0; k < nodes.size(); ++k)
+      node_of[{nodes[k].view_index, nodes[k].detection}] = static_cast<int>(k);
+    for (auto& [r, m] : by_root) {
+      if (prm.matching == MultiViewMatching::kNoConstraints) {
+        clusters.push_back(m);
+        continue;
+      }
+      std::vector<std::pair<int, int>> members;
+      for (int k : m) members.push_back({nodes[k].view_index, nodes[k].detection});
+      for (const auto& part : split_cluster(members, obs, prm.min_similarity)) {
+        std::vector<int> c;
+        for (const auto& vd : part) c.push_back(node_of.at(vd));
+        clusters.push_back(c);
+      }
+    }
+  }
+  // 4. Fusion; subjects ordered by their representative.
+  for (const auto& c : clusters) reg.subjects.push_back(fuse(c, nodes, obs));
+  std::sort(reg.subjects.begin(), reg.subjects.end(),
+            [](const RegisteredSubject& a, const RegisteredSubject& b) {
+              return a.members.front() < b.members.front();
+            });
+  return reg;
+}
+
+}  // namespace csrd

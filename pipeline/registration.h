@@ -1,0 +1,77 @@
+// Registration (spec/registration.md §4-5): camera selection among the SAM candidates,
+// subject matching (two views greedy by distance; many views union-find + the
+// hierarchical split of supplementary Algorithm 1), fusion, and csrd's own consensus
+// pose estimation (§5).
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/predictions.h"
+#include "pipeline/loconet.h"
+#include "pipeline/sam.h"
+
+namespace csrd {
+
+// What the pipeline knows about one view of one frame: LocoNet output per detection and
+// the appearance similarity to other views. Nothing here comes from ground truth.
+struct ViewObservation {
+  int view = 0;
+  std::vector<BevPoint> points;  // per detection, in this view's ego frame
+};
+
+struct FrameObservation {
+  int frame = 0;
+  std::vector<ViewObservation> views;  // views[0] is the reference view
+  // similarity[{a, b}] (a < b, indices into views): rows = detections of a, cols = of b.
+  std::map<std::pair<int, int>, MatX> similarity;
+  const MatX& sim(int a, int b) const { return similarity.at({a, b}); }
+  double sim(int a, int i, int b, int j) const;  // any order of a, b
+};
+
+enum class PoseEstimator { kSam, kConsensus };
+enum class MultiViewMatching { kConstrained, kNoConstraints, kPairwise };
+
+struct RegistrationParams {
+  PoseEstimator estimator = PoseEstimator::kSam;
+  CameraSelection selection = CameraSelection::kCentroid;
+  MultiViewMatching matching = MultiViewMatching::kConstrained;
+  int top_k = 3;
+  double max_distance_m = 2.0;
+  double min_similarity = 0.25;  // tuned on the train split (csrd tune)
+  double max_angle_deg = 180.0;  // 180 = off, as in the authors' code
+  uint64_t seed = 1;             // for CameraSelection::kRandom
+  // Consensus (csrd's own): inlier radius, yaw gate, least-squares weights.
+  double consensus_radius_m = 1.0;
+  double consensus_angle_deg = 60.0;
+  double consensus_min_similarity = 0.0;
+  double consensus_sigma_pos_m = 0.5;
+  double consensus_sigma_yaw_deg = 20.0;
+};
+
+struct RegisteredSubject {
+  BevPoint point;                     // reference frame
+  std::vector<DetectionRef> members;  // reference-view detection first when there is one
+};
+
+struct FrameRegistration {
+  std::map<int, RelativePose> cameras;  // non-reference views that could be registered
+  std::vector<RegisteredSubject> subjects;
+};
+
+FrameRegistration register_frame(const FrameObservation& obs, const RegistrationParams& params);
+
+// Consensus over every candidate pair, then least-squares rigid refinement on the
+// inliers (positions and yaws). Exposed for tests. Empty when either view is empty.
+std::optional<RelativePose> consensus_pose(const std::vector<BevPoint>& ref,
+                                           const std::vector<BevPoint>& unr, const MatX& sim,
+                                           const RegistrationParams& params);
+
+// Supplementary Algorithm 1 on one cluster: members as (view index, detection) with
+// the similarity callback; returns clusters with at most one member per view.
+std::vector<std::vector<std::pair<int, int>>> split_cluster(
+    std::vector<std::pair<int, int>> members, const FrameObservation& obs, double min_similarity);
+
+}  // namespace csrd

@@ -1,0 +1,29 @@
+// Training targets from the ground truth — the only place the pipeline reads
+// annotations and the id sidecar (csrd train). A detection with a sidecar id becomes
+// one LocoNet sample: its encoded keypoints, and the subject's position and yaw in the
+// detection's camera ego BEV frame.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/dataset_manifest.h"
+#include "core/detections.h"
+#include "pipeline/loconet.h"
+
+namespace csrd {
+
+struct TrainingSample {
+  int frame = 0, view = 0, index = 0, subject_id = 0;
+  LocoNetSample sample;
+};
+
+// Frames of `split` ("" = all) that the detections cover.
+std::vector<TrainingSample> loconet_training_samples(const std::filesystem::path& root,
+                                                     const DatasetManifest& manifest,
+                                                     const DetectionSet& detections,
+                                                     const DetectionIdSet& ids,
+                                                     const std::string& split);
+
+}  // namespace csrd

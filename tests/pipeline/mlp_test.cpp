@@ -1,0 +1,182 @@
+// Numerical gradient check of the LocoNet network and loss, determinism, Adam.
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "core/geometry.h"
+#include "pipeline/loconet.h"
+#include "pipeline/mlp.h"
+
+namespace csrd {
+namespace {
+
+MatX random_matrix(int r, int c, uint64_t seed) {
+  Rng rng(seed);
+  MatX m(r, c);
+  for (int j = 0; j < c; ++j)
+    for (int i = 0; i < r; ++i) m(i, j) = rng.normal();
+  return m;
+}
+
+// Loss of a fixed batch with dropout masks drawn from the same seed every time, so the
+// function is deterministic and finite differences are valid.
+double batch_loss(ResidualMlp& net, const MatX& in, const MatX& target, MatX* grad_in) {
+  Rng rng(77);
+  net.zero_grad();
+  const MatX out = net.forward(in, true, rng);
+  MatX g;
+  const double loss = loconet_loss(out, target, &g);
+  const MatX gi = net.backward(g);
+  if (grad_in) *grad_in = gi;
+  return loss;
+}
+
+TEST(Mlp, NumericalGradientMatchesBackward) {
+  MlpConfig c;
+  c.input = kLocoNetInputs;
+  c.hidden = 16;
+  c.output = kLocoNetOutputs;
+  c.stages = 1;
+  c.dropout = 0.2;
+  ResidualMlp net(c, 5);
+  const MatX in = random_matrix(c.input, 7, 1);
+  MatX target = 0.3 * random_matrix(c.output, 7, 2);
+  MatX grad_in;
+  batch_loss(net, in, target, &grad_in);
+  // Copy the analytic gradients before the finite differences overwrite them.
+  std::vector<ParamRef> params = net.params(false);
+  std::vector<VecX> analytic;
+  for (const auto& p : params) analytic.push_back(Eigen::Map<VecX>(p.grad, p.size()));
+  const double h = 1e-6;
+  int checked = 0;
+  for (size_t k = 0; k < params.size(); ++k) {
+    for (int e = 0; e < params[k].size(); e += std::max(1, params[k].size() / 13)) {
+      double& w = params[k].value[e];
+      const double w0 = w;
+      w = w0 + h;
+      const double lp = batch_loss(net, in, target, nullptr);
+      w = w0 - h;
+      const double lm = batch_loss(net, in, target, nullptr);
+      w = w0;
+      const double num = (lp - lm) / (2 * h);
+      EXPECT_NEAR(num, analytic[k](e), 1e-6 + 1e-4 * std::abs(num))
+          << params[k].name << "[" << e << "]";
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 100);
+  // And the gradient of the input.
+  MatX in2 = in;
+  for (int e = 0; e < in.size(); e += 11) {
+    in2(e) = in(e) + h;
+    const double lp = batch_loss(net, in2, target, nullptr);
+    in2(e) = in(e)-h;
+    const double lm = batch_loss(net, in2, target, nullptr);
+    in2(e) = in(e);
+    EXPECT_NEAR((lp - lm) / (2 * h), grad_in(e), 1e-6 + 1e-4 * std::abs(grad_in(e)));
+  }
+}
+
+TEST(Mlp, BrokenBackwardWouldBeCaught) {
+  // The check above can fail: a wrong gradient (scaled) is far from the numerical one.
+  MlpConfig c;
+  c.input = 3;
+  c.hidden = 4;
+  c.output = kLocoNetOutputs;
+  c.dropout = 0;
+  ResidualMlp net(c, 3);
+  const MatX in = random_matrix(3, 5, 9), target = random_matrix(4, 5, 10);
+  batch_loss(net, in, target, nullptr);
+  auto p = net.params(false)[0];
+  const double analytic = p.grad[0] * 1.5;
+  const double h = 1e-6, w0 = p.value[0];
+  p.value[0] = w0 + h;
+  const double lp = batch_loss(net, in, target, nullptr);
+  p.value[0] = w0 - h;
+  const double lm = batch_loss(net, in, target, nullptr);
+  EXPECT_GT(std::abs((lp - lm) / (2 * h) - analytic), 1e-5);
+}
+
+std::vector<LocoNetSample> toy_samples(int n) {
+  // A learnable toy mapping: keypoint offsets encode x and y linearly.
+  Rng rng(4);
+  std::vector<LocoNetSample> s;
+  for (int i = 0; i < n; ++i) {
+    LocoNetSample t;
+    t.input = VecX::Zero(kLocoNetInputs);
+    const double x = rng.uniform(2, 15), y = rng.uniform(-5, 5), yaw = rng.uniform(-180, 180);
+    for (int j = 0; j < 17; ++j) {
+      t.input(2 * j) = y / x + 0.01 * j;
+      t.input(2 * j + 1) = 3.0 / x + 0.02 * j + 0.1 * std::cos(yaw * kPi / 180) * (j % 2);
+      t.input(34 + j) = 1;
+    }
+    t.input(0) += 0.2 * std::sin(yaw * kPi / 180);
+    t.target = {x, y, yaw};
+    s.push_back(t);
+  }
+  return s;
+}
+
+TEST(LocoNet, TrainingIsDeterministicAndLearns) {
+  const auto samples = toy_samples(300);
+  LocoNetTrainOptions o;
+  o.net.hidden = 32;
+  o.epochs = 30;
+  o.batch = 64;
+  o.lr = 3e-3;
+  const LocoNet a = train_loconet(samples, o);
+  const LocoNet b = train_loconet(samples, o);
+  const auto pa = a.predict({}, AssumedPinhole::for_image(10, 10));
+  EXPECT_TRUE(pa.empty());
+  const LocoNetEval ea = evaluate_loconet(a, samples), eb = evaluate_loconet(b, samples);
+  EXPECT_EQ(ea.pos_mean_m, eb.pos_mean_m);  // bit-identical runs
+  EXPECT_EQ(ea.yaw_mean_deg, eb.yaw_mean_deg);
+  LocoNetTrainOptions untrained = o;
+  untrained.epochs = 0;
+  EXPECT_LT(ea.pos_mean_m,
+            0.5 * evaluate_loconet(train_loconet(samples, untrained), samples).pos_mean_m);
+  o.seed = 2;
+  EXPECT_NE(evaluate_loconet(train_loconet(samples, o), samples).pos_mean_m, ea.pos_mean_m);
+}
+
+TEST(LocoNet, WeightFileRoundTrip) {
+  MlpConfig c;
+  c.hidden = 8;
+  LocoNet net(c, 3);
+  net.info()["note"] = "test";
+  const auto path = std::filesystem::temp_directory_path() / "csrd_loconet_test.bin";
+  net.save(path);
+  const LocoNet back = LocoNet::load(path);
+  EXPECT_EQ(back.info_const()["note"], "test");
+  const MatX in = random_matrix(kLocoNetInputs, 3, 8);
+  const MatX d = net.net_const().forward_eval(in) - back.net_const().forward_eval(in);
+  EXPECT_LT(d.cwiseAbs().maxCoeff(), 1e-5);  // float32 storage
+  // A truncated file is a clear error.
+  const std::string bytes = read_file_bytes(path);
+  write_file_atomic(path, bytes.substr(0, bytes.size() - 10));
+  EXPECT_THROW(LocoNet::load(path), InputError);
+  std::filesystem::remove(path);
+}
+
+TEST(LocoNet, EncodingNormalisesAndMasksMissingJoints) {
+  Detection d;
+  for (int j = 0; j < 17; ++j) d.keypoints[j] = {512.0 + j, 384.0 + 2 * j, 0.9};
+  d.keypoints[kLeftWrist].conf = 0;  // missing
+  const AssumedPinhole k = AssumedPinhole::for_image(1024, 768);
+  EXPECT_NEAR(k.fx, 1024 * 5.7 / 7.2, 1e-9);
+  EXPECT_NEAR(k.fy, 768 * 5.7 / 5.4, 1e-9);
+  const VecX in = encode_keypoints(d, k);
+  ASSERT_EQ(in.size(), 51);
+  EXPECT_NEAR(in(2 * kNose), 0.0, 1e-12);  // at the principal point
+  EXPECT_NEAR(in(2 * kRightWrist), 10.0 * kRightWrist / k.fx, 1e-12);
+  EXPECT_NEAR(in(2 * kRightWrist + 1), 10.0 * 2 * kRightWrist / k.fy, 1e-12);
+  EXPECT_EQ(in(2 * kLeftWrist), 0.0);
+  EXPECT_EQ(in(34 + kLeftWrist), 0.0);
+  EXPECT_EQ(in(34 + kNose), 1.0);  // present at (0, 0): told apart from missing by the mask
+  // Same image content scaled to 512x384 gives the same encoding.
+  Detection half = d;
+  for (auto& kp : half.keypoints) kp.u *= 0.5, kp.v *= 0.5;
+  EXPECT_LT((encode_keypoints(half, AssumedPinhole::for_image(512, 384)) - in).norm(), 1e-12);
+}
+
+}  // namespace
+}  // namespace csrd

@@ -1,0 +1,161 @@
+// No ground truth leaks into the methods: permuting the id sidecar and changing the true
+// intrinsics, poses and ids in the annotations leaves every non-oracle method's
+// predictions byte-identical, while the oracle (which reads the sidecar) changes.
+#include <gtest/gtest.h>
+
+#include "core/annotation.h"
+#include "core/dataset_manifest.h"
+#include "core/detections.h"
+#include "core/json_io.h"
+#include "pipeline/pipeline.h"
+
+namespace csrd {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr int kW = 160, kH = 120;
+
+struct Fixture {
+  fs::path root;
+  fs::path dets;
+};
+
+FrameAnnotation annotation(int frame, double focal_scale, double yaw_offset, int id_shift) {
+  FrameAnnotation a;
+  a.frame = frame;
+  for (int v = 1; v <= 2; ++v) {
+    CameraAnnotation c;
+    c.view = v;
+    c.wearer_id = 100 + v + id_shift;
+    c.camera.width = kW;
+    c.camera.height = kH;
+    c.camera.K << 120 * focal_scale, 0, 80, 0, 120 * focal_scale, 60, 0, 0, 1;
+    c.position = Vec3(v * 3.0, -v + yaw_offset, 1.6);
+    c.yaw_deg = 40.0 * v + yaw_offset;
+    a.cameras.push_back(c);
+  }
+  for (int i = 0; i < 4; ++i) {
+    SubjectAnnotation s;
+    s.id = 1 + i + id_shift;
+    s.position = Vec2(i + yaw_offset, 2.0 * i);
+    s.yaw_deg = 10.0 * i + yaw_offset;
+    for (auto& j : s.joints_world) j = Vec3(s.position.x(), s.position.y(), 1.0);
+    a.subjects.push_back(s);
+  }
+  return a;
+}
+
+void write_annotations(const Fixture& f, double focal_scale, double yaw_offset, int id_shift) {
+  for (int frame = 1; frame <= 3; ++frame)
+    write_json_atomic(frame_annotation_path(f.root, frame),
+                      to_json(annotation(frame, focal_scale, yaw_offset, id_shift)));
+}
+
+Fixture make_fixture() {
+  Fixture f;
+  f.root = fs::temp_directory_path() / "csrd_no_leak_test";
+  fs::remove_all(f.root);
+  fs::create_directories(f.root / "frames");
+  DatasetManifest m;
+  m.dataset_id = "csrd2-000000000000";
+  m.generator_version = "test";
+  m.preset = "csrd2";
+  m.num_views = 2;
+  m.has_images = true;
+  m.config = {{"image", {{"width", kW}, {"height", kH}}}};
+  DetectionSet dets;
+  DetectionIdSet ids;
+  Rng rng(11);
+  for (int frame = 1; frame <= 3; ++frame) {
+    ManifestFrame mf;
+    mf.frame = frame;
+    FrameDetections fd;
+    fd.frame = frame;
+    FrameDetectionIds fi;
+    fi.frame = frame;
+    for (int v = 1; v <= 2; ++v) {
+      const std::string rel = "images/view" + std::to_string(v) + "/" + frame_stem(frame) + ".png";
+      mf.files_sha256[rel] = "0";
+      fs::create_directories((f.root / rel).parent_path());
+      BgrImage img;
+      img.width = kW;
+      img.height = kH;
+      img.bgr.assign(kW * kH * 3, 90);
+      ViewDetections vd;
+      vd.view = v;
+      for (int i = 0; i < 4; ++i) {
+        Detection d;
+        const double x = 15 + 35 * i + rng.uniform(-3, 3), h = 40 + rng.uniform(0, 30);
+        d.bbox = {x, 100 - h, x + 0.4 * h, 100, 0.9};
+        for (int j = 0; j < kNumCocoJoints; ++j)
+          d.keypoints[j] = {x + 0.2 * h + rng.uniform(-3, 3), 100 - h + h * j / 17.0,
+                            j == 9 ? 0.0 : 0.8};
+        // Person i wears colour i in both views.
+        for (int yy = static_cast<int>(d.bbox[1]); yy < 100; ++yy)
+          for (int xx = static_cast<int>(x); xx < static_cast<int>(d.bbox[2]) && xx < kW; ++xx) {
+            unsigned char* p = &img.bgr[(yy * kW + xx) * 3];
+            p[0] = 60 * i, p[1] = 200 - 40 * i, p[2] = 30 + 50 * i;
+          }
+        vd.detections.push_back(d);
+        fi.ids_by_view[v].push_back(1 + i);
+      }
+      write_bgr_image(f.root / rel, img);
+      fd.views.push_back(vd);
+    }
+    m.frames.push_back(mf);
+    dets.frames[frame] = fd;
+    ids.frames[frame] = fi;
+  }
+  write_json_atomic(f.root / "dataset.json", to_json(m));
+  f.dets = f.root / "detections.jsonl";
+  write_detections_jsonl(f.dets, dets);
+  write_detection_ids_jsonl(default_detection_ids_path(f.dets), ids);
+  write_annotations(f, 1.0, 0.0, 0);
+  // A small untrained LocoNet and tuned parameters with self-supervised weights.
+  MlpConfig c;
+  c.hidden = 16;
+  LocoNet(c, 5).save(f.root / "loconet.bin");
+  TunedParams t;
+  t.min_similarity = 0.3;
+  t.selfsup_weights = VecX::LinSpaced(kAppearanceDims, 0.5, 1.5);
+  write_tuned_params(f.root / "params.json", t, Json::object());
+  return f;
+}
+
+std::string run(const Fixture& f, const std::string& method) {
+  RegisterRequest r;
+  r.dataset = f.root;
+  r.detections = f.dets;
+  r.method = method;
+  r.split = "";
+  r.loconet = f.root / "loconet.bin";
+  r.params = f.root / "params.json";
+  return dump_json(to_json(register_dataset(r)));
+}
+
+TEST(NoLeak, GroundTruthChangesLeaveNonOraclePredictionsIdentical) {
+  const Fixture f = make_fixture();
+  std::map<std::string, std::string> before;
+  for (const auto& m : method_names()) before[m] = run(f, m);
+  // Change the truth: intrinsics, poses, ids in the annotations ...
+  write_annotations(f, 1.7, 25.0, 40);
+  // ... and permute the sidecar ids (view 2 inconsistently with view 1).
+  DetectionIdSet ids = read_detection_ids(default_detection_ids_path(f.dets));
+  for (auto& [frame, fi] : ids.frames)
+    std::reverse(fi.ids_by_view[2].begin(), fi.ids_by_view[2].end());
+  write_detection_ids_jsonl(default_detection_ids_path(f.dets), ids);
+  for (const auto& m : method_names()) {
+    const std::string after = run(f, m);
+    if (m == "oracle-ids")
+      EXPECT_NE(after, before[m]) << "the oracle reads the sidecar, so the test can fail";
+    else
+      EXPECT_EQ(after, before[m]) << m;
+  }
+  // Deleting the annotations entirely changes nothing either (they are never read).
+  fs::remove_all(f.root / "frames");
+  EXPECT_EQ(run(f, "csrd-consensus"), before["csrd-consensus"]);
+  fs::remove_all(f.root);
+}
+
+}  // namespace
+}  // namespace csrd

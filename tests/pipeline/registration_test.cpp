@@ -1,0 +1,193 @@
+// SAM, registration, split, appearance on synthetic observations.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "core/geometry.h"
+#include "pipeline/appearance.h"
+#include "pipeline/registration.h"
+#include "pipeline/sam.h"
+
+namespace csrd {
+namespace {
+
+TEST(Sam, TopKPairsGreedyOneToOne) {
+  MatX s(3, 3);
+  s << 0.9, 0.8, 0.1,  //
+      0.85, 0.2, 0.3,  //
+      0.1, 0.7, 0.6;
+  const auto p = top_k_pairs(s, 3);
+  ASSERT_EQ(p.size(), 3u);
+  EXPECT_EQ(p[0].ref, 0);
+  EXPECT_EQ(p[0].unr, 0);
+  EXPECT_EQ(p[1].ref, 2);  // (0,1) and (1,0) use taken rows / cols
+  EXPECT_EQ(p[1].unr, 1);
+  EXPECT_EQ(p[2].ref, 1);
+  EXPECT_EQ(p[2].unr, 2);
+  EXPECT_EQ(top_k_pairs(s, 1).size(), 1u);
+}
+
+TEST(Sam, PoseFromPairMapsTheSubjectOntoItself) {
+  const RelativePose truth{3.0, -2.0, 120.0};
+  const BevPoint unr{5.0, 1.0, 30.0};
+  const BevPoint ref = transform_point(truth, unr);
+  const RelativePose t = pose_from_pair(ref, unr);
+  EXPECT_NEAR(t.x, 3.0, 1e-9);
+  EXPECT_NEAR(t.y, -2.0, 1e-9);
+  EXPECT_NEAR(t.yaw_deg, 120.0, 1e-9);
+  EXPECT_NEAR(camera_loss({t}, truth), 0.0, 1e-9);
+}
+
+TEST(Sam, CentroidMaxRandomSelection) {
+  std::vector<RelativePose> c = {{10, 10, 0}, {0, 0, 0}, {0.5, 0, 0}, {0, 0.5, 0}};
+  Rng rng(1);
+  EXPECT_EQ(select_candidate(c, CameraSelection::kMax, rng), 0);
+  EXPECT_NE(select_candidate(c, CameraSelection::kCentroid, rng), 0);
+  const int r = select_candidate(c, CameraSelection::kRandom, rng);
+  EXPECT_GE(r, 0);
+  EXPECT_LT(r, 4);
+}
+
+// A frame with two views of the same people; LocoNet noise as given.
+FrameObservation synthetic_frame(const RelativePose& truth, double noise_m, double noise_deg,
+                                 uint64_t seed, int people = 8) {
+  Rng rng(seed);
+  FrameObservation obs;
+  obs.views = {{1, {}}, {2, {}}};
+  const double c = std::cos(deg_to_rad(truth.yaw_deg)), s = std::sin(deg_to_rad(truth.yaw_deg));
+  for (int i = 0; i < people; ++i) {
+    const BevPoint ref{rng.uniform(2, 14), rng.uniform(-6, 6), rng.uniform(-180, 180)};
+    // unr = truth^-1 * ref
+    const double dx = ref.x - truth.x, dy = ref.y - truth.y;
+    BevPoint unr{c * dx + s * dy, -s * dx + c * dy, wrap_deg(ref.yaw_deg - truth.yaw_deg)};
+    auto noisy = [&](BevPoint p) {
+      return BevPoint{p.x + rng.normal(0, noise_m), p.y + rng.normal(0, noise_m),
+                      wrap_deg(p.yaw_deg + rng.normal(0, noise_deg))};
+    };
+    obs.views[0].points.push_back(noisy(ref));
+    obs.views[1].points.push_back(noisy(unr));
+  }
+  // Similarity: high on the diagonal, with one confusing off-diagonal pair.
+  MatX sim = MatX::Constant(people, people, 0.2);
+  sim.diagonal().setConstant(0.8);
+  sim(0, 1) = 0.95;
+  obs.similarity[{0, 1}] = sim;
+  return obs;
+}
+
+TEST(Registration, TwoViewsRecoverCameraAndSubjects) {
+  const RelativePose truth{6.0, 4.0, -150.0};
+  const FrameObservation obs = synthetic_frame(truth, 0.0, 0.0, 3);
+  RegistrationParams p;
+  p.min_similarity = 0.5;
+  const FrameRegistration r = register_frame(obs, p);
+  ASSERT_EQ(r.cameras.count(2), 1u);
+  EXPECT_NEAR(r.cameras.at(2).x, truth.x, 1e-6);
+  EXPECT_NEAR(r.cameras.at(2).yaw_deg, truth.yaw_deg, 1e-6);
+  int pairs = 0;
+  for (const auto& s : r.subjects) {
+    if (s.members.size() == 2) {
+      ++pairs;
+      EXPECT_EQ(s.members[0].view, 1);  // reference first
+      EXPECT_EQ(s.members[0].index, s.members[1].index);
+    }
+  }
+  // The confusing (0, 1) pair is more similar but fails the 2 m gate: all 8 match.
+  EXPECT_EQ(pairs, 8);
+}
+
+TEST(Registration, ConsensusBeatsSamUnderYawNoise) {
+  double err_sam = 0, err_cons = 0;
+  for (uint64_t seed = 0; seed < 30; ++seed) {
+    const RelativePose truth{5.0, -3.0, 70.0};
+    const FrameObservation obs = synthetic_frame(truth, 0.3, 15.0, seed, 10);
+    RegistrationParams p;
+    p.min_similarity = 0.5;
+    const auto a = register_frame(obs, p).cameras.at(2);
+    p.estimator = PoseEstimator::kConsensus;
+    const auto b = register_frame(obs, p).cameras.at(2);
+    err_sam += std::hypot(a.x - truth.x, a.y - truth.y);
+    err_cons += std::hypot(b.x - truth.x, b.y - truth.y);
+  }
+  EXPECT_LT(err_cons, 0.6 * err_sam);
+}
+
+TEST(Registration, SplitClusterLeavesOneMemberPerView) {
+  FrameObservation obs;
+  obs.views = {{1, {{0, 0, 0}, {0, 0, 0}}}, {2, {{0, 0, 0}, {0, 0, 0}}}, {3, {{0, 0, 0}}}};
+  MatX s01(2, 2), s02(2, 1), s12(2, 1);
+  s01 << 0.9, 0.1, 0.2, 0.8;
+  s02 << 0.3, 0.7;
+  s12 << 0.2, 0.9;
+  obs.similarity[{0, 1}] = s01;
+  obs.similarity[{0, 2}] = s02;
+  obs.similarity[{1, 2}] = s12;
+  const auto parts = split_cluster({{0, 0}, {0, 1}, {1, 0}, {1, 1}, {2, 0}}, obs, 0.5);
+  ASSERT_EQ(parts.size(), 2u);
+  // Pivot (0,0) takes (1,0) (0.9) but not (2,0) (0.3 < 0.5); the rest forms one cluster.
+  EXPECT_EQ(parts[0], (std::vector<std::pair<int, int>>{{0, 0}, {1, 0}}));
+  EXPECT_EQ(parts[1], (std::vector<std::pair<int, int>>{{0, 1}, {1, 1}, {2, 0}}));
+}
+
+TEST(Registration, MultiViewConstraintsKeepOnePerViewAndNoConstraintsDoesNot) {
+  // Two people standing 1 m apart in view 1 and seen by views 2 and 3.
+  FrameObservation obs;
+  obs.frame = 1;
+  obs.views = {{1, {{5, 0, 0}, {5, 1, 0}}}, {2, {{5, 0.5, 0}}}, {3, {{5, 0.4, 0}}}};
+  MatX s01(2, 1), s02(2, 1), s12(1, 1);
+  s01 << 0.9, 0.6;
+  s02 << 0.6, 0.9;
+  s12 << 0.8;
+  obs.similarity[{0, 1}] = s01;
+  obs.similarity[{0, 2}] = s02;
+  obs.similarity[{1, 2}] = s12;
+  RegistrationParams p;
+  p.min_similarity = 0.5;
+  p.top_k = 1;
+  p.estimator = PoseEstimator::kSam;
+  // Identity poses: yaw 0 everywhere, the SAM pair puts view 2 near the origin offset.
+  auto count_max = [](const FrameRegistration& r) {
+    size_t m = 0;
+    for (const auto& s : r.subjects) m = std::max(m, s.members.size());
+    return m;
+  };
+  p.matching = MultiViewMatching::kNoConstraints;
+  const auto loose = register_frame(obs, p);
+  p.matching = MultiViewMatching::kConstrained;
+  const auto strict = register_frame(obs, p);
+  EXPECT_GT(count_max(loose), count_max(strict));
+  for (const auto& s : strict.subjects) {
+    std::set<int> views;
+    for (const auto& d : s.members) EXPECT_TRUE(views.insert(d.view).second);
+  }
+}
+
+TEST(Appearance, SimilarColoursScoreHigherThanDifferentOnes) {
+  BgrImage img;
+  img.width = 60;
+  img.height = 100;
+  img.bgr.assign(60 * 100 * 3, 0);
+  auto fill = [&](int x1, int x2, unsigned char b, unsigned char g, unsigned char r) {
+    for (int y = 0; y < 100; ++y)
+      for (int x = x1; x < x2; ++x) {
+        unsigned char* p = &img.bgr[(y * 60 + x) * 3];
+        p[0] = b, p[1] = g, p[2] = r;
+      }
+  };
+  fill(0, 20, 200, 30, 30);   // blue person
+  fill(20, 40, 190, 40, 35);  // another blue person
+  fill(40, 60, 20, 30, 210);  // red person
+  Detection a, b, c;
+  a.bbox = {0, 0, 20, 100, 1};
+  b.bbox = {20, 0, 40, 100, 1};
+  c.bbox = {40, 0, 60, 100, 1};
+  const auto f = appearance_features(img, {a, b, c});
+  const double ab = appearance_similarity(f[0], f[1]), ac = appearance_similarity(f[0], f[2]);
+  EXPECT_GT(ab, 0.9);
+  EXPECT_LT(ac, 0.2);
+  EXPECT_GE(ac, 0.0);
+  EXPECT_LE(ab, 1.0 + 1e-12);
+}
+
+}  // namespace
+}  // namespace csrd
