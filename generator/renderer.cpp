@@ -61,7 +61,7 @@ struct Surface {
 };
 
 // Unit geometric normal facing the ray; degenerate triangles (zero area) face it head-on.
-Vec3f facing_normal(float nx, float ny, float nz, const Vec3f& dir) {
+[[gnu::always_inline]] inline Vec3f facing_normal(float nx, float ny, float nz, const Vec3f& dir) {
   Vec3f n(nx, ny, nz);
   const float len = n.norm();
   if (!(len > 1e-20f) || !std::isfinite(len)) return -dir;
@@ -120,7 +120,7 @@ Surface eval_surface(const FrameScene& scene, unsigned inst, unsigned geom, unsi
 }
 
 // Orthonormal basis around a unit normal (Duff et al. 2017).
-void basis(const Vec3f& n, Vec3f& b1, Vec3f& b2) {
+[[gnu::always_inline]] inline void basis(const Vec3f& n, Vec3f& b1, Vec3f& b2) {
   const float sign = std::copysign(1.0f, n.z());
   const float a = -1.0f / (sign + n.z());
   const float b = n.x() * n.y() * a;
@@ -143,8 +143,11 @@ struct AzimuthTable {
   }
 };
 
-Vec3f cosine_direction(const Vec3f& n, int k, int count, PixelRng& rng) {
-  static const AzimuthTable table;
+const AzimuthTable kAzimuths;  // namespace scope: no static-init guard per call
+
+[[gnu::always_inline]] inline Vec3f cosine_direction(const Vec3f& n, int k, int count,
+                                                     PixelRng& rng) {
+  const AzimuthTable& table = kAzimuths;
   Vec3f b1, b2;
   basis(n, b1, b2);
   const int a = std::min(AzimuthTable::kSize - 1,
@@ -259,7 +262,7 @@ struct TileScratch {
 
 // True when two neighbouring centre hits belong to different surfaces (object,
 // material, plane) or lighting (sun visibility): the pixels between them need AA.
-bool differs(const CentreHit& a, const CentreHit& b) {
+[[gnu::always_inline]] inline bool differs(const CentreHit& a, const CentreHit& b) {
   if (a.key != b.key) return true;
   if (a.key == kSkyKey) return false;
   if (a.sun != b.sun) return true;

@@ -197,7 +197,7 @@ SunSky make_sun_sky(const Environment& env) {
 Rgb sky_radiance(const SunSky& sky, const Eigen::Vector3f& d) {
   const float dz = d.z();
   if (dz < 0.0f) return mix(sky.sky_horizon, sky.ground_haze, smoothstep(0.0f, 0.08f, -dz));
-  const float t = std::pow(1.0f - dz, 3.0f);
+  const float t = (1.0f - dz) * (1.0f - dz) * (1.0f - dz);
   Rgb c = mix(sky.sky_zenith, sky.sky_horizon, t);
   const float mu = std::max(0.0f, d.dot(sky.to_sun));
   const float mu2 = mu * mu, mu8 = mu2 * mu2 * mu2 * mu2;
@@ -215,20 +215,25 @@ Rgb apply_haze(const SunSky& sky, const Rgb& colour, float distance_m) {
   return mix(colour, sky.sky_horizon, f);
 }
 
+namespace {
+// sRGB encoding through a table over [0, 1], built once at load time (no static-init
+// guard on the per-pixel path).
+const std::array<uint8_t, 4097> kSrgbTable = [] {
+  std::array<uint8_t, 4097> t{};
+  for (int i = 0; i <= 4096; ++i) {
+    const double l = i / 4096.0;
+    const double s = l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1.0 / 2.4) - 0.055;
+    t[i] = static_cast<uint8_t>(std::lround(std::min(1.0, std::max(0.0, s)) * 255.0));
+  }
+  return t;
+}();
+}  // namespace
+
 uint8_t linear_to_srgb8(float x) {
-  // sRGB encoding through a table over [0, 1]; the shoulder maps [0.8, inf) to [0.8, 1).
-  static const std::array<uint8_t, 4097> table = [] {
-    std::array<uint8_t, 4097> t{};
-    for (int i = 0; i <= 4096; ++i) {
-      const double l = i / 4096.0;
-      const double s = l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1.0 / 2.4) - 0.055;
-      t[i] = static_cast<uint8_t>(std::lround(std::min(1.0, std::max(0.0, s)) * 255.0));
-    }
-    return t;
-  }();
+  // The shoulder maps [0.8, inf) to [0.8, 1).
   if (!(x > 0.0f)) return 0;
   if (x > 0.8f) x = 0.8f + 0.2f * (1.0f - std::exp(-(x - 0.8f) / 0.2f));
-  return table[static_cast<int>(x * 4096.0f + 0.5f)];
+  return kSrgbTable[static_cast<int>(x * 4096.0f + 0.5f)];
 }
 
 }  // namespace csrd
