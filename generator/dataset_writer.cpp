@@ -3,9 +3,9 @@
 #include <tbb/parallel_for.h>
 
 #include <chrono>
+#include <mutex>
 
 #include "core/rng.h"
-#include <mutex>
 
 #include "core/error.h"
 #include "core/sha256.h"
@@ -16,9 +16,32 @@
 
 namespace csrd {
 
+std::map<std::string, std::string> human_asset_checksums(const SceneConfig& config) {
+  std::map<std::string, std::string> sums;
+  for (const auto& name : config.humans) {
+    const std::filesystem::path gltf = resolve_data_path(name);
+    if (!std::filesystem::exists(gltf)) throw InputError(gltf.string(), "", "human asset not found");
+    sums[name] = sha256_file_hex(gltf);
+    if (gltf.extension() != ".gltf") continue;
+    // External buffers are part of the asset too.
+    const Json doc = read_json_file(gltf);
+    if (!doc.contains("buffers") || !doc["buffers"].is_array()) continue;
+    for (const auto& b : doc["buffers"]) {
+      if (!b.contains("uri") || !b["uri"].is_string()) continue;
+      const std::string uri = b["uri"].get<std::string>();
+      if (uri.rfind("data:", 0) == 0) continue;
+      const auto bin = gltf.parent_path() / uri;
+      if (std::filesystem::exists(bin)) sums[name + "#" + uri] = sha256_file_hex(bin);
+    }
+  }
+  return sums;
+}
+
 std::string dataset_id(const SceneConfig& config, bool images) {
+  std::string assets;
+  for (const auto& [name, sha] : human_asset_checksums(config)) assets += name + "=" + sha + ";";
   const std::string key = dump_json(config.resolved) + "|" + std::to_string(config.seed) + "|" +
-                          CSRD_VERSION + "|" + (images ? "images" : "annotations");
+                          CSRD_VERSION + "|" + (images ? "images" : "annotations") + "|" + assets;
   return config.name + "-" + sha256_hex(key).substr(0, 12);
 }
 

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 
@@ -28,8 +29,11 @@ struct GenerateSummary {
   double seconds = 0.0;
 };
 
-// "<name>-<12 hex>" from the resolved config, seed, generator version and image mode.
+// "<name>-<12 hex>" from the resolved config, seed, generator version, image mode and
+// the bytes of the human assets (a changed glTF makes another dataset).
 std::string dataset_id(const SceneConfig& config, bool images);
+// SHA-256 of each human glTF named by the config and of its external buffers.
+std::map<std::string, std::string> human_asset_checksums(const SceneConfig& config);
 
 // progress(done, total) is called from worker threads, serialised.
 GenerateSummary generate_dataset(const SceneConfig& config, const GenerateOptions& options,

@@ -12,11 +12,6 @@ namespace csrd {
 
 namespace {
 
-std::filesystem::path resolve_asset(const std::string& name) {
-  const std::filesystem::path p(name);
-  return p.is_absolute() ? p : data_dir() / p;
-}
-
 AppearanceConfig appearance_config(const SceneConfig& c) {
   AppearanceConfig a;
   a.num_identities = c.identities;
@@ -66,7 +61,7 @@ PinholeCamera top_view_camera(const SceneConfig& c) {
 
 FrameBuilder::FrameBuilder(SceneConfig config)
     : config_(std::move(config)), appearance_(appearance_config(config_)) {
-  for (const auto& name : config_.humans) humans_.push_back(HumanModel::load_gltf(resolve_asset(name)));
+  for (const auto& name : config_.humans) humans_.push_back(HumanModel::load_gltf(resolve_data_path(name)));
 }
 
 std::shared_ptr<const CityEntry> FrameBuilder::city(int layout_index) const {

@@ -112,6 +112,11 @@ std::filesystem::path data_dir() {
   return CSRD_DEFAULT_DATA_DIR;
 }
 
+std::filesystem::path resolve_data_path(const std::string& name) {
+  const std::filesystem::path p(name);
+  return p.is_absolute() ? p : data_dir() / p;
+}
+
 std::vector<std::string> preset_names() {
   std::vector<std::string> names;
   const auto dir = data_dir() / "scenes";

@@ -73,6 +73,8 @@ struct SceneConfig {
 // Where scenes/ and assets/ live: $CSRD_DATA_DIR, else the source tree csrd was built from.
 std::filesystem::path data_dir();
 std::filesystem::path preset_path(const std::string& preset_or_path);
+// A config's file reference: absolute as given, else relative to data_dir().
+std::filesystem::path resolve_data_path(const std::string& name);
 std::vector<std::string> preset_names();
 
 struct ConfigRequest {
