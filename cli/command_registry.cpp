@@ -8,7 +8,9 @@ std::vector<CommandAdder>& command_registry() {
 }
 
 void add_threads_option(CLI::App& command, int& threads) {
-  command.add_option("--threads", threads, "Worker threads (0 = all cores); results do not depend on it")
+  command
+      .add_option("--threads", threads,
+                  "Worker threads (0 = all cores); results do not depend on it")
       ->check(CLI::NonNegativeNumber);
 }
 

@@ -36,17 +36,24 @@ struct GenerateArgs {
 
 void add_generate(CLI::App& app) {
   auto args = std::make_shared<GenerateArgs>();
-  CLI::App* cmd = app.add_subcommand("generate", "Generate a CSRD-style dataset: annotations, and RGB/depth/id images");
-  cmd->add_option("--preset", args->request.preset, "Preset name in scenes/ (see `csrd presets`) or a JSON file")
+  CLI::App* cmd = app.add_subcommand(
+      "generate", "Generate a CSRD-style dataset: annotations, and RGB/depth/id images");
+  cmd->add_option("--preset", args->request.preset,
+                  "Preset name in scenes/ (see `csrd presets`) or a JSON file")
       ->capture_default_str();
-  cmd->add_option("--scene", args->request.scene_file, "User scene file overriding the preset (may name its own \"preset\")");
-  cmd->add_option("--set", args->request.set, "Override one field, e.g. --set people.walkers_max=12 (repeatable)");
-  cmd->add_option("--frames", args->frames, "Generate this many frames in all, keeping the preset's train/test proportions")
+  cmd->add_option("--scene", args->request.scene_file,
+                  "User scene file overriding the preset (may name its own \"preset\")");
+  cmd->add_option("--set", args->request.set,
+                  "Override one field, e.g. --set people.walkers_max=12 (repeatable)");
+  cmd->add_option("--frames", args->frames,
+                  "Generate this many frames in all, keeping the preset's train/test proportions")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--seed", args->seed, "Dataset seed (default: the preset's)");
-  cmd->add_option("--frame-range", args->frame_range, "Only frames a..b-1 (\"a:b\"); the bytes equal those of a full run");
+  cmd->add_option("--frame-range", args->frame_range,
+                  "Only frames a..b-1 (\"a:b\"); the bytes equal those of a full run");
   cmd->add_option("--out", args->out, "Output dataset folder")->required();
-  cmd->add_flag("--no-images", args->no_images, "Write annotations only (no RGB, depth or id images)");
+  cmd->add_flag("--no-images", args->no_images,
+                "Write annotations only (no RGB, depth or id images)");
   cmd->add_flag("--overwrite", args->overwrite, "Replace another dataset found in --out");
   add_threads_option(*cmd, args->threads);
   cmd->callback([args, cmd] {
@@ -60,21 +67,27 @@ void add_generate(CLI::App& app) {
     if (!args->frame_range.empty()) options.frame_range = parse_frame_range(args->frame_range);
     std::unique_ptr<tbb::global_control> threads;
     if (args->threads > 0)
-      threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, args->threads);
+      threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                      args->threads);
     const bool tty = ::isatty(STDERR_FILENO);
-    const GenerateSummary s = generate_dataset(config, options, tty ? print_progress : std::function<void(int, int)>());
-    std::printf("csrd generate: %d frames (%s, %d views), %d people, %d view annotations%s in %.1f s -> %s\n",
-                s.frames, s.dataset_id.c_str(), config.views, s.people, s.view_annotations,
-                options.images ? (", " + std::to_string(s.images) + " images").c_str() : "", s.seconds,
-                options.out.c_str());
+    const GenerateSummary s =
+        generate_dataset(config, options, tty ? print_progress : std::function<void(int, int)>());
+    std::printf(
+        "csrd generate: %d frames (%s, %d views), %d people, %d view annotations%s in %.1f s -> "
+        "%s\n",
+        s.frames, s.dataset_id.c_str(), config.views, s.people, s.view_annotations,
+        options.images ? (", " + std::to_string(s.images) + " images").c_str() : "", s.seconds,
+        options.out.c_str());
   });
 }
 
 void add_presets(CLI::App& app) {
   auto fields = std::make_shared<bool>(false);
   auto show = std::make_shared<std::string>();
-  CLI::App* cmd = app.add_subcommand("presets", "List the scene presets, show one resolved, or document every config field");
-  cmd->add_flag("--fields", *fields, "Print every config field (unit, range, default, meaning) as Markdown");
+  CLI::App* cmd = app.add_subcommand(
+      "presets", "List the scene presets, show one resolved, or document every config field");
+  cmd->add_flag("--fields", *fields,
+                "Print every config field (unit, range, default, meaning) as Markdown");
   cmd->add_option("--show", *show, "Print this preset fully resolved (defaults + preset) as JSON");
   cmd->callback([fields, show] {
     if (*fields) {

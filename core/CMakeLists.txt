@@ -1,5 +1,6 @@
 add_library(csrd_core
   annotation.cpp
+  assignment.cpp
   camera.cpp
   coco.cpp
   dataset_manifest.cpp

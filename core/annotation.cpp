@@ -155,7 +155,8 @@ Json to_json(const FrameAnnotation& f) {
   }
   j["views"] = views;
   Json top_anns = Json::array();
-  for (const auto& t : f.top.annotations) top_anns.push_back({{"id", t.id}, {"bbox", box_json(t.bbox)}});
+  for (const auto& t : f.top.annotations)
+    top_anns.push_back({{"id", t.id}, {"bbox", box_json(t.bbox)}});
   Json top = camera_json(f.top.camera);
   top["annotations"] = top_anns;
   j["top"] = top;
@@ -171,7 +172,8 @@ FrameAnnotation frame_annotation_from_json(const Json& json, const std::string& 
   const JsonView env = root.at("environment");
   f.environment.sun_azimuth_deg = env.at("sun_azimuth_deg").as_number();
   f.environment.sun_elevation_deg = env.at("sun_elevation_deg").as_number();
-  if (env.has("layout_seed")) f.environment.layout_seed = env.at("layout_seed").json().get<uint64_t>();
+  if (env.has("layout_seed"))
+    f.environment.layout_seed = env.at("layout_seed").json().get<uint64_t>();
   if (env.has("layout_index")) f.environment.layout_index = env.at("layout_index").as_int();
 
   const JsonView cams = root.at("cameras");
@@ -231,7 +233,8 @@ FrameAnnotation frame_annotation_from_json(const Json& json, const std::string& 
         an.keypoints[k].u = kp.at(0).as_number();
         an.keypoints[k].v = kp.at(1).as_number();
         an.keypoints[k].vis = kp.at(2).as_int();
-        if (an.keypoints[k].vis < 0 || an.keypoints[k].vis > 2) kp.at(2).fail("visibility must be 0, 1 or 2");
+        if (an.keypoints[k].vis < 0 || an.keypoints[k].vis > 2)
+          kp.at(2).fail("visibility must be 0, 1 or 2");
       }
       va.annotations.push_back(an);
     }

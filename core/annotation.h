@@ -17,9 +17,9 @@ namespace csrd {
 using Box = std::array<double, 4>;  // x1, y1, x2, y2 in pixels
 
 struct Environment {
-  double sun_azimuth_deg = 0.0;    // heading of the direction towards the sun
+  double sun_azimuth_deg = 0.0;  // heading of the direction towards the sun
   double sun_elevation_deg = 45.0;
-  uint64_t layout_seed = 0;        // the city layout the frame stands in
+  uint64_t layout_seed = 0;  // the city layout the frame stands in
   int layout_index = 0;
 };
 

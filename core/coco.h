@@ -10,9 +10,23 @@ namespace csrd {
 
 constexpr int kNumCocoJoints = 17;
 enum CocoJoint : int {
-  kNose = 0, kLeftEye, kRightEye, kLeftEar, kRightEar,
-  kLeftShoulder, kRightShoulder, kLeftElbow, kRightElbow, kLeftWrist, kRightWrist,
-  kLeftHip, kRightHip, kLeftKnee, kRightKnee, kLeftAnkle, kRightAnkle,
+  kNose = 0,
+  kLeftEye,
+  kRightEye,
+  kLeftEar,
+  kRightEar,
+  kLeftShoulder,
+  kRightShoulder,
+  kLeftElbow,
+  kRightElbow,
+  kLeftWrist,
+  kRightWrist,
+  kLeftHip,
+  kRightHip,
+  kLeftKnee,
+  kRightKnee,
+  kLeftAnkle,
+  kRightAnkle,
 };
 const std::array<std::string_view, kNumCocoJoints>& coco_joint_names();
 // COCO's skeleton edges, 1-based as in the COCO categories entry.

@@ -50,9 +50,9 @@ DatasetManifest dataset_manifest_from_json(const Json& json, const std::string& 
   DatasetManifest m;
   m.format_version = root.at("format_version").as_int();
   if (m.format_version != kDatasetFormatVersion)
-    root.at("format_version").fail("unsupported dataset format version " +
-                                   std::to_string(m.format_version) + " (this csrd reads " +
-                                   std::to_string(kDatasetFormatVersion) + ")");
+    root.at("format_version")
+        .fail("unsupported dataset format version " + std::to_string(m.format_version) +
+              " (this csrd reads " + std::to_string(kDatasetFormatVersion) + ")");
   m.dataset_id = root.at("dataset_id").as_string();
   m.generator_version = root.at("generator_version").as_string();
   m.preset = root.at("preset").as_string();
@@ -70,7 +70,8 @@ DatasetManifest dataset_manifest_from_json(const Json& json, const std::string& 
     mf.split = f.at("split").as_string();
     const JsonView files = f.at("files");
     files.expect_object();
-    for (auto& [path, sha] : files.json().items()) mf.files_sha256[path] = files.at(path).as_string();
+    for (auto& [path, sha] : files.json().items())
+      mf.files_sha256[path] = files.at(path).as_string();
     if (!m.frames.empty() && m.frames.back().frame >= mf.frame)
       f.at("frame").fail("frames must be listed in increasing order without repeats");
     m.frames.push_back(std::move(mf));

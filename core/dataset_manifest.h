@@ -27,7 +27,7 @@ struct DatasetManifest {
   std::string preset;
   int num_views = 0;
   bool has_images = false;
-  Json config;  // the resolved config the dataset was made with
+  Json config;                        // the resolved config the dataset was made with
   std::vector<ManifestFrame> frames;  // sorted by frame
 
   const ManifestFrame* find_frame(int frame) const;

@@ -21,11 +21,12 @@ class InputError : public std::runtime_error {
   std::string field_;
 };
 
-[[noreturn]] void check_failed(const char* expr, const char* file, int line, const std::string& msg);
+[[noreturn]] void check_failed(const char* expr, const char* file, int line,
+                               const std::string& msg);
 
 }  // namespace csrd
 
-#define CSRD_CHECK(cond, msg)                                       \
-  do {                                                              \
+#define CSRD_CHECK(cond, msg)                                            \
+  do {                                                                   \
     if (!(cond)) ::csrd::check_failed(#cond, __FILE__, __LINE__, (msg)); \
   } while (0)

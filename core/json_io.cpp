@@ -1,9 +1,9 @@
 #include "core/json_io.h"
 
+#include <unistd.h>
 #include <cmath>
 #include <fstream>
 #include <sstream>
-#include <unistd.h>
 
 #include "core/error.h"
 
@@ -106,8 +106,8 @@ double JsonView::as_number() const {
 
 int JsonView::as_int() const {
   if (!json_->is_number_integer())
-    fail("expected an integer, got " + std::string(json_->is_number() ? "a fractional number"
-                                                                        : json_->type_name()));
+    fail("expected an integer, got " +
+         std::string(json_->is_number() ? "a fractional number" : json_->type_name()));
   const auto v = json_->get<int64_t>();
   if (v < INT32_MIN || v > INT32_MAX) fail("integer out of range");
   return static_cast<int>(v);

@@ -9,14 +9,14 @@ namespace csrd {
 
 enum class Pattern : uint8_t {
   kSolid = 0,
-  kStripes,     // horizontal stripes over v
-  kChecks,      // checks over (u, v)
-  kDenim,       // fine diagonal twill noise
-  kAsphalt,     // grainy noise
-  kPaving,      // square slabs with joints
-  kGrass,       // noisy blades
-  kBrick,       // bricks with mortar
-  kWindows,     // facade: window grid over wall
+  kStripes,  // horizontal stripes over v
+  kChecks,   // checks over (u, v)
+  kDenim,    // fine diagonal twill noise
+  kAsphalt,  // grainy noise
+  kPaving,   // square slabs with joints
+  kGrass,    // noisy blades
+  kBrick,    // bricks with mortar
+  kWindows,  // facade: window grid over wall
   kBark,
   kLeaves,
 };

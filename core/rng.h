@@ -19,9 +19,9 @@ class Rng {
   static Rng stream(std::initializer_list<uint64_t> keys) { return Rng(hash_keys(keys)); }
 
   uint64_t next_u64();
-  double uniform();                       // [0, 1)
-  double uniform(double lo, double hi);   // [lo, hi)
-  int uniform_int(int lo, int hi);        // inclusive bounds
+  double uniform();                      // [0, 1)
+  double uniform(double lo, double hi);  // [lo, hi)
+  int uniform_int(int lo, int hi);       // inclusive bounds
   double normal(double mean = 0.0, double stddev = 1.0);
   bool bernoulli(double p) { return uniform() < p; }
 

@@ -13,9 +13,9 @@ namespace csrd {
 
 struct TriangleMesh {
   std::vector<Eigen::Vector3f> positions;
-  std::vector<Eigen::Vector3f> normals;  // empty or one per vertex
-  std::vector<Eigen::Vector2f> uvs;      // empty or one per vertex
-  std::vector<uint32_t> indices;         // 3 per triangle
+  std::vector<Eigen::Vector3f> normals;     // empty or one per vertex
+  std::vector<Eigen::Vector2f> uvs;         // empty or one per vertex
+  std::vector<uint32_t> indices;            // 3 per triangle
   std::vector<uint16_t> triangle_material;  // one per triangle
   std::vector<Material> materials;
 

@@ -7,7 +7,7 @@ add_library(csrd_eval
   error_stats.cpp
   evaluation.cpp
   geometric_similarity.cpp
-  hungarian.cpp
+
   leaderboard.cpp
   metrics_report.cpp
   plots.cpp

@@ -2,7 +2,7 @@
 
 #include <set>
 
-#include "eval/hungarian.h"
+#include "core/assignment.h"
 
 namespace csrd {
 

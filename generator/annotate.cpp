@@ -13,8 +13,8 @@ int joint_visibility(const FrameScene& scene, const PinholeCamera& camera, const
   const Vec3 origin = camera.position_in_world();
   const Vec3 to_joint = joint - origin;
   const double distance = to_joint.norm();
-  const bool blocked =
-      scene.occluded(origin, to_joint / distance, kCameraNearM, visibility_ray_end_m(distance, surface_depth_m));
+  const bool blocked = scene.occluded(origin, to_joint / distance, kCameraNearM,
+                                      visibility_ray_end_m(distance, surface_depth_m));
   return blocked ? kOccluded : kVisible;
 }
 
@@ -41,7 +41,8 @@ bool box_meets_image(const Box& b, const PinholeCamera& c) {
 }
 
 // Is some surface point of the person visible? Samples up to ~600 vertices.
-bool surface_visible(const FrameScene& scene, const PinholeCamera& camera, const TriangleMesh& mesh) {
+bool surface_visible(const FrameScene& scene, const PinholeCamera& camera,
+                     const TriangleMesh& mesh) {
   const Vec3 origin = camera.position_in_world();
   const size_t step = std::max<size_t>(1, mesh.positions.size() / 600);
   for (size_t i = 0; i < mesh.positions.size(); i += step) {
@@ -67,7 +68,8 @@ ViewAnnotation annotate_view(const FrameScene& scene, const CameraAnnotation& ca
     if (geom.subject_id == cam.wearer_id) continue;  // a head camera does not see its wearer
     Box full;
     if (!projected_box(geom.mesh, camera, full) || !box_meets_image(full, camera)) continue;
-    if (rule == ListingRule::kSampledSurface && !surface_visible(scene, camera, geom.mesh)) continue;
+    if (rule == ListingRule::kSampledSurface && !surface_visible(scene, camera, geom.mesh))
+      continue;
     ViewSubjectAnnotation a;
     a.id = geom.subject_id;
     a.bbox_full = full;

@@ -32,8 +32,11 @@ double Footprint::gap_to(const Footprint& other) const {
   const double c = std::cos(deg_to_rad(other.yaw_deg)), s = std::sin(deg_to_rad(other.yaw_deg));
   for (int i = 0; i < 5; ++i) {
     Vec2 local = Vec2::Zero();
-    if (i < 4) local = Vec2((i & 1 ? 1 : -1) * other.half_extent.x(), (i & 2 ? 1 : -1) * other.half_extent.y());
-    const Vec2 p = other.center + Vec2(c * local.x() - s * local.y(), s * local.x() + c * local.y());
+    if (i < 4)
+      local =
+          Vec2((i & 1 ? 1 : -1) * other.half_extent.x(), (i & 2 ? 1 : -1) * other.half_extent.y());
+    const Vec2 p =
+        other.center + Vec2(c * local.x() - s * local.y(), s * local.x() + c * local.y());
     gap = std::min(gap, gap_to_disc(p, 0.0));
   }
   // The other way round catches a small box inside a large one's edge.
@@ -69,8 +72,8 @@ uint64_t layout_seed(uint64_t dataset_seed, int layout_index) {
 namespace {
 
 struct Road {
-  bool along_x;    // the road runs parallel to world x
-  double offset;   // its centre line's coordinate across
+  bool along_x;   // the road runs parallel to world x
+  double offset;  // its centre line's coordinate across
   double half_width;
 };
 
@@ -162,7 +165,8 @@ CityLayout sample_city_layout(const SceneConfig& config, int layout_index) {
     roads.push_back({along_x, snap(rng.uniform(-0.5 * h, 0.5 * h)), 3.5});
   }
   auto road_rect = [&](const Road& r, double extra, GroundKind kind) {
-    const double lo = snap(r.offset - r.half_width - extra), hi = snap(r.offset + r.half_width + extra);
+    const double lo = snap(r.offset - r.half_width - extra),
+                 hi = snap(r.offset + r.half_width + extra);
     layout.ground.push_back(r.along_x ? GroundRect{kind, Vec2(-E, lo), Vec2(E, hi)}
                                       : GroundRect{kind, Vec2(lo, -E), Vec2(hi, E)});
   };
@@ -179,9 +183,11 @@ CityLayout sample_city_layout(const SceneConfig& config, int layout_index) {
       };
       if (crosses(s) || crosses(s + 3.0)) continue;
       if (r.along_x)
-        layout.ground.push_back({GroundKind::kMarking, Vec2(along.x(), r.offset - 0.06), Vec2(along.y(), r.offset + 0.06)});
+        layout.ground.push_back({GroundKind::kMarking, Vec2(along.x(), r.offset - 0.06),
+                                 Vec2(along.y(), r.offset + 0.06)});
       else
-        layout.ground.push_back({GroundKind::kMarking, Vec2(r.offset - 0.06, along.x()), Vec2(r.offset + 0.06, along.y())});
+        layout.ground.push_back({GroundKind::kMarking, Vec2(r.offset - 0.06, along.x()),
+                                 Vec2(r.offset + 0.06, along.y())});
     }
   }
 
@@ -207,7 +213,8 @@ CityLayout sample_city_layout(const SceneConfig& config, int layout_index) {
         if (r.along_x == along_x) continue;
         if (std::abs(along - r.offset) < width / 2 + r.half_width + 2.5) blocked = true;
       }
-      if (!blocked && (layout.buildings.empty() || b.footprint.gap_to(layout.buildings.back().footprint) > 0.05))
+      if (!blocked && (layout.buildings.empty() ||
+                       b.footprint.gap_to(layout.buildings.back().footprint) > 0.05))
         layout.buildings.push_back(b);
       s += width + rng.uniform(0.0, 2.5);
     }
@@ -220,7 +227,9 @@ CityLayout sample_city_layout(const SceneConfig& config, int layout_index) {
     }
     return false;
   };
-  auto inside_area = [&](const Vec2& p) { return std::abs(p.x()) < half.x() && std::abs(p.y()) < half.y(); };
+  auto inside_area = [&](const Vec2& p) {
+    return std::abs(p.x()) < half.x() && std::abs(p.y()) < half.y();
+  };
 
   auto place = [&](PropKind kind, int count, bool inside, int attempts_per_item) {
     for (int n = 0; n < count; ++n) {
@@ -238,8 +247,12 @@ CityLayout sample_city_layout(const SceneConfig& config, int layout_index) {
           // Parked at a road's kerb, along the road.
           const Road& road = roads[rng.uniform_int(0, static_cast<int>(roads.size()) - 1)];
           const double kerb = road.offset + (rng.bernoulli(0.5) ? 1 : -1) * (road.half_width - 1.1);
-          if (road.along_x) p.y() = kerb; else p.x() = kerb;
-          yaw = (road.along_x ? 0.0 : 90.0) + (rng.bernoulli(0.5) ? 180.0 : 0.0) + rng.uniform(-3, 3);
+          if (road.along_x)
+            p.y() = kerb;
+          else
+            p.x() = kerb;
+          yaw =
+              (road.along_x ? 0.0 : 90.0) + (rng.bernoulli(0.5) ? 180.0 : 0.0) + rng.uniform(-3, 3);
           if (inside != inside_area(p)) continue;
         } else if (on_road(p, 0.3)) {
           continue;
@@ -262,9 +275,9 @@ CityLayout sample_city_layout(const SceneConfig& config, int layout_index) {
     place(kinds[rng.uniform_int(0, 4)], 1, true, 30);
   }
   for (int i = 0; i < config.props_around; ++i) {
-    static const PropKind kinds[] = {PropKind::kTree, PropKind::kTree, PropKind::kLampPost,
-                                     PropKind::kCar, PropKind::kCar, PropKind::kBench,
-                                     PropKind::kBin, PropKind::kBollard};
+    static const PropKind kinds[] = {PropKind::kTree, PropKind::kTree,   PropKind::kLampPost,
+                                     PropKind::kCar,  PropKind::kCar,    PropKind::kBench,
+                                     PropKind::kBin,  PropKind::kBollard};
     place(kinds[rng.uniform_int(0, 7)], 1, false, 10);
   }
   return layout;

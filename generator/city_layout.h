@@ -40,7 +40,7 @@ struct Prop {
   PropKind kind;
   Footprint footprint;  // what a person may not step into
   double height_m = 1.0;
-  int style = 0;        // colour / shape variant
+  int style = 0;  // colour / shape variant
 };
 
 struct CityLayout {

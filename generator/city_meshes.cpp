@@ -34,10 +34,9 @@ Material facade_material(int style) {
 }
 
 Material car_paint(int style) {
-  static const Eigen::Vector3f colours[] = {{0.80f, 0.80f, 0.80f}, {0.03f, 0.03f, 0.03f},
-                                            {0.45f, 0.46f, 0.48f}, {0.45f, 0.03f, 0.02f},
-                                            {0.04f, 0.10f, 0.35f}, {0.20f, 0.20f, 0.22f},
-                                            {0.70f, 0.70f, 0.72f}, {0.10f, 0.25f, 0.12f}};
+  static const Eigen::Vector3f colours[] = {
+      {0.80f, 0.80f, 0.80f}, {0.03f, 0.03f, 0.03f}, {0.45f, 0.46f, 0.48f}, {0.45f, 0.03f, 0.02f},
+      {0.04f, 0.10f, 0.35f}, {0.20f, 0.20f, 0.22f}, {0.70f, 0.70f, 0.72f}, {0.10f, 0.25f, 0.12f}};
   Material m;
   m.albedo = colours[style & 7];
   return m;
@@ -99,7 +98,8 @@ CityMeshes build_city_meshes(const CityLayout& layout) {
   }
   {
     MeshBuilder b(out.buildings);
-    const uint16_t roof = b.material(mat(0.18f, 0.17f, 0.16f, 0.12f, 0.12f, 0.12f, Pattern::kAsphalt, 2.0f));
+    const uint16_t roof =
+        b.material(mat(0.18f, 0.17f, 0.16f, 0.12f, 0.12f, 0.12f, Pattern::kAsphalt, 2.0f));
     for (const auto& bld : layout.buildings) {
       const uint16_t facade = b.material(facade_material(bld.style));
       b.box(bld.footprint.center, bld.footprint.half_extent, bld.footprint.yaw_deg, 0.0,
@@ -108,14 +108,22 @@ CityMeshes build_city_meshes(const CityLayout& layout) {
   }
   {
     MeshBuilder p(out.props);
-    const uint16_t bark = p.material(mat(0.16f, 0.10f, 0.06f, 0.10f, 0.06f, 0.04f, Pattern::kBark, 8.0f));
-    const uint16_t metal = p.material(mat(0.06f, 0.07f, 0.07f, 0.06f, 0.07f, 0.07f, Pattern::kSolid, 1.0f));
-    const uint16_t wood = p.material(mat(0.30f, 0.18f, 0.09f, 0.22f, 0.13f, 0.06f, Pattern::kStripes, 8.0f));
-    const uint16_t concrete = p.material(mat(0.45f, 0.44f, 0.42f, 0.38f, 0.37f, 0.35f, Pattern::kAsphalt, 6.0f));
-    const uint16_t glass = p.material(mat(0.03f, 0.04f, 0.05f, 0.03f, 0.04f, 0.05f, Pattern::kSolid, 1.0f));
-    const uint16_t tyre = p.material(mat(0.02f, 0.02f, 0.02f, 0.02f, 0.02f, 0.02f, Pattern::kSolid, 1.0f));
-    const uint16_t lamp = p.material(mat(0.85f, 0.85f, 0.80f, 0.85f, 0.85f, 0.80f, Pattern::kSolid, 1.0f));
-    const uint16_t soil = p.material(mat(0.12f, 0.08f, 0.05f, 0.09f, 0.06f, 0.04f, Pattern::kGrass, 6.0f));
+    const uint16_t bark =
+        p.material(mat(0.16f, 0.10f, 0.06f, 0.10f, 0.06f, 0.04f, Pattern::kBark, 8.0f));
+    const uint16_t metal =
+        p.material(mat(0.06f, 0.07f, 0.07f, 0.06f, 0.07f, 0.07f, Pattern::kSolid, 1.0f));
+    const uint16_t wood =
+        p.material(mat(0.30f, 0.18f, 0.09f, 0.22f, 0.13f, 0.06f, Pattern::kStripes, 8.0f));
+    const uint16_t concrete =
+        p.material(mat(0.45f, 0.44f, 0.42f, 0.38f, 0.37f, 0.35f, Pattern::kAsphalt, 6.0f));
+    const uint16_t glass =
+        p.material(mat(0.03f, 0.04f, 0.05f, 0.03f, 0.04f, 0.05f, Pattern::kSolid, 1.0f));
+    const uint16_t tyre =
+        p.material(mat(0.02f, 0.02f, 0.02f, 0.02f, 0.02f, 0.02f, Pattern::kSolid, 1.0f));
+    const uint16_t lamp =
+        p.material(mat(0.85f, 0.85f, 0.80f, 0.85f, 0.85f, 0.80f, Pattern::kSolid, 1.0f));
+    const uint16_t soil =
+        p.material(mat(0.12f, 0.08f, 0.05f, 0.09f, 0.06f, 0.04f, Pattern::kGrass, 6.0f));
     for (const auto& prop : layout.props) {
       const Footprint& f = prop.footprint;
       const double c = std::cos(deg_to_rad(f.yaw_deg)), s = std::sin(deg_to_rad(f.yaw_deg));
@@ -128,9 +136,9 @@ CityMeshes build_city_meshes(const CityLayout& layout) {
           const double trunk_h = 0.45 * prop.height_m;
           p.cylinder(f.center, 0.16, 0.0, trunk_h + 0.5, 10, bark);
           const float shade = static_cast<float>(rng.uniform(0.7, 1.2));
-          const uint16_t leaves = p.material(mat(0.06f * shade, 0.16f * shade, 0.04f * shade,
-                                                 0.03f * shade, 0.09f * shade, 0.02f * shade,
-                                                 Pattern::kLeaves, 3.0f));
+          const uint16_t leaves =
+              p.material(mat(0.06f * shade, 0.16f * shade, 0.04f * shade, 0.03f * shade,
+                             0.09f * shade, 0.02f * shade, Pattern::kLeaves, 3.0f));
           const double crown = 0.5 * (prop.height_m - trunk_h);
           for (int k = 0; k < 3; ++k) {
             const Vec3 off(rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.6), rng.uniform(-0.3, 0.5));
@@ -142,8 +150,10 @@ CityMeshes build_city_meshes(const CityLayout& layout) {
         }
         case PropKind::kLampPost:
           p.cylinder(f.center, 0.07, 0.0, prop.height_m, 8, metal);
-          p.box(at(0.35, 0), Vec2(0.4, 0.12), f.yaw_deg, prop.height_m - 0.1, prop.height_m + 0.05, metal, metal, true);
-          p.box(at(0.55, 0), Vec2(0.15, 0.09), f.yaw_deg, prop.height_m - 0.16, prop.height_m - 0.1, lamp, lamp, true);
+          p.box(at(0.35, 0), Vec2(0.4, 0.12), f.yaw_deg, prop.height_m - 0.1, prop.height_m + 0.05,
+                metal, metal, true);
+          p.box(at(0.55, 0), Vec2(0.15, 0.09), f.yaw_deg, prop.height_m - 0.16, prop.height_m - 0.1,
+                lamp, lamp, true);
           break;
         case PropKind::kBench:
           for (double lx : {-0.75, 0.75})

@@ -10,9 +10,9 @@
 #include "core/error.h"
 #include "core/sha256.h"
 #include "generator/frame_builder.h"
+#include "generator/image_io.h"
 #include "generator/renderer.h"
 #include "generator/visible_boxes.h"
-#include "generator/image_io.h"
 
 namespace csrd {
 
@@ -20,7 +20,8 @@ std::map<std::string, std::string> human_asset_checksums(const SceneConfig& conf
   std::map<std::string, std::string> sums;
   for (const auto& name : config.humans) {
     const std::filesystem::path gltf = resolve_data_path(name);
-    if (!std::filesystem::exists(gltf)) throw InputError(gltf.string(), "", "human asset not found");
+    if (!std::filesystem::exists(gltf))
+      throw InputError(gltf.string(), "", "human asset not found");
     sums[name] = sha256_file_hex(gltf);
     if (gltf.extension() != ".gltf") continue;
     // External buffers are part of the asset too.
@@ -56,7 +57,8 @@ std::pair<int, int> parse_frame_range(const std::string& text) {
       throw std::invalid_argument("bad numbers");
     return {a, b};
   } catch (const std::exception&) {
-    throw InputError("--frame-range", "", "expected a:b with 0 <= a < b (frames a..b-1), got '" + text + "'");
+    throw InputError("--frame-range", "",
+                     "expected a:b with 0 <= a < b (frames a..b-1), got '" + text + "'");
   }
 }
 
@@ -70,8 +72,8 @@ struct FrameResult {
 };
 
 // views: folders to make for images (0 = no images).
-void prepare_output(const std::filesystem::path& out, const std::string& id, bool overwrite, int views,
-                    DatasetManifest& existing, bool& has_existing) {
+void prepare_output(const std::filesystem::path& out, const std::string& id, bool overwrite,
+                    int views, DatasetManifest& existing, bool& has_existing) {
   namespace fs = std::filesystem;
   has_existing = false;
   if (fs::exists(out / "dataset.json")) {
@@ -81,11 +83,14 @@ void prepare_output(const std::filesystem::path& out, const std::string& id, boo
       has_existing = true;
     } else if (!overwrite) {
       throw InputError((out / "dataset.json").string(), "dataset_id",
-                       "the folder holds another dataset (" + m.dataset_id + ", this config makes " +
-                           id + "); pass --overwrite to replace it or choose another --out");
+                       "the folder holds another dataset (" + m.dataset_id +
+                           ", this config makes " + id +
+                           "); pass --overwrite to replace it or choose another --out");
     }
   } else if (fs::exists(out) && !fs::is_empty(out) && !overwrite) {
-    throw InputError(out.string(), "", "output folder exists and is not a csrd dataset; pass --overwrite or choose another --out");
+    throw InputError(
+        out.string(), "",
+        "output folder exists and is not a csrd dataset; pass --overwrite or choose another --out");
   }
   if (overwrite && !has_existing) {
     for (const char* sub : {"frames", "images", "depth", "ids"}) fs::remove_all(out / sub);
@@ -95,7 +100,8 @@ void prepare_output(const std::filesystem::path& out, const std::string& id, boo
   if (views > 0) {
     for (const char* kind : {"images", "depth", "ids"}) {
       fs::create_directories(out / kind / "top");
-      for (int k = 1; k <= views; ++k) fs::create_directories(out / kind / ("view" + std::to_string(k)));
+      for (int k = 1; k <= views; ++k)
+        fs::create_directories(out / kind / ("view" + std::to_string(k)));
     }
   }
 }
@@ -110,8 +116,9 @@ GenerateSummary generate_dataset(const SceneConfig& config, const GenerateOption
   if (options.frame_range) {
     std::tie(first, last) = *options.frame_range;
     if (last > config.total_frames())
-      throw InputError("--frame-range", "", "frames end at " + std::to_string(config.total_frames()) +
-                                                " for this config, asked for up to " + std::to_string(last));
+      throw InputError("--frame-range", "",
+                       "frames end at " + std::to_string(config.total_frames()) +
+                           " for this config, asked for up to " + std::to_string(last));
   }
   DatasetManifest existing;
   bool has_existing = false;
@@ -125,7 +132,8 @@ GenerateSummary generate_dataset(const SceneConfig& config, const GenerateOption
   int done = 0;
   tbb::parallel_for(0, count, [&](int i) {
     const int frame = first + i;
-    BuiltFrame built = builder.build(frame, options.images ? ListingRule::kAllInView : ListingRule::kSampledSurface);
+    BuiltFrame built = builder.build(
+        frame, options.images ? ListingRule::kAllInView : ListingRule::kSampledSurface);
     FrameResult& r = results[i];
     r.manifest.frame = frame;
     r.manifest.split = built.annotation.split;
@@ -135,25 +143,32 @@ GenerateSummary generate_dataset(const SceneConfig& config, const GenerateOption
       settings.samples_per_pixel = config.samples_per_pixel;
       const std::string stem = frame_stem(frame);
       const std::string ext = "." + config.image_format;
-      auto render_one = [&](const PinholeCamera& camera, const std::string& folder, ViewAnnotation* view) {
-        const uint64_t pixel_seed = hash_keys({config.seed, kRenderStream, static_cast<uint64_t>(frame),
-                                               static_cast<uint64_t>(view ? view->view : 0)});
-        const RenderedView rendered = render_view(*built.scene, camera, built.annotation.environment, settings, pixel_seed);
+      auto render_one = [&](const PinholeCamera& camera, const std::string& folder,
+                            ViewAnnotation* view) {
+        const uint64_t pixel_seed =
+            hash_keys({config.seed, kRenderStream, static_cast<uint64_t>(frame),
+                       static_cast<uint64_t>(view ? view->view : 0)});
+        const RenderedView rendered =
+            render_view(*built.scene, camera, built.annotation.environment, settings, pixel_seed);
         if (view) apply_id_buffer(*view, *built.scene, camera, rendered);
         const std::string rgb = "images/" + folder + "/" + stem + ext;
         const std::string depth = "depth/" + folder + "/" + stem + ".exr";
         const std::string ids = "ids/" + folder + "/" + stem + ".png";
-        write_view_images(rendered, options.out / rgb, options.out / depth, options.out / ids, config.jpeg_quality);
-        for (const auto& rel : {rgb, depth, ids}) r.manifest.files_sha256[rel] = sha256_file_hex(options.out / rel);
+        write_view_images(rendered, options.out / rgb, options.out / depth, options.out / ids,
+                          config.jpeg_quality);
+        for (const auto& rel : {rgb, depth, ids})
+          r.manifest.files_sha256[rel] = sha256_file_hex(options.out / rel);
         r.images += 1;
       };
       for (size_t k = 0; k < built.annotation.cameras.size(); ++k)
-        render_one(built.annotation.cameras[k].camera, "view" + std::to_string(built.annotation.cameras[k].view),
+        render_one(built.annotation.cameras[k].camera,
+                   "view" + std::to_string(built.annotation.cameras[k].view),
                    &built.annotation.views[k]);
       render_one(built.annotation.top.camera, "top", nullptr);
     }
     r.view_annotations = 0;
-    for (const auto& v : built.annotation.views) r.view_annotations += static_cast<int>(v.annotations.size());
+    for (const auto& v : built.annotation.views)
+      r.view_annotations += static_cast<int>(v.annotations.size());
     const std::string bytes = dump_json(to_json(built.annotation));
     const std::string rel = "frames/" + frame_stem(frame) + ".json";
     write_file_atomic(options.out / rel, bytes);

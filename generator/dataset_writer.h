@@ -17,7 +17,7 @@ struct GenerateOptions {
   std::filesystem::path out;
   bool images = true;
   std::optional<std::pair<int, int>> frame_range;  // [first, last) ; default all frames
-  bool overwrite = false;  // replace a dataset of another id in `out`
+  bool overwrite = false;                          // replace a dataset of another id in `out`
 };
 
 struct GenerateSummary {

@@ -6,53 +6,11 @@
 #include <map>
 #include <set>
 
+#include "core/assignment.h"
 #include "core/error.h"
 
 namespace csrd {
 namespace {
-
-// Hungarian algorithm with potentials for n <= m (rows <= columns), 1-based inside.
-std::vector<int> assign_rows_le_cols(const std::vector<std::vector<double>>& a, int n, int m) {
-  const double inf = std::numeric_limits<double>::infinity();
-  std::vector<double> u(n + 1, 0.0), v(m + 1, 0.0);
-  std::vector<int> p(m + 1, 0), way(m + 1, 0);
-  for (int i = 1; i <= n; ++i) {
-    p[0] = i;
-    int j0 = 0;
-    std::vector<double> minv(m + 1, inf);
-    std::vector<char> used(m + 1, false);
-    do {
-      used[j0] = true;
-      const int i0 = p[j0];
-      double delta = inf;
-      int j1 = 0;
-      for (int j = 1; j <= m; ++j) {
-        if (used[j]) continue;
-        const double cur = a[i0 - 1][j - 1] - u[i0] - v[j];
-        if (cur < minv[j]) minv[j] = cur, way[j] = j0;
-        if (minv[j] < delta) delta = minv[j], j1 = j;
-      }
-      for (int j = 0; j <= m; ++j) {
-        if (used[j]) {
-          u[p[j]] += delta;
-          v[j] -= delta;
-        } else {
-          minv[j] -= delta;
-        }
-      }
-      j0 = j1;
-    } while (p[j0] != 0);
-    do {
-      const int j1 = way[j0];
-      p[j0] = p[j1];
-      j0 = j1;
-    } while (j0);
-  }
-  std::vector<int> row_to_col(n, -1);
-  for (int j = 1; j <= m; ++j)
-    if (p[j]) row_to_col[p[j] - 1] = j - 1;
-  return row_to_col;
-}
 
 std::array<DetectedKeypoint, kNumCocoJoints> parse_keypoints(const JsonView& kps) {
   std::array<DetectedKeypoint, kNumCocoJoints> out{};
@@ -126,23 +84,6 @@ MissReason unmatched_reason(const ViewSubjectAnnotation& a, const PinholeCamera&
 
 }  // namespace
 
-std::vector<int> min_cost_assignment(const std::vector<std::vector<double>>& cost) {
-  const int n = static_cast<int>(cost.size());
-  if (n == 0) return {};
-  const int m = static_cast<int>(cost[0].size());
-  for (const auto& row : cost) CSRD_CHECK(static_cast<int>(row.size()) == m, "ragged cost matrix");
-  if (m == 0) return std::vector<int>(n, -1);
-  if (n <= m) return assign_rows_le_cols(cost, n, m);
-  std::vector<std::vector<double>> t(m, std::vector<double>(n));
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < m; ++j) t[j][i] = cost[i][j];
-  const std::vector<int> col_to_row = assign_rows_le_cols(t, m, n);
-  std::vector<int> row_to_col(n, -1);
-  for (int j = 0; j < m; ++j)
-    if (col_to_row[j] >= 0) row_to_col[col_to_row[j]] = j;
-  return row_to_col;
-}
-
 double box_iou(const Box& a, const Box& b) {
   const double iw = std::min(a[2], b[2]) - std::max(a[0], b[0]);
   const double ih = std::min(a[3], b[3]) - std::max(a[1], b[1]);
@@ -177,7 +118,10 @@ std::vector<int> match_detection_ids(const std::vector<Detection>& detections,
       if (iou[i][j] >= min_iou) cost[i][j] = 1.0 - iou[i][j];
     }
   }
-  const std::vector<int> assignment = min_cost_assignment(cost);
+  std::vector<double> flat;
+  for (const auto& row : cost) flat.insert(flat.end(), row.begin(), row.end());
+  const std::vector<int> assignment = min_cost_assignment(flat, static_cast<int>(detections.size()),
+                                                          static_cast<int>(gt_boxes.size()));
   for (size_t i = 0; i < detections.size(); ++i)
     if (assignment[i] >= 0 && iou[i][assignment[i]] >= min_iou) ids[i] = gt_ids[assignment[i]];
   return ids;

@@ -22,11 +22,6 @@
 
 namespace csrd {
 
-// Minimum-cost assignment (Hungarian / Kuhn-Munkres, O(n^2 m)) of a rectangular cost
-// matrix: result[r] = the column assigned to row r, or -1 when there are more rows
-// than columns and row r is left out. Every column gets at most one row.
-std::vector<int> min_cost_assignment(const std::vector<std::vector<double>>& cost);
-
 double box_iou(const Box& a, const Box& b);
 
 // Subject id of each detection (0 = none): the assignment maximising the summed IoU

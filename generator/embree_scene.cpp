@@ -12,8 +12,8 @@ namespace {
 thread_local std::string embree_error_message;
 
 void on_embree_error(void*, RTCError code, const char* message) {
-  embree_error_message = "Embree error " + std::to_string(static_cast<int>(code)) + ": " +
-                         (message ? message : "");
+  embree_error_message =
+      "Embree error " + std::to_string(static_cast<int>(code)) + ": " + (message ? message : "");
 }
 }  // namespace
 
@@ -35,16 +35,19 @@ void check_embree(const char* what) {
   }
 }
 
-void attach_triangle_mesh(RTCScene scene, const TriangleMesh& mesh, unsigned geom_id, unsigned mask) {
+void attach_triangle_mesh(RTCScene scene, const TriangleMesh& mesh, unsigned geom_id,
+                          unsigned mask) {
   CSRD_CHECK(mesh.indices.size() % 3 == 0, "index count not a multiple of 3");
   RTCGeometry geom = rtcNewGeometry(embree_device(), RTC_GEOMETRY_TYPE_TRIANGLE);
   // Embree-owned buffers carry the padding its SIMD loads need.
-  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
-      geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.positions.size()));
+  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                               RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+                                                               mesh.positions.size()));
   for (size_t i = 0; i < mesh.positions.size(); ++i)
     std::memcpy(vertices + 3 * i, mesh.positions[i].data(), 3 * sizeof(float));
-  auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-      geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), mesh.num_triangles()));
+  auto* indices = static_cast<unsigned*>(
+      rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                              3 * sizeof(unsigned), mesh.num_triangles()));
   std::memcpy(indices, mesh.indices.data(), mesh.indices.size() * sizeof(unsigned));
   rtcSetGeometryMask(geom, mask);
   rtcCommitGeometry(geom);

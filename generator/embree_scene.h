@@ -44,7 +44,7 @@ struct SceneHit {
   int subject_id = 0;  // 0 = not a person
   const TriangleMesh* mesh = nullptr;
   unsigned prim_id = 0;
-  float u = 0.0f, v = 0.0f;  // barycentrics of the hit triangle
+  float u = 0.0f, v = 0.0f;                                     // barycentrics of the hit triangle
   Eigen::Vector3f geometric_normal = Eigen::Vector3f::UnitZ();  // unnormalised, world
 };
 
@@ -79,6 +79,7 @@ class FrameScene {
 };
 
 // Commits a triangle mesh as a new geometry of `scene` under `geom_id`.
-void attach_triangle_mesh(RTCScene scene, const TriangleMesh& mesh, unsigned geom_id, unsigned mask);
+void attach_triangle_mesh(RTCScene scene, const TriangleMesh& mesh, unsigned geom_id,
+                          unsigned mask);
 
 }  // namespace csrd

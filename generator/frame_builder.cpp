@@ -47,12 +47,14 @@ PinholeCamera top_view_camera(const SceneConfig& c) {
   PinholeCamera cam;
   cam.width = c.width;
   cam.height = c.height;
-  cam.K = intrinsics_from_sensor(c.width, c.height, c.focal_mm, c.sensor_width_mm, c.sensor_height_mm);
+  cam.K =
+      intrinsics_from_sensor(c.width, c.height, c.focal_mm, c.sensor_width_mm, c.sensor_height_mm);
   const double hx = c.area_x_m / 2 + c.top_margin_m, hy = c.area_y_m / 2 + c.top_margin_m;
-  const double height = std::max(hx * cam.K(0, 0) / (c.width / 2.0), hy * cam.K(1, 1) / (c.height / 2.0));
+  const double height =
+      std::max(hx * cam.K(0, 0) / (c.width / 2.0), hy * cam.K(1, 1) / (c.height / 2.0));
   Rigid3 world_from_cam = Rigid3::Identity();
   world_from_cam.linear() << 1, 0, 0,  //
-      0, -1, 0,                          //
+      0, -1, 0,                        //
       0, 0, -1;
   world_from_cam.translation() = Vec3(0, 0, height);
   cam.cam_from_world = world_from_cam.inverse();
@@ -61,7 +63,8 @@ PinholeCamera top_view_camera(const SceneConfig& c) {
 
 FrameBuilder::FrameBuilder(SceneConfig config)
     : config_(std::move(config)), appearance_(appearance_config(config_)) {
-  for (const auto& name : config_.humans) humans_.push_back(HumanModel::load_gltf(resolve_data_path(name)));
+  for (const auto& name : config_.humans)
+    humans_.push_back(HumanModel::load_gltf(resolve_data_path(name)));
 }
 
 std::shared_ptr<const CityEntry> FrameBuilder::city(int layout_index) const {
@@ -80,7 +83,8 @@ std::shared_ptr<const CityEntry> FrameBuilder::city(int layout_index) const {
   return entry;
 }
 
-std::vector<PlacedPerson> FrameBuilder::place_people(int frame, Rng& rng, const CityLayout& layout) const {
+std::vector<PlacedPerson> FrameBuilder::place_people(int frame, Rng& rng,
+                                                     const CityLayout& layout) const {
   const SceneConfig& c = config_;
   const int walkers = rng.uniform_int(c.walkers_min, c.walkers_max);
   const int total = walkers + c.camera_wearers;
@@ -124,7 +128,8 @@ std::vector<PlacedPerson> FrameBuilder::place_people(int frame, Rng& rng, const 
     bool placed = false;
     for (int attempt = 0; attempt < 400 && !placed; ++attempt) {
       if (p.view) {
-        const double a = deg_to_rad(arc_start + c.camera_arc_deg * ((p.view - 1) + rng.uniform(0.2, 0.8)) / c.views);
+        const double a = deg_to_rad(
+            arc_start + c.camera_arc_deg * ((p.view - 1) + rng.uniform(0.2, 0.8)) / c.views);
         const Vec2 dir(std::cos(a), std::sin(a));
         const double reach = exit_distance(focus, dir, half - Vec2(0.5, 0.5));
         p.position = focus + dir * reach * rng.uniform(1.0 - c.camera_band, 0.97);
@@ -156,7 +161,8 @@ std::vector<PlacedPerson> FrameBuilder::place_people(int frame, Rng& rng, const 
     const Eigen::AngleAxisd yaw(deg_to_rad(p.yaw_deg), Vec3::UnitZ());
     p.world_from_body = Rigid3::Identity();
     p.world_from_body.linear() = yaw.toRotationMatrix();
-    const Vec3 ground_offset = p.world_from_body.linear() * Vec3(p.posed.ground_point.x(), p.posed.ground_point.y(), 0.0);
+    const Vec3 ground_offset =
+        p.world_from_body.linear() * Vec3(p.posed.ground_point.x(), p.posed.ground_point.y(), 0.0);
     p.world_from_body.translation() = Vec3(p.position.x(), p.position.y(), 0.0) - ground_offset;
     people.push_back(std::move(p));
   }
@@ -191,12 +197,14 @@ BuiltFrame FrameBuilder::build(int frame, ListingRule rule) const {
     s.is_camera_wearer = p.is_camera_wearer;
     s.walking = p.gait.walking;
     s.gait_phase = p.gait.walking ? p.gait.phase : 0.0;
-    for (int k = 0; k < kNumCocoJoints; ++k) s.joints_world[k] = p.world_from_body * p.posed.coco_joints[k];
+    for (int k = 0; k < kNumCocoJoints; ++k)
+      s.joints_world[k] = p.world_from_body * p.posed.coco_joints[k];
     ann.subjects.push_back(s);
   }
   out.scene = std::make_unique<FrameScene>(out.city->scene, std::move(geometry));
 
-  const Mat3 K = intrinsics_from_sensor(c.width, c.height, c.focal_mm, c.sensor_width_mm, c.sensor_height_mm);
+  const Mat3 K =
+      intrinsics_from_sensor(c.width, c.height, c.focal_mm, c.sensor_width_mm, c.sensor_height_mm);
   for (const auto& p : out.people) {
     if (!p.view) continue;
     CameraAnnotation cam;
@@ -219,8 +227,10 @@ BuiltFrame FrameBuilder::build(int frame, ListingRule rule) const {
             [](const CameraAnnotation& a, const CameraAnnotation& b) { return a.view < b.view; });
   std::vector<PersonJoints> joints;
   for (size_t k = 0; k < out.people.size(); ++k)
-    joints.push_back({out.people[k].id, ann.subjects[k].joints_world, out.people[k].posed.joint_surface_depth_m});
-  for (const auto& cam : ann.cameras) ann.views.push_back(annotate_view(*out.scene, cam, joints, rule));
+    joints.push_back({out.people[k].id, ann.subjects[k].joints_world,
+                      out.people[k].posed.joint_surface_depth_m});
+  for (const auto& cam : ann.cameras)
+    ann.views.push_back(annotate_view(*out.scene, cam, joints, rule));
   ann.top = annotate_top_view(*out.scene, top_view_camera(c));
   return out;
 }

@@ -29,7 +29,7 @@ struct PlacedPerson {
   double yaw_deg = 0.0;
   GaitState gait;
   BodyShape shape;
-  PosedHuman posed;            // body frame
+  PosedHuman posed;  // body frame
   Rigid3 world_from_body = Rigid3::Identity();
 };
 

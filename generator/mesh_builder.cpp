@@ -34,13 +34,15 @@ void MeshBuilder::box(const Vec2& center, const Vec2& he, double yaw_deg, double
   auto corner = [&](double lx, double ly, double z) {
     return Vec3(center.x() + c * lx - s * ly, center.y() + s * lx + c * ly, z);
   };
-  const Vec2 local[4] = {{-he.x(), -he.y()}, {he.x(), -he.y()}, {he.x(), he.y()}, {-he.x(), he.y()}};
+  const Vec2 local[4] = {
+      {-he.x(), -he.y()}, {he.x(), -he.y()}, {he.x(), he.y()}, {-he.x(), he.y()}};
   float u = 0.0f;
   for (int i = 0; i < 4; ++i) {
     const Vec2 p = local[i], q = local[(i + 1) % 4];
     const float len = static_cast<float>((q - p).norm());
     quad(corner(p.x(), p.y(), z0), corner(q.x(), q.y(), z0), corner(q.x(), q.y(), z1),
-         corner(p.x(), p.y(), z1), side, {u, static_cast<float>(z0)}, {u + len, static_cast<float>(z1)});
+         corner(p.x(), p.y(), z1), side, {u, static_cast<float>(z0)},
+         {u + len, static_cast<float>(z1)});
     u += len;
   }
   quad(corner(-he.x(), -he.y(), z1), corner(he.x(), -he.y(), z1), corner(he.x(), he.y(), z1),
@@ -69,10 +71,12 @@ void MeshBuilder::cylinder(const Vec2& center, double r, double z0, double z1, i
   const uint32_t centre = vertex(Vec3(center.x(), center.y(), z1), Vec3::UnitZ(), {0, 0});
   for (int i = 0; i < segments; ++i) {
     const double a0 = 2 * kPi * i / segments, a1 = 2 * kPi * (i + 1) / segments;
-    const uint32_t p0 = vertex(Vec3(center.x() + r * std::cos(a0), center.y() + r * std::sin(a0), z1),
-                               Vec3::UnitZ(), {float(r * std::cos(a0)), float(r * std::sin(a0))});
-    const uint32_t p1 = vertex(Vec3(center.x() + r * std::cos(a1), center.y() + r * std::sin(a1), z1),
-                               Vec3::UnitZ(), {float(r * std::cos(a1)), float(r * std::sin(a1))});
+    const uint32_t p0 =
+        vertex(Vec3(center.x() + r * std::cos(a0), center.y() + r * std::sin(a0), z1),
+               Vec3::UnitZ(), {float(r * std::cos(a0)), float(r * std::sin(a0))});
+    const uint32_t p1 =
+        vertex(Vec3(center.x() + r * std::cos(a1), center.y() + r * std::sin(a1), z1),
+               Vec3::UnitZ(), {float(r * std::cos(a1)), float(r * std::sin(a1))});
     mesh_.indices.insert(mesh_.indices.end(), {centre, p0, p1});
     mesh_.triangle_material.push_back(m);
   }
@@ -85,7 +89,8 @@ void MeshBuilder::ellipsoid(const Vec3& c, const Vec3& radii, int segments, uint
     const double theta = kPi * i / rings;  // from the top
     for (int j = 0; j <= segments; ++j) {
       const double phi = 2 * kPi * j / segments;
-      const Vec3 unit(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta));
+      const Vec3 unit(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
+                      std::cos(theta));
       const Vec3 p = c + unit.cwiseProduct(radii);
       const Vec3 n = unit.cwiseQuotient(radii);
       vertex(p, n, {float(phi * radii.x()), float(theta * radii.z())});

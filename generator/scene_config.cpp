@@ -32,51 +32,83 @@ const std::vector<ConfigField>& config_schema() {
       text("/name", "custom", "Name of the scene config (presets: csrd2, csrd5)"),
       text("/description", "", "Free text"),
       text("/preset", "", "Base preset this file extends (user scene files only)"),
-      {"/seed", FieldType::kInt, 2024, 0, 4294967295.0, "", "Dataset seed; frame f draws from the stream (seed, f)", {}},
-      integer("/views", 2, 1, 25, "", "Rendered first-person views per frame (worn by the first camera wearers)"),
+      {"/seed",
+       FieldType::kInt,
+       2024,
+       0,
+       4294967295.0,
+       "",
+       "Dataset seed; frame f draws from the stream (seed, f)",
+       {}},
+      integer("/views", 2, 1, 25, "",
+              "Rendered first-person views per frame (worn by the first camera wearers)"),
       integer("/splits/train", 1000, 0, 1e7, "frames", "Training frames (numbered first)"),
-      integer("/splits/test", 1000, 0, 1e7, "frames", "Test frames (numbered after the training frames)"),
+      integer("/splits/test", 1000, 0, 1e7, "frames",
+              "Test frames (numbered after the training frames)"),
       integer("/image/width", 1024, 16, 8192, "px", "FPV and top image width"),
       integer("/image/height", 768, 16, 8192, "px", "FPV and top image height"),
-      num("/image/focal_mm", 5.7, 0.5, 100, "mm", "Focal length; fx = width * focal_mm / sensor_width_mm (LocoNet's assumption)"),
+      num("/image/focal_mm", 5.7, 0.5, 100, "mm",
+          "Focal length; fx = width * focal_mm / sensor_width_mm (LocoNet's assumption)"),
       num("/image/sensor_width_mm", 7.2, 0.5, 100, "mm", "Sensor width"),
-      num("/image/sensor_height_mm", 5.4, 0.5, 100, "mm", "Sensor height; fy = height * focal_mm / sensor_height_mm"),
+      num("/image/sensor_height_mm", 5.4, 0.5, 100, "mm",
+          "Sensor height; fy = height * focal_mm / sensor_height_mm"),
       text("/image/format", "jpg", "RGB image file format", {"jpg", "png"}),
       integer("/image/jpeg_quality", 92, 1, 100, "", "JPEG quality"),
-      integer("/image/samples_per_pixel", 4, 1, 64, "", "Stratified anti-aliasing samples per pixel (RGB only; ids use the pixel centre)"),
-      num("/area/size_x_m", 25, 2, 500, "m", "Registration area extent along world x (centred on the origin)"),
+      integer("/image/samples_per_pixel", 4, 1, 64, "",
+              "Stratified anti-aliasing samples per pixel (RGB only; ids use the pixel centre)"),
+      num("/area/size_x_m", 25, 2, 500, "m",
+          "Registration area extent along world x (centred on the origin)"),
       num("/area/size_y_m", 25, 2, 500, "m", "Registration area extent along world y"),
       integer("/people/walkers_min", 5, 0, 500, "", "Fewest free walkers per frame"),
       integer("/people/walkers_max", 20, 0, 500, "", "Most free walkers per frame"),
-      integer("/people/camera_wearers", 5, 1, 25, "", "People wearing a head camera (>= views); they are subjects too"),
-      num("/people/min_distance_m", 0.7, 0.3, 10, "m", "Least distance between two people's ground points (bodies never overlap either)"),
-      num("/people/prop_clearance_m", 0.2, 0, 5, "m", "Least gap between a body and a prop or building"),
+      integer("/people/camera_wearers", 5, 1, 25, "",
+              "People wearing a head camera (>= views); they are subjects too"),
+      num("/people/min_distance_m", 0.7, 0.3, 10, "m",
+          "Least distance between two people's ground points (bodies never overlap either)"),
+      num("/people/prop_clearance_m", 0.2, 0, 5, "m",
+          "Least gap between a body and a prop or building"),
       num("/people/walking_share", 0.6, 0, 1, "", "Share of people walking (the rest stand)"),
       num("/people/height_min_m", 1.5, 1.0, 2.2, "m", "Shortest body height"),
       num("/people/height_max_m", 1.95, 1.0, 2.2, "m", "Tallest body height"),
-      num("/camera/head_turn_deg_max", 15, 0, 90, "deg", "Camera yaw = wearer's facing + a head turn drawn in [-max, max]"),
-      num("/camera/pitch_deg_min", -4, -89, 89, "deg", "Lowest camera pitch (negative = looking down)"),
+      num("/camera/head_turn_deg_max", 15, 0, 90, "deg",
+          "Camera yaw = wearer's facing + a head turn drawn in [-max, max]"),
+      num("/camera/pitch_deg_min", -4, -89, 89, "deg",
+          "Lowest camera pitch (negative = looking down)"),
       num("/camera/pitch_deg_max", 2, -89, 89, "deg", "Highest camera pitch"),
       num("/camera/roll_deg_max", 2, 0, 45, "deg", "Camera roll drawn in [-max, max]"),
-      num("/camera/band", 0.35, 0.0, 0.5, "", "Camera wearers stand this share of the area's half-size or less from its edge"),
-      num("/camera/aim_spread_deg", 20, 0, 180, "deg", "Wearers face a common focus point near the centre, +- this spread"),
-      num("/camera/arc_deg", 200, 0, 360, "deg", "Rendered cameras stand around the focus within an arc of this size"),
-      integer("/appearance/identities", 1266, 1, 100000, "", "Distinct reproducible identities (PersonX has 1,266)"),
-      num("/appearance/lookalike_share", 0.15, 0, 1, "", "Share of identities that copy another identity's clothing"),
-      {"/appearance/humans", FieldType::kStringList,
+      num("/camera/band", 0.35, 0.0, 0.5, "",
+          "Camera wearers stand this share of the area's half-size or less from its edge"),
+      num("/camera/aim_spread_deg", 20, 0, 180, "deg",
+          "Wearers face a common focus point near the centre, +- this spread"),
+      num("/camera/arc_deg", 200, 0, 360, "deg",
+          "Rendered cameras stand around the focus within an arc of this size"),
+      integer("/appearance/identities", 1266, 1, 100000, "",
+              "Distinct reproducible identities (PersonX has 1,266)"),
+      num("/appearance/lookalike_share", 0.15, 0, 1, "",
+          "Share of identities that copy another identity's clothing"),
+      {"/appearance/humans",
+       FieldType::kStringList,
        Json::array({"assets/humans/human_slim_short.gltf", "assets/humans/human_slim_long.gltf",
                     "assets/humans/human_broad_short.gltf", "assets/humans/human_broad_long.gltf"}),
-       1, 0, "", "Rigged glTF humanoids (Mixamo joint names; see assets/README.md), relative to the data dir or absolute", {}},
-      integer("/city/layouts", 16, 1, 100000, "", "Distinct city layouts; frame f stands in layout (seed, f) mod layouts"),
+       1,
+       0,
+       "",
+       "Rigged glTF humanoids (Mixamo joint names; see assets/README.md), relative to the data dir "
+       "or absolute",
+       {}},
+      integer("/city/layouts", 16, 1, 100000, "",
+              "Distinct city layouts; frame f stands in layout (seed, f) mod layouts"),
       integer("/city/trees_inside_max", 3, 0, 50, "", "Most trees inside the area"),
-      integer("/city/props_inside_max", 6, 0, 100, "", "Most street furniture items (benches, bins, lamps, bollards) inside the area"),
+      integer("/city/props_inside_max", 6, 0, 100, "",
+              "Most street furniture items (benches, bins, lamps, bollards) inside the area"),
       integer("/city/cars_inside_max", 2, 0, 20, "", "Most parked cars on the area's road"),
       integer("/city/props_around", 40, 0, 1000, "", "Trees, lamps and cars around the area"),
       num("/environment/sun_elevation_deg_min", 25, 5, 90, "deg", "Lowest sun elevation"),
       num("/environment/sun_elevation_deg_max", 70, 5, 90, "deg", "Highest sun elevation"),
       num("/environment/sun_azimuth_deg_min", -180, -180, 180, "deg", "Sun heading range start"),
       num("/environment/sun_azimuth_deg_max", 180, -180, 180, "deg", "Sun heading range end"),
-      num("/top_view/margin_m", 2, 0, 100, "m", "Top view covers the area plus this margin on every side"),
+      num("/top_view/margin_m", 2, 0, 100, "m",
+          "Top view covers the area plus this margin on every side"),
   };
   return schema;
 }
@@ -101,8 +133,8 @@ std::string config_schema_markdown() {
     std::string def = f.default_value.dump();
     std::string key = f.path.substr(1);
     std::replace(key.begin(), key.end(), '/', '.');
-    out << "| `" << key << "` | " << type << " | " << f.unit << " | " << range
-        << " | `" << def << "` | " << f.doc << " |\n";
+    out << "| `" << key << "` | " << type << " | " << f.unit << " | " << range << " | `" << def
+        << "` | " << f.doc << " |\n";
   }
   return out.str();
 }
@@ -128,8 +160,8 @@ std::vector<std::string> preset_names() {
 }
 
 std::filesystem::path preset_path(const std::string& preset) {
-  if (preset.find('/') != std::string::npos || preset.size() > 5 &&
-                                                   preset.substr(preset.size() - 5) == ".json")
+  if (preset.find('/') != std::string::npos ||
+      preset.size() > 5 && preset.substr(preset.size() - 5) == ".json")
     return preset;
   const auto path = data_dir() / "scenes" / (preset + ".json");
   if (!std::filesystem::exists(path)) {
@@ -231,7 +263,8 @@ SceneConfig typed_config(const Json& merged, const std::map<std::string, std::st
         break;
       case FieldType::kString: {
         const std::string s = v.as_string();
-        if (!f.choices.empty() && std::find(f.choices.begin(), f.choices.end(), s) == f.choices.end()) {
+        if (!f.choices.empty() &&
+            std::find(f.choices.begin(), f.choices.end(), s) == f.choices.end()) {
           std::string c;
           for (const auto& x : f.choices) c += (c.empty() ? "" : ", ") + x;
           v.fail("'" + s + "' is not one of: " + c);
@@ -306,7 +339,8 @@ SceneConfig typed_config(const Json& merged, const std::map<std::string, std::st
     fail("/views", "views (" + std::to_string(c.views) + ") exceed camera_wearers (" +
                        std::to_string(c.camera_wearers) + "): every view is worn by a person");
   if (c.height_min_m > c.height_max_m) fail("/people/height_min_m", "height_min_m > height_max_m");
-  if (c.pitch_deg_min > c.pitch_deg_max) fail("/camera/pitch_deg_min", "pitch_deg_min > pitch_deg_max");
+  if (c.pitch_deg_min > c.pitch_deg_max)
+    fail("/camera/pitch_deg_min", "pitch_deg_min > pitch_deg_max");
   if (c.sun_elevation_deg_min > c.sun_elevation_deg_max)
     fail("/environment/sun_elevation_deg_min", "sun_elevation_deg_min > sun_elevation_deg_max");
   if (c.sun_azimuth_deg_min > c.sun_azimuth_deg_max)
@@ -349,7 +383,8 @@ SceneConfig resolve_config(const ConfigRequest& request) {
     scene = read_json_file(request.scene_file);
     if (!scene.is_object()) throw InputError(scene_source, "/", "expected a JSON object");
     if (scene.contains("preset")) {
-      if (!scene["preset"].is_string()) throw InputError(scene_source, "/preset", "expected a string");
+      if (!scene["preset"].is_string())
+        throw InputError(scene_source, "/preset", "expected a string");
       preset = scene["preset"].get<std::string>();
     }
   }
@@ -368,7 +403,8 @@ SceneConfig resolve_config(const ConfigRequest& request) {
     std::string key = assignment.substr(0, eq);
     std::string path = "/" + key;
     std::replace(path.begin(), path.end(), '.', '/');
-    if (!find_field(path)) throw InputError("--set", path, "unknown field (see `csrd presets --fields`)");
+    if (!find_field(path))
+      throw InputError("--set", path, "unknown field (see `csrd presets --fields`)");
     merged[Json::json_pointer(path)] = parse_set_value(assignment.substr(eq + 1));
     origin[path] = "--set";
   }
@@ -378,7 +414,8 @@ SceneConfig resolve_config(const ConfigRequest& request) {
   }
   if (request.frames) {
     if (*request.frames <= 0) throw InputError("--frames", "", "must be positive");
-    const int train = merged["splits"]["train"].get<int>(), test = merged["splits"]["test"].get<int>();
+    const int train = merged["splits"]["train"].get<int>(),
+              test = merged["splits"]["test"].get<int>();
     const double train_share = train + test > 0 ? double(train) / (train + test) : 0.0;
     const int new_train = static_cast<int>(std::lround(*request.frames * train_share));
     merged["splits"]["train"] = new_train;

@@ -78,10 +78,10 @@ std::filesystem::path resolve_data_path(const std::string& name);
 std::vector<std::string> preset_names();
 
 struct ConfigRequest {
-  std::string preset = "csrd2";     // name in scenes/ or a path to a JSON file
-  std::string scene_file;           // optional user scene file (may name its own "preset")
-  std::vector<std::string> set;     // "people.walkers_max=12" overrides
-  std::optional<int> frames;        // scales the splits to this many frames in all
+  std::string preset = "csrd2";  // name in scenes/ or a path to a JSON file
+  std::string scene_file;        // optional user scene file (may name its own "preset")
+  std::vector<std::string> set;  // "people.walkers_max=12" overrides
+  std::optional<int> frames;     // scales the splits to this many frames in all
   std::optional<uint64_t> seed;
 };
 

@@ -4,13 +4,13 @@
 #include <algorithm>
 #include <numeric>
 
+#include "core/assignment.h"
 #include "core/error.h"
 #include "core/rng.h"
 #include "eval/association_metrics.h"
 #include "eval/camera_metrics.h"
 #include "eval/evaluation.h"
 #include "eval/geometric_similarity.h"
-#include "eval/hungarian.h"
 #include "eval/subject_metrics.h"
 #include "tests/eval/eval_fixtures.h"
 

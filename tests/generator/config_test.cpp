@@ -58,7 +58,8 @@ TEST(SceneConfig, SetOverridesAndFramesKeepSplitProportions) {
 }
 
 TEST(SceneConfig, UnknownFieldNamesFileAndPath) {
-  const auto path = write_temp("unknown.json", R"({"preset": "csrd2", "people": {"walkerz_max": 3}})");
+  const auto path =
+      write_temp("unknown.json", R"({"preset": "csrd2", "people": {"walkerz_max": 3}})");
   ConfigRequest r;
   r.scene_file = path.string();
   const std::string e = error_of([&] { resolve_config(r); });
@@ -90,22 +91,26 @@ TEST(SceneConfig, WrongTypeAndOutOfRangeNameTheField) {
 
 TEST(SceneConfig, ImpossibleCombinationsAreRejected) {
   ConfigRequest crowd;
-  crowd.set = {"area.size_x_m=2", "area.size_y_m=2", "people.walkers_min=35", "people.walkers_max=35"};
+  crowd.set = {"area.size_x_m=2", "area.size_y_m=2", "people.walkers_min=35",
+               "people.walkers_max=35"};
   std::string e = error_of([&] { resolve_config(crowd); });
   EXPECT_NE(e.find("impossible request"), std::string::npos) << e;
   EXPECT_NE(e.find("/people/walkers_max"), std::string::npos) << e;
 
   ConfigRequest order;
   order.set = {"people.walkers_min=9", "people.walkers_max=3"};
-  EXPECT_NE(error_of([&] { resolve_config(order); }).find("/people/walkers_min"), std::string::npos);
+  EXPECT_NE(error_of([&] { resolve_config(order); }).find("/people/walkers_min"),
+            std::string::npos);
 
   ConfigRequest views;
   views.set = {"views=6"};
-  EXPECT_NE(error_of([&] { resolve_config(views); }).find("exceed camera_wearers"), std::string::npos);
+  EXPECT_NE(error_of([&] { resolve_config(views); }).find("exceed camera_wearers"),
+            std::string::npos);
 
   ConfigRequest preset;
   preset.preset = "csrd9";
-  EXPECT_NE(error_of([&] { resolve_config(preset); }).find("unknown preset 'csrd9'"), std::string::npos);
+  EXPECT_NE(error_of([&] { resolve_config(preset); }).find("unknown preset 'csrd9'"),
+            std::string::npos);
 }
 
 TEST(SceneConfig, BrokenJsonNamesTheFile) {
@@ -120,7 +125,8 @@ TEST(SceneConfig, BrokenJsonNamesTheFile) {
 TEST(SceneConfig, EveryFieldIsDocumented) {
   for (const auto& f : config_schema()) {
     EXPECT_FALSE(f.doc.empty()) << f.path;
-    if (f.type == FieldType::kNumber || f.type == FieldType::kInt) EXPECT_LE(f.min, f.max) << f.path;
+    if (f.type == FieldType::kNumber || f.type == FieldType::kInt)
+      EXPECT_LE(f.min, f.max) << f.path;
   }
   EXPECT_NE(config_schema_markdown().find("`people.walkers_max`"), std::string::npos);
 }

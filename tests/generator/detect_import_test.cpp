@@ -6,47 +6,21 @@
 #include <algorithm>
 #include <numeric>
 
+#include "core/assignment.h"
 #include "core/error.h"
 #include "core/json_io.h"
 #include "core/rng.h"
-#include "generator/dataset_writer.h"
 #include "generator/detections_import.h"
+#include "tests/generator/small_dataset.h"
 
 namespace csrd {
 namespace {
 
 namespace fs = std::filesystem;
 
-// A 6-frame csrd5 dataset (annotations only), generated once and shared by the test
-// processes of this binary: generated into a private folder, then renamed into place.
-const fs::path& small_dataset() {
-  static const fs::path path = [] {
-    ConfigRequest r;
-    r.preset = "csrd5";
-    r.frames = 6;
-    const SceneConfig config = resolve_config(r);
-    const fs::path final_dir =
-        fs::temp_directory_path() / ("csrd_export_tests_" + dataset_id(config, false));
-    if (fs::exists(final_dir / "dataset.json")) return final_dir;
-    const fs::path tmp = final_dir.string() + ".tmp" + std::to_string(::getpid());
-    fs::remove_all(tmp);
-    GenerateOptions options;
-    options.out = tmp;
-    options.images = false;
-    generate_dataset(config, options);
-    std::error_code ec;
-    fs::rename(tmp, final_dir, ec);  // another process may have won the race: use its copy
-    fs::remove_all(tmp);
-    return final_dir;
-  }();
-  return path;
-}
-
+using csrd::testing::small_dataset;
 fs::path fresh_dir(const std::string& name) {
-  const fs::path p =
-      fs::temp_directory_path() / ("csrd_detect_import_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  return p;
+  return csrd::testing::fresh_dir("detect_import", name);
 }
 
 double brute_force_min(const std::vector<std::vector<double>>& c) {
@@ -70,7 +44,7 @@ double brute_force_min(const std::vector<std::vector<double>>& c) {
   return best;
 }
 
-TEST(DetectImport, HungarianMatchesBruteForce) {
+TEST(DetectImport, HungarianMatchesBruteForceWithTies) {
   Rng rng(42);
   for (int trial = 0; trial < 300; ++trial) {
     const int n = rng.uniform_int(1, 6), m = rng.uniform_int(1, 6);
@@ -78,7 +52,9 @@ TEST(DetectImport, HungarianMatchesBruteForce) {
     for (auto& row : c)
       for (auto& v : row)
         v = trial % 3 == 0 ? rng.uniform_int(0, 3) : rng.uniform(-1.0, 5.0);  // ties too
-    const std::vector<int> a = min_cost_assignment(c);
+    std::vector<double> flat;
+    for (const auto& row : c) flat.insert(flat.end(), row.begin(), row.end());
+    const std::vector<int> a = min_cost_assignment(flat, n, m);
     ASSERT_EQ(a.size(), static_cast<size_t>(n));
     std::vector<int> used(m, 0);
     double s = 0;

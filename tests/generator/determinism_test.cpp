@@ -18,7 +18,8 @@ namespace fs = std::filesystem;
 std::map<std::string, std::string> tree_bytes(const fs::path& root) {
   std::map<std::string, std::string> files;
   for (const auto& e : fs::recursive_directory_iterator(root))
-    if (e.is_regular_file()) files[fs::relative(e.path(), root).string()] = read_file_bytes(e.path());
+    if (e.is_regular_file())
+      files[fs::relative(e.path(), root).string()] = read_file_bytes(e.path());
   return files;
 }
 
@@ -89,7 +90,8 @@ TEST(Determinism, DifferentSeedsDifferAndManifestChecksumsMatchFiles) {
   const DatasetManifest m = read_dataset_manifest(a);
   ASSERT_EQ(m.frames.size(), 12u);
   for (const auto& f : m.frames)
-    for (const auto& [path, sha] : f.files_sha256) EXPECT_EQ(sha256_file_hex(a / path), sha) << path;
+    for (const auto& [path, sha] : f.files_sha256)
+      EXPECT_EQ(sha256_file_hex(a / path), sha) << path;
 }
 
 TEST(Determinism, RefusesToMixDatasets) {

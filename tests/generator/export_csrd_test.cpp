@@ -8,45 +8,18 @@
 
 #include "core/error.h"
 #include "core/json_io.h"
-#include "generator/dataset_writer.h"
 #include "generator/detector_model.h"
 #include "generator/export_csrd.h"
+#include "tests/generator/small_dataset.h"
 
 namespace csrd {
 namespace {
 
 namespace fs = std::filesystem;
 
-// A 6-frame csrd5 dataset (annotations only), generated once and shared by the test
-// processes of this binary: generated into a private folder, then renamed into place.
-const fs::path& small_dataset() {
-  static const fs::path path = [] {
-    ConfigRequest r;
-    r.preset = "csrd5";
-    r.frames = 6;
-    const SceneConfig config = resolve_config(r);
-    const fs::path final_dir =
-        fs::temp_directory_path() / ("csrd_export_tests_" + dataset_id(config, false));
-    if (fs::exists(final_dir / "dataset.json")) return final_dir;
-    const fs::path tmp = final_dir.string() + ".tmp" + std::to_string(::getpid());
-    fs::remove_all(tmp);
-    GenerateOptions options;
-    options.out = tmp;
-    options.images = false;
-    generate_dataset(config, options);
-    std::error_code ec;
-    fs::rename(tmp, final_dir, ec);  // another process may have won the race: use its copy
-    fs::remove_all(tmp);
-    return final_dir;
-  }();
-  return path;
-}
-
+using csrd::testing::small_dataset;
 fs::path fresh_dir(const std::string& name) {
-  const fs::path p =
-      fs::temp_directory_path() / ("csrd_export_csrd_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  return p;
+  return csrd::testing::fresh_dir("export_csrd", name);
 }
 
 // World pose back from the authors' convention (independent of csrd_pose_in_camera1).

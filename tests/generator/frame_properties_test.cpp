@@ -52,7 +52,8 @@ TEST_P(FrameProperties, HoldOnGeneratedFrames) {
   for (int frame = 0; frame < frames; ++frame) {
     const BuiltFrame built = builder.build(frame);
     // Round-trip through the file format: the checks below use what a user reads.
-    const FrameAnnotation f = frame_annotation_from_json(parse_json_text(dump_json(to_json(built.annotation)), "frame"), "frame");
+    const FrameAnnotation f = frame_annotation_from_json(
+        parse_json_text(dump_json(to_json(built.annotation)), "frame"), "frame");
     const int walkers = static_cast<int>(f.subjects.size()) - config.camera_wearers;
     EXPECT_GE(walkers, config.walkers_min);
     EXPECT_LE(walkers, config.walkers_max);
@@ -63,17 +64,20 @@ TEST_P(FrameProperties, HoldOnGeneratedFrames) {
       EXPECT_LE(std::abs(s.position.y()), config.area_y_m / 2) << "frame " << frame;
       EXPECT_GE(s.height_m, config.height_min_m - 1e-9);
       EXPECT_LE(s.height_m, config.height_max_m + 1e-9);
-      EXPECT_GT(built.city->layout.obstacle_gap(s.position, built.people[i].posed.footprint_radius_m),
-                config.prop_clearance_m - 1e-6);
+      EXPECT_GT(
+          built.city->layout.obstacle_gap(s.position, built.people[i].posed.footprint_radius_m),
+          config.prop_clearance_m - 1e-6);
       for (size_t j = i + 1; j < f.subjects.size(); ++j)
         EXPECT_GE((s.position - f.subjects[j].position).norm(), config.min_distance_m - 1e-6);
       // Yaw convention: the face points along (cos yaw, sin yaw): the nose is ahead of
       // the midpoint of the ears.
       const Vec3 ears = 0.5 * (s.joints_world[kLeftEar] + s.joints_world[kRightEar]);
       const Vec2 face = (s.joints_world[kNose] - ears).head<2>().normalized();
-      EXPECT_GT(face.dot(heading_vector(s.yaw_deg)), 0.7) << "frame " << frame << " subject " << s.id;
+      EXPECT_GT(face.dot(heading_vector(s.yaw_deg)), 0.7)
+          << "frame " << frame << " subject " << s.id;
       // COCO left is the person's left: left shoulder lies at positive ego y.
-      const Vec2 left = point_in_ego(Pose2{s.position, s.yaw_deg}, s.joints_world[kLeftShoulder].head<2>());
+      const Vec2 left =
+          point_in_ego(Pose2{s.position, s.yaw_deg}, s.joints_world[kLeftShoulder].head<2>());
       EXPECT_GT(left.y(), 0.05);
     }
     for (const auto& cam : f.cameras) {
@@ -121,8 +125,9 @@ TEST_P(FrameProperties, HoldOnGeneratedFrames) {
           }
           const Vec3 origin = cam->camera.position_in_world();
           const Vec3 d = s->joints_world[j] - origin;
-          const bool blocked = brute_force_blocked(meshes, origin, d.normalized(), kCameraNearM,
-                                                   visibility_ray_end_m(d.norm(), built.people[person].posed.joint_surface_depth_m[j]));
+          const bool blocked = brute_force_blocked(
+              meshes, origin, d.normalized(), kCameraNearM,
+              visibility_ray_end_m(d.norm(), built.people[person].posed.joint_surface_depth_m[j]));
           ++visibility_checked;
           if ((kp.vis == kOccluded) != blocked) {
             ++visibility_disagreements;

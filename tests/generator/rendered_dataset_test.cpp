@@ -55,7 +55,8 @@ TEST(RenderedDataset, AnnotationsIdBuffersAndDepthAgree) {
       const std::string folder = "view" + std::to_string(view.view);
       std::vector<uint16_t> ids;
       std::vector<float> depth;
-      const ImageSize size = read_ids_png(root / "ids" / folder / (frame_stem(mf.frame) + ".png"), ids);
+      const ImageSize size =
+          read_ids_png(root / "ids" / folder / (frame_stem(mf.frame) + ".png"), ids);
       read_depth_exr(root / "depth" / folder / (frame_stem(mf.frame) + ".exr"), depth);
       ASSERT_EQ(size.width, 320);
       ASSERT_EQ(size.height, 240);
@@ -65,8 +66,8 @@ TEST(RenderedDataset, AnnotationsIdBuffersAndDepthAgree) {
       std::set<int> annotated;
       for (const auto& a : view.annotations) annotated.insert(a.id);
       for (const auto& [id, n] : pixels)
-        EXPECT_TRUE(annotated.count(id)) << "frame " << mf.frame << " view " << view.view << ": id " << id
-                                         << " has " << n << " pixels but no annotation";
+        EXPECT_TRUE(annotated.count(id)) << "frame " << mf.frame << " view " << view.view << ": id "
+                                         << id << " has " << n << " pixels but no annotation";
       const CameraAnnotation* cam = f.find_camera(view.view);
       for (const auto& a : view.annotations) {
         EXPECT_GT(pixels[a.id], 0) << "annotated subject " << a.id << " has no id pixel";
@@ -112,12 +113,14 @@ TEST(RenderedDataset, AnnotationsIdBuffersAndDepthAgree) {
   ASSERT_GT(visible_keypoints, 100);
   const double own_share = double(on_own_pixel) / visible_keypoints;
   const double depth_share = double(depth_close) / std::max(1, depth_checked);
-  std::nth_element(depth_errors.begin(), depth_errors.begin() + depth_errors.size() / 2, depth_errors.end());
+  std::nth_element(depth_errors.begin(), depth_errors.begin() + depth_errors.size() / 2,
+                   depth_errors.end());
   const double median_error = depth_errors[depth_errors.size() / 2];
-  std::printf("[info] %d visible keypoints: %.1f%% on their subject's id pixel (+-1 px); depth at the "
-              "joint's pixel within [range - skin depth - 5 cm, range + 5 cm] for %.1f%% of %d, "
-              "median |depth - (range - skin depth)| %.3f m\n",
-              visible_keypoints, 100 * own_share, 100 * depth_share, depth_checked, median_error);
+  std::printf(
+      "[info] %d visible keypoints: %.1f%% on their subject's id pixel (+-1 px); depth at the "
+      "joint's pixel within [range - skin depth - 5 cm, range + 5 cm] for %.1f%% of %d, "
+      "median |depth - (range - skin depth)| %.3f m\n",
+      visible_keypoints, 100 * own_share, 100 * depth_share, depth_checked, median_error);
   EXPECT_GT(own_share, 0.95);
   // At 320x240 a pixel spans ~2.5 cm at 10 m, so some joint pixels see a limb or the
   // torso behind the joint; at full resolution the share rises.
@@ -131,7 +134,8 @@ TEST(RenderedDataset, ImagesAreIdenticalForOneAndTwoThreads) {
   ASSERT_EQ(ma.frames.size(), mb.frames.size());
   for (size_t i = 0; i < ma.frames.size(); ++i)
     for (const auto& [path, sha] : ma.frames[i].files_sha256)
-      EXPECT_EQ(sha, mb.frames[i].files_sha256.at(path)) << path << " differs between 1 and 2 threads";
+      EXPECT_EQ(sha, mb.frames[i].files_sha256.at(path))
+          << path << " differs between 1 and 2 threads";
   EXPECT_TRUE(read_file_bytes(a / "dataset.json") == read_file_bytes(b / "dataset.json"));
 }
 

@@ -1,4 +1,4 @@
-#include "eval/hungarian.h"
+#include "core/assignment.h"
 
 #include <algorithm>
 #include <limits>

@@ -1,0 +1,48 @@
+// Shared fixtures of the generator tests: one small generated csrd5 dataset
+// (annotations only) and fresh scratch folders.
+#pragma once
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+
+#include "generator/dataset_writer.h"
+
+namespace csrd::testing {
+
+// A 6-frame csrd5 dataset, generated once and shared by every test process of the
+// binary: generated into a private folder, then renamed into place.
+inline const std::filesystem::path& small_dataset() {
+  namespace fs = std::filesystem;
+  static const fs::path path = [] {
+    ConfigRequest r;
+    r.preset = "csrd5";
+    r.frames = 6;
+    const SceneConfig config = resolve_config(r);
+    const fs::path final_dir =
+        fs::temp_directory_path() / ("csrd_export_tests_" + dataset_id(config, false));
+    if (fs::exists(final_dir / "dataset.json")) return final_dir;
+    const fs::path tmp = final_dir.string() + ".tmp" + std::to_string(::getpid());
+    fs::remove_all(tmp);
+    GenerateOptions options;
+    options.out = tmp;
+    options.images = false;
+    generate_dataset(config, options);
+    std::error_code ec;
+    fs::rename(tmp, final_dir, ec);  // another process may have won the race: use its copy
+    fs::remove_all(tmp);
+    return final_dir;
+  }();
+  return path;
+}
+
+// An empty folder private to this process: <tmp>/csrd_<suite>_<name>_<pid>.
+inline std::filesystem::path fresh_dir(const std::string& suite, const std::string& name) {
+  const std::filesystem::path p = std::filesystem::temp_directory_path() /
+                                  ("csrd_" + suite + "_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(p);
+  return p;
+}
+
+}  // namespace csrd::testing
