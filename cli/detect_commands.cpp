@@ -78,12 +78,10 @@ void add_detect(CLI::App& app) {
       for (const auto& s : args->set) set_detector_param(params, s, "--set");
       validate_detector_params(params, "--set");
       const uint64_t seed = cmd->count("--seed") ? args->seed : manifest.seed;
-      for (const auto& f : frames) {
-        FrameDetectionResult r = simulate_frame_detections(f, params, seed);
-        stats.add(r);
-        ids.frames.emplace(f.frame, std::move(r.ids));
-        detections.frames.emplace(f.frame, std::move(r.detections));
-      }
+      DatasetDetections r = simulate_dataset_detections(frames, params, seed);
+      detections = std::move(r.detections);
+      ids = std::move(r.ids);
+      stats = r.stats;
       what = "model " + args->model + ", seed " + std::to_string(seed);
     }
     const std::filesystem::path out =

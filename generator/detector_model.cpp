@@ -562,4 +562,24 @@ std::string DetectionStats::summary() const {
   return out.str();
 }
 
+DatasetDetections simulate_dataset_detections(const std::vector<FrameAnnotation>& frames,
+                                              const DetectorParams& params, uint64_t seed) {
+  DatasetDetections out;
+  for (const auto& f : frames) {
+    FrameDetectionResult r = simulate_frame_detections(f, params, seed);
+    out.stats.add(r);
+    out.ids.frames.emplace(f.frame, std::move(r.ids));
+    out.detections.frames.emplace(f.frame, std::move(r.detections));
+  }
+  return out;
+}
+
+Json detector_params_json(const DetectorParams& params) {
+  Json j;
+  j["model"] = params.model;
+  for (const auto& info : detector_param_infos())
+    j[info.name] = detector_param_value(params, info.name);
+  return j;
+}
+
 }  // namespace csrd

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <memory>
 
+#include <tbb/parallel_for.h>
+
 #include "core/error.h"
 #include "core/geometry.h"
 
@@ -58,6 +60,12 @@ void write_tuned_params(const std::filesystem::path& path, const TunedParams& t,
 
 std::filesystem::path default_tuned_params_path(const std::string& preset) {
   return default_loconet_path(preset).parent_path() / ("registration_" + preset + ".json");
+}
+
+std::string model_preset(const std::string& dataset_preset) {
+  if (!dataset_preset.empty() && std::filesystem::exists(default_loconet_path(dataset_preset)))
+    return dataset_preset;
+  return "csrd2";
 }
 
 // ---- methods -----------------------------------------------------------------------
@@ -231,28 +239,45 @@ std::vector<FrameInputs> frame_inputs(const std::filesystem::path& root,
 Predictions run_method(const MethodSpec& method, const std::vector<FrameInputs>& frames,
                        const LocoNet& loconet, const std::string& dataset_id,
                        const TunedParams& tuned, const DetectionIdSet* oracle_ids) {
-  const bool oracle = method.appearance == AppearanceMode::kOracleIds;
-  CSRD_CHECK(oracle == (oracle_ids != nullptr), "the id sidecar is for oracle-ids only");
-  Predictions p;
-  p.method = method.name;
-  p.dataset = dataset_id;
-  p.frames.resize(frames.size());
-  for (size_t f = 0; f < frames.size(); ++f) {
+  CSRD_CHECK((method.appearance == AppearanceMode::kOracleIds) == (oracle_ids != nullptr),
+             "the id sidecar is for oracle-ids only");
+  return run_methods({method}, frames, loconet, dataset_id, tuned, oracle_ids).front();
+}
+
+std::vector<Predictions> run_methods(const std::vector<MethodSpec>& methods,
+                                     const std::vector<FrameInputs>& frames, const LocoNet& loconet,
+                                     const std::string& dataset_id, const TunedParams& tuned,
+                                     const DetectionIdSet* oracle_ids) {
+  bool any_oracle = false;
+  for (const MethodSpec& m : methods) any_oracle |= m.appearance == AppearanceMode::kOracleIds;
+  CSRD_CHECK(any_oracle == (oracle_ids != nullptr), "the id sidecar is for oracle-ids only");
+  std::vector<Predictions> out(methods.size());
+  for (size_t m = 0; m < methods.size(); ++m) {
+    out[m].method = methods[m].name;
+    out[m].dataset = dataset_id;
+    out[m].frames.resize(frames.size());
+  }
+  // Each frame writes only its own slots, so the result is the same for any schedule.
+  tbb::parallel_for(size_t{0}, frames.size(), [&](size_t f) {
     const FrameInputs& in = frames[f];
     const std::vector<ViewFeatures> views = extract_features(in, loconet);
-    const FrameDetectionIds* ids = oracle ? oracle_ids->find_frame(in.frame) : nullptr;
-    if (oracle && !ids)
-      throw InputError("id sidecar", "frame " + std::to_string(in.frame), "frame missing");
-    const FrameObservation obs =
-        make_observation(in.frame, views, method.appearance, tuned.selfsup_weights, ids);
-    p.frames[f] = to_frame_prediction(in.frame, views, register_frame(obs, method.params));
-  }
-  return p;
+    for (size_t m = 0; m < methods.size(); ++m) {
+      const bool oracle = methods[m].appearance == AppearanceMode::kOracleIds;
+      const FrameDetectionIds* ids = oracle ? oracle_ids->find_frame(in.frame) : nullptr;
+      if (oracle && !ids)
+        throw InputError("id sidecar", "frame " + std::to_string(in.frame), "frame missing");
+      const FrameObservation obs =
+          make_observation(in.frame, views, methods[m].appearance, tuned.selfsup_weights, ids);
+      out[m].frames[f] =
+          to_frame_prediction(in.frame, views, register_frame(obs, methods[m].params));
+    }
+  });
+  return out;
 }
 
 Predictions register_dataset(const RegisterRequest& r) {
   const DatasetManifest manifest = read_dataset_manifest(r.dataset);
-  const std::string preset = manifest.preset.empty() ? "csrd2" : manifest.preset;
+  const std::string preset = model_preset(manifest.preset);
   const TunedParams tuned =
       read_tuned_params(r.params.empty() ? default_tuned_params_path(preset) : r.params);
   const MethodSpec method = method_spec(r.method, tuned);

@@ -43,6 +43,12 @@ void write_tuned_params(const std::filesystem::path& path, const TunedParams& tu
                         const Json& provenance);
 std::filesystem::path default_tuned_params_path(const std::string& preset);
 
+// The preset whose shipped models (LocoNet weights, tuned parameters) serve datasets of
+// `dataset_preset`: its own when assets/models/loconet_<preset>.bin exists, else csrd2's.
+// Presets without a train split (csrd5, csrd5-hard) share csrd2's camera model and
+// image size, so the models trained on csrd2's train split apply to them unchanged.
+std::string model_preset(const std::string& dataset_preset);
+
 const std::vector<std::string>& method_names();
 // InputError("command line", "--method", ...) for an unknown name.
 MethodSpec method_spec(const std::string& name, const TunedParams& tuned);
@@ -81,6 +87,15 @@ std::vector<FrameInputs> frame_inputs(const std::filesystem::path& root,
 Predictions run_method(const MethodSpec& method, const std::vector<FrameInputs>& frames,
                        const LocoNet& loconet, const std::string& dataset_id,
                        const TunedParams& tuned, const DetectionIdSet* oracle_ids);
+
+// Several methods over the same frames: each frame's features are computed once and
+// shared, frames run in parallel (results do not depend on the thread count). One
+// Predictions per method, in the order given; `oracle_ids` as for run_method (required
+// when an oracle method is among them, never passed to the others).
+std::vector<Predictions> run_methods(const std::vector<MethodSpec>& methods,
+                                     const std::vector<FrameInputs>& frames, const LocoNet& loconet,
+                                     const std::string& dataset_id, const TunedParams& tuned,
+                                     const DetectionIdSet* oracle_ids);
 
 // What `csrd register` does: reads the manifest (frame list, image size, image paths)
 // and the detections; the id sidecar only for oracle-ids. Never the annotations.

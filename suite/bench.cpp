@@ -1,0 +1,435 @@
+#include "suite/bench.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <set>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/sha256.h"
+#include "eval/leaderboard.h"
+#include "eval/metrics_report.h"
+#include "eval/plots.h"
+#include "generator/dataset_writer.h"
+#include "generator/detector_model.h"
+#include "generator/scene_config.h"
+#include "pipeline/pipeline.h"
+#include "suite/bench_report.h"
+
+namespace csrd {
+namespace fs = std::filesystem;
+
+std::vector<std::string> default_bench_methods() {
+  return {"bevsee",
+          "bevsee-max",
+          "bevsee-random",
+          "bevsee-pairwise",
+          "bevsee-noconstraints",
+          "bevsee-noselfsup",
+          "csrd-consensus",
+          "oracle-ids"};
+}
+
+fs::path default_bench_cache() {
+  if (const char* d = std::getenv("CSRD_CACHE_DIR"); d && *d) return d;
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return fs::path(x) / "csrd";
+  if (const char* h = std::getenv("HOME"); h && *h) return fs::path(h) / ".cache" / "csrd";
+  return ".csrd-cache";
+}
+
+std::pair<std::string, fs::path> parse_named_file(const std::string& text,
+                                                  const std::string& flag) {
+  const size_t eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
+    throw InputError("command line", flag, "expected NAME=FILE, got '" + text + "'");
+  return {text.substr(0, eq), fs::path(text.substr(eq + 1))};
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Identity of the code that computes the cached stages: the running executable's bytes.
+// Any rebuild that changes the code invalidates detections and predictions (datasets are
+// keyed by their id, which carries the generator version, as the format promises).
+const std::string& build_identity() {
+  static const std::string id = [] {
+    std::error_code ec;
+    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+    if (ec || !fs::exists(exe)) return std::string("unknown-build-") + CSRD_VERSION;
+    return sha256_file_hex(exe).substr(0, 16);
+  }();
+  return id;
+}
+
+std::string key_of(const Json& j) { return sha256_hex(dump_json(j)).substr(0, 12); }
+
+bool stage_done(const fs::path& dir) { return fs::exists(dir / "stage.json"); }
+
+void mark_done(const fs::path& dir, const Json& info) {
+  write_json_atomic(dir / "stage.json", info);
+}
+
+std::string file_sha_or_missing(const fs::path& p) {
+  return fs::exists(p) ? sha256_file_hex(p) : std::string("missing");
+}
+
+// A dataset folder holds the complete dataset of `id`: manifest readable, same id, images,
+// and every frame of the config.
+bool dataset_complete(const fs::path& root, const std::string& id, const SceneConfig& config) {
+  if (!fs::exists(root / "dataset.json")) return false;
+  try {
+    const DatasetManifest m = read_dataset_manifest(root);
+    if (m.dataset_id != id || !m.has_images) return false;
+    if (static_cast<int>(m.frames.size()) != config.train_frames + config.test_frames) return false;
+    for (const ManifestFrame& f : m.frames)
+      for (const auto& [rel, sha] : f.files_sha256)
+        if (!fs::exists(root / rel)) return false;
+    return true;
+  } catch (const InputError&) {
+    return false;
+  }
+}
+
+// The leaderboard a dataset's rows belong beside: the preset's own board, else the
+// board of the same number of views.
+std::string board_for(const DatasetManifest& m) {
+  if (!m.preset.empty() && fs::exists(leaderboard_path(m.preset))) return m.preset;
+  return m.num_views >= 5 ? "csrd5" : "csrd2";
+}
+
+std::string bench_command_line(const BenchRequest& r) {
+  std::ostringstream c;
+  c << "csrd bench";
+  if (!r.dataset.empty())
+    c << " --dataset " << r.dataset.string();
+  else
+    c << " --preset " << r.preset;
+  if (!r.scene_file.empty()) c << " --scene " << r.scene_file;
+  if (r.frames) c << " --frames " << *r.frames;
+  if (r.seed) c << " --seed " << *r.seed;
+  for (const auto& s : r.set) c << " --set " << s;
+  if (r.detector != "pifpaf") c << " --detector " << r.detector;
+  for (const auto& s : r.detector_set) c << " --detector-set " << s;
+  return c.str();
+}
+
+class StageLog {
+ public:
+  explicit StageLog(bool quiet) : quiet_(quiet) {}
+  void say(const std::string& line) const {
+    if (!quiet_) std::fprintf(stderr, "csrd bench: %s\n", line.c_str());
+  }
+
+ private:
+  bool quiet_;
+};
+
+}  // namespace
+
+BenchResult run_bench(const BenchRequest& req) {
+  if (req.out.empty()) throw InputError("command line", "--out", "required");
+  const StageLog log(req.quiet);
+  const fs::path cache = req.cache.empty() ? default_bench_cache() : req.cache;
+  BenchResult result;
+
+  // Everything a request can get wrong is checked before the first expensive stage.
+  const std::vector<std::string> method_names_run =
+      req.methods.empty() && req.user_predictions.empty() ? default_bench_methods() : req.methods;
+  {
+    std::set<std::string> seen;
+    for (const auto& m : method_names_run) {
+      const auto& known = method_names();
+      if (std::find(known.begin(), known.end(), m) == known.end())
+        method_spec(m, TunedParams{});  // throws the InputError listing the methods
+      if (!seen.insert(m).second)
+        throw InputError("command line", "--methods", "method '" + m + "' given twice");
+    }
+    for (const auto& [name, file] : req.user_predictions) {
+      if (seen.count(name))
+        throw InputError("command line", "--pred",
+                         "name '" + name + "' is also a bundled method; choose another");
+      if (!fs::exists(file)) throw InputError(file.string(), "", "predictions file not found");
+    }
+  }
+  DetectorParams det_params = detector_params_for_model(req.detector, "--detector");
+  for (const auto& s : req.detector_set) set_detector_param(det_params, s, "--detector-set");
+  validate_detector_params(det_params, "--detector-set");
+
+  // ---- dataset ---------------------------------------------------------------------
+  auto t0 = Clock::now();
+  StageTiming ds{"dataset"};
+  if (!req.dataset.empty()) {
+    result.dataset_dir = req.dataset;
+    ds.cached = true;
+    ds.detail = "given: " + req.dataset.string();
+  } else {
+    ConfigRequest cr;
+    cr.preset = req.preset;
+    cr.scene_file = req.scene_file;
+    cr.set = req.set;
+    cr.frames = req.frames;
+    cr.seed = req.seed;
+    const SceneConfig config = resolve_config(cr);
+    const std::string id = dataset_id(config, /*images=*/true);
+    result.dataset_dir = cache / "datasets" / id;
+    if (dataset_complete(result.dataset_dir, id, config)) {
+      ds.cached = true;
+      ds.detail = "reused " + result.dataset_dir.string();
+      log.say("dataset " + id + ": reusing " + result.dataset_dir.string());
+    } else {
+      log.say("dataset " + id + ": generating " +
+              std::to_string(config.train_frames + config.test_frames) + " frames into " +
+              result.dataset_dir.string());
+      GenerateOptions go;
+      go.out = result.dataset_dir;
+      go.images = true;
+      go.overwrite = true;
+      const GenerateSummary s = generate_dataset(config, go);
+      ds.detail = std::to_string(s.frames) + " frames, " + std::to_string(s.images) +
+                  " images -> " + result.dataset_dir.string();
+    }
+  }
+  const DatasetManifest manifest = read_dataset_manifest(result.dataset_dir);
+  if (!manifest.has_images)
+    throw InputError((result.dataset_dir / "dataset.json").string(), "has_images",
+                     "the bench needs a dataset with images (the methods' appearance uses them)");
+  result.dataset_id = manifest.dataset_id;
+  result.board = board_for(manifest);
+  ds.seconds = seconds_since(t0);
+  result.stages.push_back(ds);
+
+  // ---- detections ------------------------------------------------------------------
+  t0 = Clock::now();
+  StageTiming st{"detect"};
+  const Json det_key_json = {{"stage", "detect"},
+                             {"dataset", manifest.dataset_id},
+                             {"params", detector_params_json(det_params)},
+                             {"seed", manifest.seed},
+                             {"split", req.split},
+                             {"build", build_identity()}};
+  const std::string det_key = key_of(det_key_json);
+  const fs::path det_dir =
+      cache / "detections" / manifest.dataset_id / (req.detector + "-" + det_key);
+  result.detections = det_dir / "detections.jsonl";
+  result.detection_ids = default_detection_ids_path(result.detections);
+  if (stage_done(det_dir)) {
+    st.cached = true;
+    st.detail = "reused " + det_dir.string();
+  } else {
+    log.say("detections: model " + req.detector + " on split " + req.split);
+    const std::vector<FrameAnnotation> frames =
+        read_dataset_frames(result.dataset_dir, manifest, req.split);
+    const DatasetDetections d = simulate_dataset_detections(frames, det_params, manifest.seed);
+    fs::create_directories(det_dir);
+    write_detections_jsonl(result.detections, d.detections);
+    write_detection_ids_jsonl(result.detection_ids, d.ids);
+    write_file_atomic(det_dir / "stats.txt", d.stats.summary());
+    Json info = det_key_json;
+    info["summary"] = d.stats.summary();
+    mark_done(det_dir, info);
+    st.detail = std::to_string(d.stats.detections) + " detections in " +
+                std::to_string(d.stats.images) + " images";
+  }
+  st.seconds = seconds_since(t0);
+  result.stages.push_back(st);
+
+  // User submissions are validated against the dataset and detections before any method
+  // runs, so a broken file fails in seconds, not after the registration stage.
+  EvalData data;
+  bool data_loaded = false;
+  for (const auto& [name, file] : req.user_predictions) {
+    EvalPaths p{result.dataset_dir, result.detections, result.detection_ids, file};
+    if (!data_loaded) {
+      data = load_eval_data(p, req.split);
+      data_loaded = true;
+    } else {
+      data.predictions = read_predictions(file);
+      data.predictions_file = file.string();
+      validate_eval_data(data, req.split);
+    }
+  }
+
+  // ---- registration ----------------------------------------------------------------
+  const std::string mp = model_preset(manifest.preset);
+  const fs::path loconet_file = default_loconet_path(mp);
+  const fs::path params_file = default_tuned_params_path(mp);
+  const TunedParams tuned = read_tuned_params(params_file);
+  std::vector<MethodSpec> to_run;
+  std::vector<fs::path> to_run_dirs;
+  std::vector<Json> to_run_keys;
+  for (const auto& name : method_names_run) {
+    const Json key_json = {{"stage", "register"},
+                           {"dataset", manifest.dataset_id},
+                           {"detections", det_key},
+                           {"method", name},
+                           {"split", req.split},
+                           {"loconet", file_sha_or_missing(loconet_file)},
+                           {"params", file_sha_or_missing(params_file)},
+                           {"build", build_identity()}};
+    const fs::path dir =
+        cache / "predictions" / manifest.dataset_id / (name + "-" + key_of(key_json));
+    MethodOutcome mo;
+    mo.name = name;
+    mo.predictions = dir / "predictions.json";
+    result.methods.push_back(mo);
+    if (stage_done(dir)) continue;
+    to_run.push_back(method_spec(name, tuned));
+    to_run_dirs.push_back(dir);
+    to_run_keys.push_back(key_json);
+  }
+  t0 = Clock::now();
+  StageTiming rs{"register"};
+  if (to_run.empty()) {
+    rs.cached = !method_names_run.empty();
+    rs.detail = rs.cached ? "reused " + std::to_string(method_names_run.size()) + " methods"
+                          : "no bundled methods";
+  } else {
+    std::string names;
+    for (const auto& m : to_run) names += (names.empty() ? "" : ", ") + m.name;
+    log.say("register: " + names + " (LocoNet and parameters of preset " + mp + ")");
+    const LocoNet loconet = LocoNet::load(loconet_file);
+    const DetectionSet detections = read_detections(result.detections);
+    const std::vector<FrameInputs> frames =
+        frame_inputs(result.dataset_dir, manifest, detections, req.split, /*use_images=*/true);
+    bool oracle = false;
+    for (const auto& m : to_run) oracle |= m.appearance == AppearanceMode::kOracleIds;
+    std::unique_ptr<DetectionIdSet> ids;
+    if (oracle) ids = std::make_unique<DetectionIdSet>(read_detection_ids(result.detection_ids));
+    const std::vector<Predictions> preds =
+        run_methods(to_run, frames, loconet, manifest.dataset_id, tuned, ids.get());
+    for (size_t i = 0; i < preds.size(); ++i) {
+      fs::create_directories(to_run_dirs[i]);
+      write_predictions(to_run_dirs[i] / "predictions.json", preds[i]);
+      mark_done(to_run_dirs[i], to_run_keys[i]);
+    }
+    rs.detail = names + " on " + std::to_string(frames.size()) + " frames";
+    if (to_run.size() < method_names_run.size())
+      rs.detail += " (" + std::to_string(method_names_run.size() - to_run.size()) + " reused)";
+  }
+  rs.seconds = seconds_since(t0);
+  result.stages.push_back(rs);
+  for (const auto& [name, file] : req.user_predictions) {
+    MethodOutcome mo;
+    mo.name = name;
+    mo.user = true;
+    mo.predictions = file;
+    result.methods.push_back(mo);
+  }
+
+  // ---- evaluation + figures ----------------------------------------------------------
+  t0 = Clock::now();
+  StageTiming es{"eval"};
+  const std::string command = bench_command_line(req);
+  fs::create_directories(req.out / "methods");
+  const fs::path figures = req.out / "figures";
+  std::string figure_method;
+  for (const auto& m : result.methods)
+    if (m.name == "bevsee") figure_method = m.name;
+  if (figure_method.empty() && !result.methods.empty()) figure_method = result.methods[0].name;
+  for (MethodOutcome& m : result.methods) {
+    EvalPaths p{result.dataset_dir, result.detections, result.detection_ids, m.predictions};
+    if (!data_loaded) {
+      data = load_eval_data(p, req.split);
+      data_loaded = true;
+    } else {
+      data.predictions = read_predictions(m.predictions);
+      data.predictions_file = m.predictions.string();
+      validate_eval_data(data, req.split);
+    }
+    EvalOptions eo;
+    eo.split = req.split;
+    m.result = evaluate(data, eo);
+    ReportOptions ro;
+    ro.command = command + (m.user ? " --pred " + m.name + "=" + m.predictions.string()
+                                   : " --methods " + m.name);
+    const fs::path dir = req.out / "methods" / m.name;
+    write_metrics_report(dir, m.result, ro);
+    write_accuracy_curves(m.result, dir);
+    m.metrics = metrics_json(m.result, ro);
+    m.metrics_file = dir / "metrics.json";
+    if (m.name == figure_method) {
+      int drawn = 0;
+      for (const FrameResult& fr : m.result.frames) {
+        if (drawn >= req.figure_frames) break;
+        if (!fr.predicted) continue;
+        write_frame_figures(data, m.result, fr.frame, result.dataset_dir, figures);
+        ++drawn;
+      }
+    }
+  }
+  es.seconds = seconds_since(t0);
+  es.detail = std::to_string(result.methods.size()) + " methods on split " + req.split;
+  result.stages.push_back(es);
+
+  // ---- leaderboard + report ----------------------------------------------------------
+  t0 = Clock::now();
+  Leaderboard board = read_leaderboard(leaderboard_path(result.board));
+  std::vector<LeaderboardRow> paper;
+  for (const auto& row : board.rows)
+    if (row.kind == "paper") paper.push_back(row);
+  board.rows = paper;
+  for (const MethodOutcome& m : result.methods)
+    add_measured_row(board, m.metrics, m.name, m.metrics.value("command", command),
+                     m.metrics_file.string());
+  const LeaderboardView view{};
+  result.leaderboard_text = leaderboard_markdown(board, view);
+  result.leaderboard_markdown = req.out / "leaderboard.md";
+  result.leaderboard_csv = req.out / "leaderboard.csv";
+  write_file_atomic(result.leaderboard_markdown, result.leaderboard_text);
+  write_file_atomic(result.leaderboard_csv, leaderboard_csv(board, view));
+  write_leaderboard(req.out / "leaderboard.json", board);
+  StageTiming rep{"report"};
+  rep.seconds = seconds_since(t0);
+  result.stages.push_back(rep);
+
+  result.bench_json = req.out / "bench.json";
+  result.report_html = req.out / "report.html";
+  Json bj;
+  bj["format"] = "csrd-bench 1";
+  bj["command"] = command;
+  bj["csrd_version"] = CSRD_VERSION;
+  bj["build"] = build_identity();
+  bj["dataset_id"] = result.dataset_id;
+  bj["dataset_dir"] = result.dataset_dir.string();
+  bj["detections"] = result.detections.string();
+  bj["split"] = req.split;
+  bj["board"] = result.board;
+  bj["models"] = {
+      {"preset", mp}, {"loconet", loconet_file.string()}, {"params", params_file.string()}};
+  Json stages = Json::array();
+  for (const auto& s : result.stages)
+    stages.push_back(
+        {{"stage", s.stage}, {"seconds", s.seconds}, {"cached", s.cached}, {"detail", s.detail}});
+  bj["stages"] = stages;
+  Json methods = Json::array();
+  for (const auto& m : result.methods)
+    methods.push_back({{"method", m.name},
+                       {"user", m.user},
+                       {"predictions", m.predictions.string()},
+                       {"metrics", fs::relative(m.metrics_file, req.out).string()}});
+  bj["methods"] = methods;
+  write_json_atomic(result.bench_json, bj);
+  write_bench_report_html(result, board, command, figures, result.report_html);
+  return result;
+}
+
+std::string stage_table(const std::vector<StageTiming>& stages) {
+  std::vector<std::vector<std::string>> rows;
+  double total = 0;
+  for (const auto& s : stages) {
+    rows.push_back({s.stage, format_value(s.seconds, 1), s.cached ? "cached" : "run", s.detail});
+    total += s.seconds;
+  }
+  rows.push_back({"total", format_value(total, 1), "", ""});
+  return format_text_table({"stage", "seconds", "", "detail"}, rows);
+}
+
+}  // namespace csrd

@@ -1,0 +1,157 @@
+// `csrd bench` end to end on a tiny dataset: every report file, the paper rows beside
+// the measured ones, a second run served from the cache with the same numbers, a user
+// submission scored like the method that made it, and bad requests failing up front.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "core/error.h"
+#include "core/json_io.h"
+#include "suite/bench.h"
+#include "suite/bench_report.h"
+
+namespace csrd {
+namespace {
+namespace fs = std::filesystem;
+
+fs::path scratch() {
+  static const fs::path dir = [] {
+    const fs::path d = fs::temp_directory_path() / "csrd_bench_test";
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+BenchRequest tiny_request(const std::string& out) {
+  BenchRequest r;
+  r.preset = "csrd2";
+  r.set = {"splits.train=0", "splits.test=3",        "image.width=256",
+           "image.height=192", "image.samples_per_pixel=1", "people.walkers_max=8"};
+  r.methods = {"bevsee", "csrd-consensus"};
+  r.out = scratch() / out;
+  r.cache = scratch() / "cache";
+  r.figure_frames = 1;
+  r.quiet = true;
+  return r;
+}
+
+const BenchResult& first_run() {
+  static const BenchResult result = run_bench(tiny_request("run1"));
+  return result;
+}
+
+TEST(Bench, WritesTheWholeReport) {
+  const BenchResult& r = first_run();
+  ASSERT_EQ(r.methods.size(), 2u);
+  EXPECT_EQ(r.board, "csrd2");
+  for (const auto& f : {r.leaderboard_markdown, r.leaderboard_csv, r.report_html, r.bench_json})
+    EXPECT_TRUE(fs::exists(f)) << f;
+  for (const auto& m : r.methods) {
+    EXPECT_TRUE(fs::exists(m.metrics_file)) << m.name;
+    EXPECT_TRUE(fs::exists(m.metrics_file.parent_path() / "curves_position.png")) << m.name;
+    EXPECT_EQ(m.result.frames_expected, 3);
+  }
+  // Paper rows and this run's measured rows, apart, with the dataset id in the source.
+  const std::string& md = r.leaderboard_text;
+  const size_t paper = md.find("## Paper"), measured = md.find("## Measured by csrd");
+  ASSERT_NE(paper, std::string::npos);
+  ASSERT_NE(measured, std::string::npos);
+  EXPECT_LT(paper, measured);
+  EXPECT_NE(md.find("| bevsee |", measured), std::string::npos);
+  EXPECT_NE(md.find("| csrd-consensus |", measured), std::string::npos);
+  EXPECT_NE(md.find(r.dataset_id, measured), std::string::npos);
+  // The committed board's measured rows (another dataset) are not carried over.
+  EXPECT_EQ(md.find("oracle-ids", measured), std::string::npos);
+
+  const std::string html = read_file_bytes(r.report_html);
+  EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
+  EXPECT_NE(html.find("</html>"), std::string::npos);
+  EXPECT_NE(html.find("<table class=\"board paper\">"), std::string::npos);
+  EXPECT_NE(html.find("<table class=\"board measured\">"), std::string::npos);
+  // Curves of both methods and the BEV + FPV figures of one frame, embedded.
+  size_t images = 0;
+  for (size_t p = html.find("data:image/png;base64,"); p != std::string::npos;
+       p = html.find("data:image/png;base64,", p + 1))
+    ++images;
+  EXPECT_EQ(images, 2u * 2u + 2u);
+  EXPECT_EQ(html.find("src=\"/"), std::string::npos);  // nothing outside the file
+
+  const Json bench = read_json_file(r.bench_json);
+  EXPECT_EQ(bench["dataset_id"], r.dataset_id);
+  EXPECT_EQ(bench["stages"].size(), r.stages.size());
+}
+
+TEST(Bench, SecondRunIsServedFromTheCacheWithTheSameNumbers) {
+  const BenchResult& a = first_run();
+  const BenchResult b = run_bench(tiny_request("run2"));
+  EXPECT_EQ(a.dataset_id, b.dataset_id);
+  for (const auto& s : b.stages)
+    if (s.stage == "dataset" || s.stage == "detect" || s.stage == "register")
+      EXPECT_TRUE(s.cached) << s.stage;
+  ASSERT_EQ(a.methods.size(), b.methods.size());
+  for (size_t i = 0; i < a.methods.size(); ++i)
+    EXPECT_EQ(dump_json(a.methods[i].metrics["metrics"]), dump_json(b.methods[i].metrics["metrics"]))
+        << a.methods[i].name;
+  EXPECT_EQ(read_file_bytes(a.leaderboard_csv), read_file_bytes(b.leaderboard_csv));
+}
+
+TEST(Bench, UserSubmissionIsScoredLikeTheMethodThatMadeIt) {
+  const BenchResult& a = first_run();
+  BenchRequest r = tiny_request("run3");
+  r.methods = {};
+  r.user_predictions = {{"mine", a.methods[0].predictions}};
+  const BenchResult b = run_bench(r);
+  ASSERT_EQ(b.methods.size(), 1u);
+  EXPECT_TRUE(b.methods[0].user);
+  EXPECT_EQ(dump_json(a.methods[0].metrics["metrics"]), dump_json(b.methods[0].metrics["metrics"]));
+  EXPECT_NE(b.leaderboard_text.find("| mine |"), std::string::npos);
+}
+
+TEST(Bench, BadRequestsFailBeforeAnyStage) {
+  BenchRequest r = tiny_request("bad");
+  r.methods = {"no-such-method"};
+  EXPECT_THROW(run_bench(r), InputError);
+  r = tiny_request("bad");
+  r.user_predictions = {{"bevsee", "x.json"}};
+  EXPECT_THROW(run_bench(r), InputError);  // clashes with a bundled method
+  r.methods = {};
+  r.user_predictions = {{"mine", scratch() / "missing.json"}};
+  EXPECT_THROW(run_bench(r), InputError);
+  r = tiny_request("bad");
+  r.detector = "nope";
+  EXPECT_THROW(run_bench(r), InputError);
+  EXPECT_FALSE(fs::exists(scratch() / "bad"));
+
+  // A submission that fails validation is reported with its file, before registration.
+  const fs::path broken = scratch() / "broken_pred.json";
+  write_file_atomic(broken, "{\"format\": \"csrd-predictions\", \"frames\": [");
+  r = tiny_request("bad");
+  r.user_predictions = {{"mine", broken}};
+  try {
+    run_bench(r);
+    FAIL() << "broken submission accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(broken.string()), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(scratch() / "bad" / "report.html"));
+}
+
+TEST(BenchReport, HtmlEscapesAndEncodes) {
+  EXPECT_EQ(html_escape("a<b & \"c\">"), "a&lt;b &amp; &quot;c&quot;&gt;");
+  const fs::path f = scratch() / "three.png";
+  write_file_atomic(f, "abc");
+  EXPECT_EQ(png_data_uri(f), "data:image/png;base64,YWJj");
+}
+
+TEST(Bench, NamedFileParsing) {
+  const auto [name, file] = parse_named_file("mine=/tmp/p.json", "--pred");
+  EXPECT_EQ(name, "mine");
+  EXPECT_EQ(file, fs::path("/tmp/p.json"));
+  EXPECT_THROW(parse_named_file("mine", "--pred"), InputError);
+  EXPECT_THROW(parse_named_file("=x", "--pred"), InputError);
+}
+
+}  // namespace
+}  // namespace csrd
