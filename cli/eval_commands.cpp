@@ -1,5 +1,6 @@
 // csrd eval / leaderboard / viz: scoring a submission, the leaderboards beside the
 // paper's numbers, and figures of a frame.
+#include <algorithm>
 #include <iostream>
 #include <sstream>
 
@@ -99,8 +100,9 @@ void add_eval(CLI::App& app) {
 }
 
 struct BoardArgs {
-  std::string board = "csrd2", sort, format = "md", add, name, command, import_paper, write;
-  bool dry_run = false;
+  std::string board = "csrd2", sort, format = "md", add, name, command, import_paper, write,
+              columns;
+  bool dry_run = false, no_commands = false;
 };
 
 void run_leaderboard(const BoardArgs& a) {
@@ -116,7 +118,14 @@ void run_leaderboard(const BoardArgs& a) {
     if (a.name.empty()) throw InputError("command line", "--name", "--add needs --name");
     add_measured_row(b, read_json_file(a.add), a.name, a.command, a.add);
   }
-  const LeaderboardView view{a.sort};
+  LeaderboardView view;
+  view.sort_metric = a.sort;
+  for (size_t start = 0; start < a.columns.size();) {
+    const size_t comma = std::min(a.columns.find(',', start), a.columns.size());
+    if (comma > start) view.columns.push_back(a.columns.substr(start, comma - start));
+    start = comma + 1;
+  }
+  view.commands = !a.no_commands;
   std::cout << (a.format == "csv" ? leaderboard_csv(b, view) : leaderboard_markdown(b, view));
   if ((!a.add.empty() || !a.import_paper.empty()) && !a.dry_run) {
     write_leaderboard(file, b);
@@ -146,6 +155,10 @@ void add_leaderboard(CLI::App& app) {
   c->add_option("--name", a->name, "Method name of the added row");
   c->add_option("--command", a->command,
                 "Command that made the numbers (default: the one recorded in metrics.json)");
+  c->add_option("--columns", a->columns,
+                "Comma-separated metric columns to show (default: all of the board's)");
+  c->add_flag("--no-commands", a->no_commands,
+              "Do not list the measured rows' commands under the Markdown table");
   c->add_flag("--dry-run", a->dry_run, "Show the board with the new row but do not save it");
   c->add_option("--import-paper", a->import_paper,
                 "Rebuild the board's paper rows from a paper-results.json (drops measured rows)");

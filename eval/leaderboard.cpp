@@ -217,7 +217,20 @@ void add_measured_row(Leaderboard& b, const Json& metrics_json, const std::strin
   b.rows.push_back(r);
 }
 
+namespace {
+// The columns a view shows; InputError for a name the board does not have.
+std::vector<std::string> shown_columns(const Leaderboard& b, const LeaderboardView& v) {
+  if (v.columns.empty()) return b.columns;
+  for (const auto& c : v.columns)
+    if (std::find(b.columns.begin(), b.columns.end(), c) == b.columns.end())
+      throw InputError("command line", "--columns",
+                       "'" + c + "' is not a column of board " + b.board);
+  return v.columns;
+}
+}  // namespace
+
 std::string leaderboard_markdown(const Leaderboard& b, const LeaderboardView& v) {
+  const std::vector<std::string> columns = shown_columns(b, v);
   if (!v.sort_metric.empty() &&
       std::find(b.columns.begin(), b.columns.end(), v.sort_metric) == b.columns.end())
     throw InputError("command line", "--sort",
@@ -237,17 +250,17 @@ std::string leaderboard_markdown(const Leaderboard& b, const LeaderboardView& v)
       return;
     }
     out << "| Method | Source |";
-    for (const auto& c : b.columns) out << " " << c << " |";
+    for (const auto& c : columns) out << " " << c << " |";
     out << "\n|---|---|";
-    for (size_t i = 0; i < b.columns.size(); ++i) out << "---:|";
+    for (size_t i = 0; i < columns.size(); ++i) out << "---:|";
     out << "\n";
     for (const LeaderboardRow* r : rows) {
       out << "| " << md_escape(r->method) << " | " << md_escape(r->source) << " |";
-      for (const auto& c : b.columns) out << " " << cell(*r, c) << " |";
+      for (const auto& c : columns) out << " " << cell(*r, c) << " |";
       out << "\n";
     }
     out << "\n";
-    if (kind == "measured")
+    if (kind == "measured" && v.commands)
       for (const LeaderboardRow* r : rows)
         if (!r->command.empty())
           out << "- " << md_escape(r->method) << ": `" << r->command << "`\n";
@@ -259,15 +272,16 @@ std::string leaderboard_markdown(const Leaderboard& b, const LeaderboardView& v)
 }
 
 std::string leaderboard_csv(const Leaderboard& b, const LeaderboardView& v) {
+  const std::vector<std::string> columns = shown_columns(b, v);
   std::ostringstream out;
   out << "kind,method,source,dataset";
-  for (const auto& c : b.columns) out << "," << c;
+  for (const auto& c : columns) out << "," << c;
   out << ",command\n";
   for (const std::string kind : {"paper", "measured"})
     for (const LeaderboardRow* r : ordered(b, kind, v.sort_metric)) {
       out << r->kind << "," << csv_escape(r->method) << "," << csv_escape(r->source) << ","
           << csv_escape(r->dataset);
-      for (const auto& c : b.columns) {
+      for (const auto& c : columns) {
         auto it = r->metrics.find(c);
         out << ","
             << (it == r->metrics.end() || !std::isfinite(it->second) ? ""

@@ -50,7 +50,9 @@ void add_measured_row(Leaderboard& board, const Json& metrics_json, const std::s
                       const std::string& command, const std::string& metrics_file);
 
 struct LeaderboardView {
-  std::string sort_metric;  // empty: file order
+  std::string sort_metric;           // empty: file order
+  std::vector<std::string> columns;  // metrics shown; empty: every column of the board
+  bool commands = true;              // list each measured row's command under the table
 };
 std::string leaderboard_markdown(const Leaderboard& board, const LeaderboardView& view);
 std::string leaderboard_csv(const Leaderboard& board, const LeaderboardView& view);

@@ -1,17 +1,13 @@
 #!/usr/bin/env bash
-# The main job: build csrd (installing what it needs), generate a small CSRD-II-style
-# dataset with images, simulate a pose detector on it, register it with the bundled
-# paper method (bevsee) and score the result.
+# The main job: build csrd (installing what it needs), then one `csrd bench` run: generate
+# a small CSRD-II-style dataset with images (30 test frames, 1024x768), simulate a pose
+# detector on it, register it with every bundled method (the paper's BEVSee, its
+# ablations, csrd-consensus, the oracle), score them and print the leaderboard beside the
+# paper's numbers. The report folder holds report.html, leaderboard.md/.csv, metrics and
+# figures. Re-running reuses the cached stages (~/.cache/csrd or $CSRD_CACHE_DIR).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/setup.sh"
 csrd="${CSRD_BUILD_DIR:-$root/build}/csrd"
-out="${1:-$root/out/demo}"
-"$csrd" generate --preset csrd2 --frames 20 --out "$out" --overwrite
-"$csrd" detect --dataset "$out" --model pifpaf --out "$out/detections.jsonl"
-"$csrd" register --dataset "$out" --detections "$out/detections.jsonl" --method bevsee \
-  --out "$out/predictions_bevsee.json"
-"$csrd" eval --dataset "$out" --detections "$out/detections.jsonl" \
-  --pred "$out/predictions_bevsee.json" --out "$out/eval_bevsee"
-echo "dataset: $out (images in $out/images, annotations in $out/frames)"
-echo "metrics: $out/eval_bevsee/metrics.json"
+out="${1:-$root/out/bench}"
+"$csrd" bench --preset csrd2 --set splits.train=0 --set splits.test=30 --out "$out"

@@ -60,6 +60,15 @@ void figure(std::ostringstream& out, const fs::path& png, const std::string& cap
       << "\"><figcaption>" << html_escape(caption) << "</figcaption></figure>\n";
 }
 
+// The table cell of a row's provenance; the full text is in leaderboard.md/.csv.
+std::string short_source(const LeaderboardRow& r) {
+  if (r.kind != "paper") return r.dataset;
+  std::string s = r.source;
+  if (s.rfind("paper ", 0) == 0) s = s.substr(6);
+  const size_t tail = s.find(", original");
+  return tail == std::string::npos ? s : s.substr(0, tail);
+}
+
 }  // namespace
 
 std::string leaderboard_html(const Leaderboard& b) {
@@ -73,18 +82,19 @@ std::string leaderboard_html(const Leaderboard& b) {
       out << "<p>(none)</p>\n";
       return;
     }
-    out << "<table class=\"board " << kind << "\">\n<tr><th>Method</th><th>Source</th>";
+    out << "<div class=\"wide\"><table class=\"board " << kind
+        << "\">\n<tr><th>Method</th><th>Source</th>";
     for (const auto& c : b.columns)
       out << "<th title=\"" << (lower_is_better(c) ? "lower is better" : "higher is better")
           << "\">" << html_escape(c) << "</th>";
     out << "</tr>\n";
     for (const LeaderboardRow* r : rows) {
-      out << "<tr><td>" << html_escape(r->method) << "</td><td class=\"src\">"
-          << html_escape(r->source) << "</td>";
+      out << "<tr><td class=\"method\">" << html_escape(r->method) << "</td><td class=\"src\">"
+          << html_escape(short_source(*r)) << "</td>";
       for (const auto& c : b.columns) out << "<td class=\"num\">" << cell(*r, c) << "</td>";
       out << "</tr>\n";
     }
-    out << "</table>\n";
+    out << "</table></div>\n";
   };
   section("paper", "Paper (original CSRD data, as printed; not measured by csrd)");
   section("measured", "Measured by csrd");
@@ -101,10 +111,12 @@ void write_bench_report_html(const BenchResult& result, const Leaderboard& board
       << "table{border-collapse:collapse;margin:0.5em 0 1.5em}\n"
       << "th,td{border:1px solid #bbb;padding:3px 7px;font-size:13px}\n"
       << "th{background:#eef}\ntd.num{text-align:right;font-variant-numeric:tabular-nums}\n"
-      << "td.src{color:#666;font-size:11px}\ntable.paper td{background:#fafafa}\n"
+      << "td.src{color:#666;font-size:11px;white-space:nowrap}\n"
+      << "td.method{white-space:nowrap}\ntable.paper td{background:#fafafa}\n"
+      << "div.wide{overflow-x:auto}\n"
       << "code{background:#f3f3f3;padding:1px 4px}\n"
       << "figure{display:inline-block;margin:0.5em;vertical-align:top}\n"
-      << "figure img{max-width:760px;border:1px solid #ccc}\n"
+      << "figure img{max-width:700px;border:1px solid #ccc}\n"
       << "figcaption{font-size:12px;color:#555}\n</style>\n</head>\n<body>\n";
   out << "<h1>csrd bench: " << html_escape(board.title) << "</h1>\n";
   out << "<p>Dataset <code>" << html_escape(result.dataset_id) << "</code> ("

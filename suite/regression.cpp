@@ -56,14 +56,22 @@ RegressionBaseline read_baseline(const fs::path& path) {
   bench.expect_object();
   for (const auto& [k, _] : bench.json().items())
     if (k != "preset" && k != "set" && k != "seed" && k != "detector" && k != "methods" &&
-        k != "split")
-      bench.at(k).fail("unknown field (expected preset, set, seed, detector, methods, split)");
+        k != "split" && k != "submissions")
+      bench.at(k).fail(
+          "unknown field (expected preset, set, seed, detector, methods, submissions, split)");
   b.preset = bench.at("preset").as_string();
   if (bench.has("set")) b.set = string_list(bench.at("set"));
   if (bench.has("seed")) b.seed = static_cast<uint64_t>(bench.at("seed").as_int());
   if (bench.has("detector")) b.detector = bench.at("detector").as_string();
-  b.methods = string_list(bench.at("methods"));
-  if (b.methods.empty()) bench.at("methods").fail("needs at least one method");
+  if (bench.has("methods")) b.methods = string_list(bench.at("methods"));
+  if (bench.has("submissions")) {
+    const JsonView subs = bench.at("submissions");
+    subs.expect_object();
+    for (const auto& [name, _] : subs.json().items())
+      b.submissions[name] = subs.at(name).as_string();
+  }
+  if (b.methods.empty() && b.submissions.empty())
+    bench.fail("needs at least one of \"methods\" or \"submissions\"");
   if (bench.has("split")) b.split = bench.at("split").as_string();
   const JsonView tol = v.at("tolerances");
   tol.expect_object();
@@ -100,6 +108,11 @@ void write_baseline(const fs::path& path, const RegressionBaseline& b) {
   if (b.seed) bench["seed"] = *b.seed;
   bench["detector"] = b.detector;
   bench["methods"] = b.methods;
+  if (!b.submissions.empty()) {
+    Json subs = Json::object();
+    for (const auto& [name, file] : b.submissions) subs[name] = file;
+    bench["submissions"] = subs;
+  }
   bench["split"] = b.split;
   j["benchmark"] = bench;
   Json tol = Json::object();
@@ -124,6 +137,7 @@ BenchRequest bench_request_of(const RegressionBaseline& b) {
   r.seed = b.seed;
   r.detector = b.detector;
   r.methods = b.methods;
+  for (const auto& [name, file] : b.submissions) r.user_predictions[name] = file;
   r.split = b.split;
   return r;
 }
@@ -273,7 +287,9 @@ void update_baseline(RegressionBaseline& b, const MethodMetrics& measured,
     if (c.status != ChangeStatus::kSame)
       changed.push_back(c.method + " " + c.metric + " " + format_value(c.baseline, 3) + " -> " +
                         format_value(c.measured, 3));
-  for (const auto& method : b.methods) {
+  std::vector<std::string> names = b.methods;
+  for (const auto& [name, _] : b.submissions) names.push_back(name);
+  for (const auto& method : names) {
     const auto it = measured.find(method);
     if (it == measured.end()) continue;
     b.metrics[method] = it->second;

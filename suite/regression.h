@@ -27,6 +27,10 @@ struct RegressionBaseline {
   std::optional<uint64_t> seed;
   std::string detector = "pifpaf";
   std::vector<std::string> methods;
+  // Users' own submissions scored beside the methods: name -> predictions file (relative
+  // paths from the working directory). They must be made on the bench's dataset and
+  // detections (see docs/ci.md).
+  std::map<std::string, std::string> submissions;
   std::string split = "test";
   // Absolute tolerance per metric (in the metric's unit: m, deg or percentage points);
   // only metrics listed here are checked.

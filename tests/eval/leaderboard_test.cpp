@@ -83,6 +83,20 @@ TEST(Leaderboard, MeasuredRowsNameDatasetAndCommandAndStayApart) {
   EXPECT_THROW(add_measured_row(b, Json::object(), "x", "", "bad.json"), InputError);
 }
 
+TEST(Leaderboard, ViewShowsOnlyTheChosenColumns) {
+  const Leaderboard b = leaderboard_from_paper_results(reference(), "csrd2");
+  LeaderboardView v;
+  v.columns = {"F1", "Cam.Pos.Avg"};
+  const std::string md = leaderboard_markdown(b, v);
+  EXPECT_NE(md.find("| Method | Source | F1 | Cam.Pos.Avg |"), std::string::npos) << md;
+  EXPECT_EQ(md.find("Cam.Pos@1"), std::string::npos);
+  EXPECT_NE(md.find("| A | paper Table 1, Table 2, original CSRD | - | 2.00 |"), std::string::npos);
+  const std::string csv = leaderboard_csv(b, v);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "kind,method,source,dataset,F1,Cam.Pos.Avg,command");
+  v.columns = {"Nope"};
+  EXPECT_THROW(leaderboard_markdown(b, v), InputError);
+}
+
 TEST(Leaderboard, CommittedBoardsHoldThePaperRows) {
   for (const char* name : {"csrd2", "csrd5"}) {
     const Leaderboard b = read_leaderboard(leaderboard_path(name));

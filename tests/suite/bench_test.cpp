@@ -27,8 +27,12 @@ fs::path scratch() {
 BenchRequest tiny_request(const std::string& out) {
   BenchRequest r;
   r.preset = "csrd2";
-  r.set = {"splits.train=0", "splits.test=3",        "image.width=256",
-           "image.height=192", "image.samples_per_pixel=1", "people.walkers_max=8"};
+  r.set = {"splits.train=0",
+           "splits.test=3",
+           "image.width=256",
+           "image.height=192",
+           "image.samples_per_pixel=1",
+           "people.walkers_max=8"};
   r.methods = {"bevsee", "csrd-consensus"};
   r.out = scratch() / out;
   r.cache = scratch() / "cache";
@@ -92,7 +96,8 @@ TEST(Bench, SecondRunIsServedFromTheCacheWithTheSameNumbers) {
       EXPECT_TRUE(s.cached) << s.stage;
   ASSERT_EQ(a.methods.size(), b.methods.size());
   for (size_t i = 0; i < a.methods.size(); ++i)
-    EXPECT_EQ(dump_json(a.methods[i].metrics["metrics"]), dump_json(b.methods[i].metrics["metrics"]))
+    EXPECT_EQ(dump_json(a.methods[i].metrics["metrics"]),
+              dump_json(b.methods[i].metrics["metrics"]))
         << a.methods[i].name;
   EXPECT_EQ(read_file_bytes(a.leaderboard_csv), read_file_bytes(b.leaderboard_csv));
 }

@@ -88,8 +88,11 @@ TEST(Regression, FileRoundTripAndUpdateHistory) {
   RegressionBaseline b = toy_baseline();
   b.set = {"splits.train=0", "splits.test=4"};
   b.seed = 11;
+  b.submissions = {{"mine", "out/my_pred.json"}};
   write_baseline(path, b);
   RegressionBaseline back = read_baseline(path);
+  EXPECT_EQ(back.submissions, b.submissions);
+  EXPECT_EQ(bench_request_of(back).user_predictions.at("mine"), "out/my_pred.json");
   EXPECT_EQ(back.name, "toy");
   EXPECT_EQ(back.set, b.set);
   ASSERT_TRUE(back.seed.has_value());
