@@ -26,6 +26,14 @@ find_package(GTest REQUIRED)
 # Where the binary finds scenes/ and assets/ unless CSRD_DATA_DIR says otherwise.
 set(CSRD_DATA_DIR "${CMAKE_SOURCE_DIR}" CACHE PATH "Folder holding scenes/ and assets/")
 
+# -DCSRD_FUZZ=ON (with clang) builds only the libFuzzer targets of fuzz/ and the
+# libraries they need, instrumented; see docs/testing.md and scripts/fuzz.sh.
+option(CSRD_FUZZ "Build the libFuzzer targets (fuzz/) instead of the product" OFF)
+if(CSRD_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
+
 enable_testing()
 include(GoogleTest)
 

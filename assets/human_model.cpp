@@ -6,11 +6,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <functional>
+#include <limits>
 #include <map>
 #include <set>
 
 #include "core/error.h"
+#include "core/json_io.h"
 
 namespace csrd {
 
@@ -46,8 +47,8 @@ Mat4 node_local_matrix(const tinygltf::Node& n) {
 // Reads a glTF file into a HumanModel; one instance per load so errors can name the file.
 class HumanModelLoader {
  public:
-  explicit HumanModelLoader(const std::filesystem::path& path)
-      : path_(path), file_(path.string()) {}
+  HumanModelLoader(std::string bytes, std::string source_name, std::filesystem::path base_dir)
+      : bytes_(std::move(bytes)), file_(std::move(source_name)), base_dir_(std::move(base_dir)) {}
 
   HumanModel load();
 
@@ -64,8 +65,9 @@ class HumanModelLoader {
                      const Mat4& rigid_world, const std::string& mesh_name,
                      const std::string& field);
 
-  std::filesystem::path path_;
+  std::string bytes_;
   std::string file_;
+  std::filesystem::path base_dir_;
   tinygltf::Model gltf_;
   std::vector<Mat4> global_;
   std::vector<int> node_parent_;
@@ -87,8 +89,12 @@ std::vector<float> HumanModelLoader::read_accessor(int index, int expected_compo
     fail(field, "expected " + std::to_string(expected_components) + " components, got " +
                     std::to_string(comps));
   }
-  std::vector<float> out(a.count * comps, 0.0f);
-  if (a.bufferView < 0) return out;  // all zeros per the glTF spec
+  // A human has well under a million vertices; a larger count is a broken file, and is
+  // refused before anything is allocated.
+  constexpr size_t kMaxElements = size_t{1} << 26;
+  if (a.count > kMaxElements)
+    fail(field, "accessor count " + std::to_string(a.count) + " is implausibly large");
+  if (a.bufferView < 0) return std::vector<float>(a.count * comps, 0.0f);  // zeros per spec
   if (a.bufferView >= static_cast<int>(gltf_.bufferViews.size())) {
     fail(field, "bufferView out of range");
   }
@@ -99,13 +105,20 @@ std::vector<float> HumanModelLoader::read_accessor(int index, int expected_compo
   const std::vector<unsigned char>& data = gltf_.buffers[v.buffer].data;
   const int csize = tinygltf::GetComponentSizeInBytes(a.componentType);
   if (csize <= 0) fail(field, "unsupported component type");
-  const size_t stride = v.byteStride ? v.byteStride : static_cast<size_t>(csize * comps);
+  const size_t element = static_cast<size_t>(csize * comps);
+  const size_t stride = v.byteStride ? v.byteStride : element;
+  // Every quantity below is bounded (offsets by the buffer size, stride by 252 per the
+  // spec, count by kMaxElements), so the sums cannot wrap.
+  const size_t view_end = v.byteOffset + v.byteLength;
+  if (v.byteOffset > data.size() || v.byteLength > data.size() || view_end > data.size() ||
+      a.byteOffset > v.byteLength || stride > 4096) {
+    fail(field, "bufferView lies outside its buffer (missing or truncated buffer?)");
+  }
   const size_t base = v.byteOffset + a.byteOffset;
-  if (a.count > 0 &&
-      (base + stride * (a.count - 1) + csize * comps > data.size() ||
-       base + stride * (a.count - 1) + csize * comps > v.byteOffset + v.byteLength)) {
+  if (a.count > 0 && base + stride * (a.count - 1) + element > view_end) {
     fail(field, "accessor reads past the end of its buffer (missing or truncated buffer?)");
   }
+  std::vector<float> out(a.count * comps, 0.0f);
   for (size_t i = 0; i < a.count; ++i) {
     const unsigned char* p = data.data() + base + stride * i;
     for (int c = 0; c < comps; ++c) {
@@ -157,24 +170,30 @@ void HumanModelLoader::compute_globals() {
   for (size_t i = 0; i < n; ++i) {
     for (int c : gltf_.nodes[i].children) {
       if (c < 0 || c >= static_cast<int>(n)) fail("nodes/" + std::to_string(i), "bad child index");
+      if (node_parent_[c] >= 0 && node_parent_[c] != static_cast<int>(i))
+        fail("nodes/" + std::to_string(c), "node has two parents (the nodes must form trees)");
       node_parent_[c] = static_cast<int>(i);
     }
   }
+  // Iterative (an explicit chain, not recursion) so a long chain of nodes cannot
+  // overflow the stack.
   global_.assign(n, Mat4::Identity());
-  std::vector<int> state(n, 0);  // 0 todo, 1 in progress, 2 done
-  std::function<void(int)> visit = [&](int i) {
-    if (state[i] == 2) return;
-    if (state[i] == 1) fail("nodes", "node hierarchy has a cycle");
-    state[i] = 1;
-    Mat4 parent = Mat4::Identity();
-    if (node_parent_[i] >= 0) {
-      visit(node_parent_[i]);
-      parent = global_[node_parent_[i]];
+  std::vector<int> state(n, 0);  // 0 todo, 1 on the current chain, 2 done
+  std::vector<int> chain;
+  for (size_t start = 0; start < n; ++start) {
+    chain.clear();
+    for (int i = static_cast<int>(start); i >= 0 && state[i] != 2; i = node_parent_[i]) {
+      if (state[i] == 1) fail("nodes", "node hierarchy has a cycle");
+      state[i] = 1;
+      chain.push_back(i);
     }
-    global_[i] = parent * node_local_matrix(gltf_.nodes[i]);
-    state[i] = 2;
-  };
-  for (size_t i = 0; i < n; ++i) visit(static_cast<int>(i));
+    for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+      const int parent = node_parent_[*it];
+      global_[*it] =
+          (parent >= 0 ? global_[parent] : Mat4::Identity()) * node_local_matrix(gltf_.nodes[*it]);
+      state[*it] = 2;
+    }
+  }
 }
 
 void HumanModelLoader::add_primitive(const tinygltf::Primitive& prim,
@@ -193,6 +212,8 @@ void HumanModelLoader::add_primitive(const tinygltf::Primitive& prim,
   if (attr("POSITION") < 0) fail(field + "/attributes", "primitive has no POSITION");
   const std::vector<float> pos = read_accessor(attr("POSITION"), 3, field + "/attributes/POSITION");
   const size_t nv = pos.size() / 3;
+  if (!std::all_of(pos.begin(), pos.end(), [](float x) { return std::isfinite(x); }))
+    fail(field + "/attributes/POSITION", "positions must be finite numbers");
   std::vector<float> nrm, uv, jts, wts;
   if (attr("NORMAL") >= 0) nrm = read_accessor(attr("NORMAL"), 3, field + "/attributes/NORMAL");
   if (attr("TEXCOORD_0") >= 0) {
@@ -226,6 +247,8 @@ void HumanModelLoader::add_primitive(const tinygltf::Primitive& prim,
   std::vector<uint32_t> idx;
   if (prim.indices >= 0) {
     for (float f : read_accessor(prim.indices, 1, field + "/indices", false)) {
+      if (!(f >= 0.0f && f < static_cast<float>(nv)))
+        fail(field + "/indices", "index out of range");
       idx.push_back(static_cast<uint32_t>(f));
     }
   } else {
@@ -250,6 +273,8 @@ void HumanModelLoader::add_primitive(const tinygltf::Primitive& prim,
   if (surface.part == BodyPart::kOther) surface.part = body_part_from_name(mesh_name);
   surface.own_material.albedo = color;
   surface.own_material.albedo2 = color;
+  if (out_.surfaces_.size() >= std::numeric_limits<uint16_t>::max())
+    fail(field, "more than 65535 primitives");
   const uint16_t surface_index = static_cast<uint16_t>(out_.surfaces_.size());
   out_.surfaces_.push_back(surface);
 
@@ -265,11 +290,14 @@ void HumanModelLoader::add_primitive(const tinygltf::Primitive& prim,
       float sum = 0;
       for (int k = 0; k < 4; ++k) {
         const float w = wts[4 * v + k];
-        const int sj = static_cast<int>(jts[4 * v + k]);
+        if (!std::isfinite(w))
+          fail(field + "/attributes/WEIGHTS_0", "weights must be finite numbers");
         if (w <= 0.0f) continue;
-        if (sj < 0 || sj >= static_cast<int>(skin_to_joint.size())) {
+        const float jf = jts[4 * v + k];
+        if (!(jf >= 0.0f && jf < static_cast<float>(skin_to_joint.size()))) {
           fail(field + "/attributes/JOINTS_0", "joint index out of the skin's range");
         }
+        const int sj = static_cast<int>(jf);
         js[k] = static_cast<uint16_t>(skin_to_joint[sj]);
         ws[k] = w;
         sum += w;
@@ -306,15 +334,27 @@ void HumanModelLoader::add_primitive(const tinygltf::Primitive& prim,
 }
 
 HumanModel HumanModelLoader::load() {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path_, ec)) fail("", "file not found");
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(skip_image, nullptr);
   std::string err, warn;
-  std::string ext = path_.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
-  const bool ok = ext == ".glb" ? loader.LoadBinaryFromFile(&gltf_, &err, &warn, file_)
-                                : loader.LoadASCIIFromFile(&gltf_, &err, &warn, file_);
+  // tinygltf reads the JSON recursively ("extras"); refuse absurd nesting first. A GLB
+  // holds its JSON in the first chunk, after a 20-byte header.
+  const bool glb = bytes_.size() >= 4 && bytes_.compare(0, 4, "glTF") == 0;
+  if (glb) {
+    if (bytes_.size() < 20) fail("", "truncated GLB file (no JSON chunk)");
+    uint32_t json_length = 0;
+    std::memcpy(&json_length, bytes_.data() + 12, 4);
+    check_json_depth(bytes_.substr(20, std::min<size_t>(json_length, bytes_.size() - 20)), file_);
+  } else {
+    check_json_depth(bytes_, file_);
+  }
+  const std::string base_dir = base_dir_.string();
+  const bool ok =
+      glb ? loader.LoadBinaryFromMemory(&gltf_, &err, &warn,
+                                        reinterpret_cast<const unsigned char*>(bytes_.data()),
+                                        static_cast<unsigned int>(bytes_.size()), base_dir)
+          : loader.LoadASCIIFromString(&gltf_, &err, &warn, bytes_.data(),
+                                       static_cast<unsigned int>(bytes_.size()), base_dir);
   if (!ok) {
     const bool buffer =
         err.find("buffer") != std::string::npos || err.find(".bin") != std::string::npos;
@@ -322,7 +362,7 @@ HumanModel HumanModelLoader::load() {
          std::string(buffer ? "missing or unreadable buffer: " : "invalid glTF: ") +
              (err.empty() ? warn : err));
   }
-  out_.name_ = path_.stem().string();
+  out_.name_ = std::filesystem::path(file_).stem().string();
   compute_globals();
 
   // Joints: the union of all skins' joints, parented to their nearest joint ancestor.
@@ -346,6 +386,8 @@ HumanModel HumanModelLoader::load() {
       out_.joints_.push_back(j);
     }
   }
+  if (out_.joints_.size() > std::numeric_limits<uint16_t>::max())
+    fail("skins", "more than 65535 joints");
   for (const auto& [node, joint] : node_to_joint_) {
     for (int p = node_parent_[node]; p >= 0; p = node_parent_[p]) {
       auto it = node_to_joint_.find(p);
@@ -357,14 +399,15 @@ HumanModel HumanModelLoader::load() {
   }
   // Parents must precede children so posing can run in index order: reorder.
   {
-    std::vector<int> order, state(out_.joints_.size(), 0);
-    std::function<void(int)> visit = [&](int j) {
-      if (state[j]) return;
-      state[j] = 1;
-      if (out_.joints_[j].parent >= 0) visit(out_.joints_[j].parent);
-      order.push_back(j);
-    };
-    for (size_t j = 0; j < out_.joints_.size(); ++j) visit(static_cast<int>(j));
+    std::vector<int> order, state(out_.joints_.size(), 0), chain;
+    for (size_t start = 0; start < out_.joints_.size(); ++start) {
+      chain.clear();
+      for (int j = static_cast<int>(start); j >= 0 && !state[j]; j = out_.joints_[j].parent) {
+        state[j] = 1;
+        chain.push_back(j);
+      }
+      order.insert(order.end(), chain.rbegin(), chain.rend());
+    }
     std::vector<int> new_index(order.size());
     for (size_t k = 0; k < order.size(); ++k) new_index[order[k]] = static_cast<int>(k);
     std::vector<HumanJoint> joints(order.size());
@@ -505,7 +548,20 @@ HumanModel HumanModelLoader::load() {
 }
 
 HumanModel HumanModel::load_gltf(const std::filesystem::path& path) {
-  return HumanModelLoader(path).load();
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(path.string(), "", "file not found");
+  // glTF JSON and GLB files of humans are a few MB; the cap keeps a wrong path cheap.
+  return load_gltf_bytes(read_file_bytes(path, kMaxJsonFileBytes), path.string(),
+                         path.parent_path());
+}
+
+HumanModel HumanModel::load_gltf_bytes(const std::string& bytes, const std::string& source_name,
+                                       const std::filesystem::path& base_dir) {
+  if (bytes.empty()) throw InputError(source_name, "", "empty file (not a glTF)");
+  if (bytes.size() > std::numeric_limits<unsigned int>::max())
+    throw InputError(source_name, "", "file too large for a glTF");
+  return HumanModelLoader(bytes, source_name, base_dir).load();
 }
 
 const std::vector<std::string>& shipped_human_files() {

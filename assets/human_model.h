@@ -37,6 +37,10 @@ class HumanModel {
   // buffers, no skin, missing Mixamo joints, non-triangle primitives, more than four
   // influences per vertex. Missing normals are computed.
   static HumanModel load_gltf(const std::filesystem::path& path);
+  // The same from the bytes of a .gltf (JSON) or .glb file (told apart by the GLB magic);
+  // `source_name` names it in errors and external buffers resolve against `base_dir`.
+  static HumanModel load_gltf_bytes(const std::string& bytes, const std::string& source_name,
+                                    const std::filesystem::path& base_dir);
 
   const std::string& name() const { return name_; }  // file stem
   const std::vector<HumanJoint>& joints() const { return joints_; }

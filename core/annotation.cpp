@@ -53,7 +53,12 @@ PinholeCamera camera_from(const JsonView& v) {
   c.height = v.at("height").as_int();
   if (c.width <= 0 || c.height <= 0) v.at("width").fail("image size must be positive");
   c.K = matrix_from_json(v.at("K"), 3, 3);
+  if (!(c.K(0, 0) > 0.0 && c.K(1, 1) > 0.0) || c.K(2, 0) != 0.0 || c.K(2, 1) != 0.0 ||
+      c.K(2, 2) != 1.0)
+    v.at("K").fail("expected a pinhole matrix [[fx, s, cx], [0, fy, cy], [0, 0, 1]], fx, fy > 0");
   const Eigen::Matrix4d m = matrix_from_json(v.at("cam_from_world"), 4, 4);
+  if (m(3, 0) != 0.0 || m(3, 1) != 0.0 || m(3, 2) != 0.0 || m(3, 3) != 1.0)
+    v.at("cam_from_world").fail("the last row of a rigid transform is [0, 0, 0, 1]");
   c.cam_from_world.matrix() = m;
   const Mat3 r = m.topLeftCorner<3, 3>();
   if ((r * r.transpose() - Mat3::Identity()).norm() > 1e-6)
@@ -168,12 +173,17 @@ FrameAnnotation frame_annotation_from_json(const Json& json, const std::string& 
   root.expect_object();
   FrameAnnotation f;
   f.frame = root.at("frame").as_int();
+  if (f.frame < 0) root.at("frame").fail("frame numbers are non-negative");
   f.split = root.at("split").as_string();
+  if (f.split != "train" && f.split != "test") root.at("split").fail("expected train or test");
   const JsonView env = root.at("environment");
   f.environment.sun_azimuth_deg = env.at("sun_azimuth_deg").as_number();
   f.environment.sun_elevation_deg = env.at("sun_elevation_deg").as_number();
-  if (env.has("layout_seed"))
-    f.environment.layout_seed = env.at("layout_seed").json().get<uint64_t>();
+  if (env.has("layout_seed")) {
+    const JsonView seed = env.at("layout_seed");
+    if (!seed.json().is_number_unsigned()) seed.fail("expected a non-negative integer");
+    f.environment.layout_seed = seed.json().get<uint64_t>();
+  }
   if (env.has("layout_index")) f.environment.layout_index = env.at("layout_index").as_int();
 
   const JsonView cams = root.at("cameras");
@@ -181,6 +191,9 @@ FrameAnnotation frame_annotation_from_json(const Json& json, const std::string& 
     const JsonView c = cams.at(i);
     CameraAnnotation ca;
     ca.view = c.at("view").as_int();
+    if (ca.view < 1) c.at("view").fail("views are numbered from 1");
+    if (f.find_camera(ca.view))
+      c.at("view").fail("camera view " + std::to_string(ca.view) + " listed twice");
     ca.wearer_id = c.at("wearer_id").as_int();
     ca.camera = camera_from(c);
     ca.position = vec_from(c.at("position"), 3);
@@ -213,6 +226,11 @@ FrameAnnotation frame_annotation_from_json(const Json& json, const std::string& 
     const JsonView v = views.at(i);
     ViewAnnotation va;
     va.view = v.at("view").as_int();
+    if (!f.find_camera(va.view))
+      v.at("view").fail("no camera with view " + std::to_string(va.view) + " in /cameras");
+    for (const auto& other : f.views)
+      if (other.view == va.view)
+        v.at("view").fail("view " + std::to_string(va.view) + " listed twice");
     const JsonView anns = v.at("annotations");
     for (size_t a = 0; a < anns.size(); ++a) {
       const JsonView aj = anns.at(a);
@@ -246,6 +264,7 @@ FrameAnnotation frame_annotation_from_json(const Json& json, const std::string& 
   for (size_t i = 0; i < tops.size(); ++i) {
     TopBox tb;
     tb.id = tops.at(i).at("id").as_int();
+    if (!f.find_subject(tb.id)) tops.at(i).at("id").fail("no subject with this id in the frame");
     tb.bbox = box_from(tops.at(i).at("bbox"));
     f.top.annotations.push_back(tb);
   }

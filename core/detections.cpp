@@ -1,7 +1,6 @@
 #include "core/detections.h"
 
 #include <algorithm>
-#include <fstream>
 #include <sstream>
 
 #include "core/error.h"
@@ -26,16 +25,10 @@ void for_each_frame_object(const std::filesystem::path& path, F per_object) {
     return;
   }
   if (!fs::exists(path)) throw InputError(path.string(), "", "file or folder does not exist");
-  std::ifstream in(path);
-  if (!in) throw InputError(path.string(), "", "cannot open file for reading");
-  std::string line;
-  int line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+  for_each_json_line(path, [&](const std::string& line, int line_no) {
     const std::string source = path.string() + " line " + std::to_string(line_no);
     per_object(parse_json_text(line, source), source);
-  }
+  });
 }
 
 void write_jsonl(const std::filesystem::path& path, const std::vector<Json>& objects) {
@@ -163,6 +156,7 @@ FrameDetectionIds frame_detection_ids_from_json(const Json& json, const std::str
   root.expect_object();
   FrameDetectionIds f;
   f.frame = root.at("frame").as_int();
+  if (f.frame < 0) root.at("frame").fail("frame numbers are non-negative");
   const JsonView views = root.at("views");
   for (size_t i = 0; i < views.size(); ++i) {
     const JsonView vj = views.at(i);

@@ -4,29 +4,115 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "core/error.h"
 
 namespace csrd {
 
-std::string read_file_bytes(const std::filesystem::path& path) {
+namespace {
+std::string mib(size_t bytes) { return std::to_string(bytes >> 20) + " MiB"; }
+}  // namespace
+
+std::string read_file_bytes(const std::filesystem::path& path, size_t max_bytes) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(path.string(), "", "expected a file, got a folder");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), "", "cannot open file for reading");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > max_bytes)
+    throw InputError(path.string(), "",
+                     "file is " + mib(size) + "; csrd reads files of this kind up to " +
+                         mib(max_bytes) + " (split it, e.g. one file per frame)");
+  // Read in chunks and re-check, for pipes and files that grow while being read.
+  std::string out;
+  std::vector<char> chunk(size_t{1} << 20);
+  while (in) {
+    in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+    out.append(chunk.data(), static_cast<size_t>(in.gcount()));
+    if (out.size() > max_bytes)
+      throw InputError(
+          path.string(), "",
+          "file is larger than " + mib(max_bytes) + ", the limit for files of this kind");
+  }
+  if (in.bad()) throw InputError(path.string(), "", "read error");
+  return out;
+}
+
+void check_json_depth(const std::string& text, const std::string& source_name, int max_depth) {
+  int depth = 0, line = 1;
+  bool in_string = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') ++line;
+    if (in_string) {
+      if (c == '\\')
+        ++i;  // skip the escaped character
+      else if (c == '"')
+        in_string = false;
+      continue;
+    }
+    if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > max_depth)
+        throw InputError(source_name, "",
+                         "JSON nests deeper than " + std::to_string(max_depth) +
+                             " levels (at line " + std::to_string(line) +
+                             "); no csrd file nests that deep");
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
 }
 
 Json parse_json_text(const std::string& text, const std::string& source_name) {
+  check_json_depth(text, source_name);
   try {
     return Json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range on 1e999
     throw InputError(source_name, "", std::string("invalid JSON: ") + e.what());
   }
 }
 
 Json read_json_file(const std::filesystem::path& path) {
-  return parse_json_text(read_file_bytes(path), path.string());
+  return parse_json_text(read_file_bytes(path, kMaxJsonFileBytes), path.string());
+}
+
+void for_each_json_line(const std::filesystem::path& path,
+                        const std::function<void(const std::string&, int)>& per_line,
+                        size_t max_line_bytes) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string(), "", "cannot open file for reading");
+  std::string line;
+  int line_no = 1;
+  auto flush = [&] {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.find_first_not_of(" \t") != std::string::npos) per_line(line, line_no);
+    line.clear();
+  };
+  std::vector<char> chunk(size_t{1} << 20);
+  while (in) {
+    in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+    const size_t n = static_cast<size_t>(in.gcount());
+    size_t start = 0;
+    for (size_t i = 0; i < n; ++i) {
+      if (chunk[i] != '\n') continue;
+      line.append(chunk.data() + start, i - start);
+      if (line.size() > max_line_bytes) break;
+      flush();
+      ++line_no;
+      start = i + 1;
+    }
+    if (line.size() <= max_line_bytes) line.append(chunk.data() + start, n - start);
+    if (line.size() > max_line_bytes)
+      throw InputError(path.string() + " line " + std::to_string(line_no), "",
+                       "line is longer than " + mib(max_line_bytes) +
+                           ", the limit for one JSON Lines record (is this a JSON Lines file?)");
+  }
+  if (in.bad()) throw InputError(path.string(), "", "read error");
+  flush();
 }
 
 void write_file_atomic(const std::filesystem::path& path, const std::string& bytes) {

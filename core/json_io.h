@@ -2,6 +2,8 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -9,15 +11,36 @@ namespace csrd {
 
 using Json = nlohmann::ordered_json;
 
+// Limits on user JSON, so a hostile or broken file gets a clear error instead of
+// exhausting memory or the stack (nlohmann parses iteratively, but copying, comparing
+// and dumping a document recurse, and so does tinygltf's extras reader). Every csrd
+// format nests fewer than 10 levels; the largest files (predictions of 100k frames)
+// are a few hundred MB.
+constexpr int kMaxJsonDepth = 64;
+constexpr size_t kMaxJsonFileBytes = size_t{1} << 30;   // 1 GiB
+constexpr size_t kMaxJsonLineBytes = size_t{64} << 20;  // 64 MiB per JSON Lines record
+
+// Throws InputError(source_name, "", ...) naming the line when arrays/objects nest
+// deeper than max_depth (strings are skipped, so brackets inside them do not count).
+void check_json_depth(const std::string& text, const std::string& source_name,
+                      int max_depth = kMaxJsonDepth);
 Json read_json_file(const std::filesystem::path& path);
+// Depth-checked parse; `source_name` names the file (and line) in errors.
 Json parse_json_text(const std::string& text, const std::string& source_name);
+// Calls per_line(text, line_number) for every non-blank line of a JSON Lines file,
+// reading in chunks so a file without newlines cannot exhaust memory.
+void for_each_json_line(const std::filesystem::path& path,
+                        const std::function<void(const std::string&, int)>& per_line,
+                        size_t max_line_bytes = kMaxJsonLineBytes);
 
 // Writes to a temporary name beside `path` and renames it, so a reader never sees a
 // partly written file under the final name.
 void write_file_atomic(const std::filesystem::path& path, const std::string& bytes);
 void write_json_atomic(const std::filesystem::path& path, const Json& json);
 std::string dump_json(const Json& json);  // the byte format every csrd JSON file uses
-std::string read_file_bytes(const std::filesystem::path& path);
+// The whole file; an InputError when it is larger than max_bytes (checked before reading).
+std::string read_file_bytes(const std::filesystem::path& path,
+                            size_t max_bytes = std::numeric_limits<size_t>::max());
 
 // Typed access to a field of an object; errors say file, JSON path and what was expected.
 class JsonView {

@@ -166,15 +166,19 @@ Predictions predictions_from_json(const Json& json, const std::string& file) {
 }
 
 Predictions read_predictions(const std::filesystem::path& path) {
-  const std::string text = read_file_bytes(path);
+  return parse_predictions_text(read_file_bytes(path, kMaxJsonFileBytes), path.string());
+}
+
+Predictions parse_predictions_text(const std::string& text, const std::string& file) {
+  check_json_depth(text, file);
   Json json;
   try {
     json = Json::parse(text);
   } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range on overflow
-    fail_on_non_finite_literal(text, path.string());
-    throw InputError(path.string(), "", std::string("invalid JSON: ") + e.what());
+    fail_on_non_finite_literal(text, file);
+    throw InputError(file, "", std::string("invalid JSON: ") + e.what());
   }
-  return predictions_from_json(json, path.string());
+  return predictions_from_json(json, file);
 }
 
 void write_predictions(const std::filesystem::path& path, const Predictions& p) {

@@ -63,6 +63,8 @@ Predictions predictions_from_json(const Json& json, const std::string& file);
 // Reads a file; NaN / Infinity literals (not JSON, but written by some tools) get a
 // clear error instead of a parser message.
 Predictions read_predictions(const std::filesystem::path& path);
+// The same from the file's text (`file` names it in errors).
+Predictions parse_predictions_text(const std::string& text, const std::string& file);
 void write_predictions(const std::filesystem::path& path, const Predictions& predictions);
 
 // Checks a submission against the dataset and detections it claims to be for: dataset

@@ -51,6 +51,7 @@ Detection parse_prediction(const JsonView& pj, const PinholeCamera& camera) {
                  h = b.at(3).as_number();
     if (w < 0.0 || h < 0.0) b.fail("bbox is [x, y, w, h] with w, h >= 0");
     box = {x, y, x + w, y + h};
+    if (!std::isfinite(box[2]) || !std::isfinite(box[3])) b.fail("bbox corners overflow");
   } else {
     double x1 = 1e300, y1 = 1e300, x2 = -1e300, y2 = -1e300;
     for (const auto& k : d.keypoints) {
@@ -129,10 +130,16 @@ std::vector<int> match_detection_ids(const std::vector<Detection>& detections,
 
 ImportResult import_detections(const std::filesystem::path& file,
                                const std::vector<FrameAnnotation>& frames, double min_iou) {
+  return import_detections_json(read_json_file(file), file.string(), file.parent_path(), frames,
+                                min_iou);
+}
+
+ImportResult import_detections_json(const Json& json, const std::string& file,
+                                    const std::filesystem::path& base_dir,
+                                    const std::vector<FrameAnnotation>& frames, double min_iou) {
   std::map<int, const FrameAnnotation*> by_frame;
   for (const auto& f : frames) by_frame[f.frame] = &f;
-  const Json json = read_json_file(file);
-  const JsonView root(json, file.string());
+  const JsonView root(json, file);
   root.expect_object();
   const JsonView images = root.at("images");
   ImportResult result;
@@ -157,7 +164,7 @@ ImportResult import_detections(const std::filesystem::path& file,
       for (size_t k = 0; k < preds.size(); ++k)
         out.push_back(parse_prediction(preds.at(k), cam->camera));
     } else {
-      const std::filesystem::path pred_path = file.parent_path() / ij.at("file").as_string();
+      const std::filesystem::path pred_path = base_dir / ij.at("file").as_string();
       const Json pred_json = read_json_file(pred_path);
       const JsonView preds(pred_json, pred_path.string());
       for (size_t k = 0; k < preds.size(); ++k)

@@ -41,5 +41,10 @@ struct ImportResult {
 };
 ImportResult import_detections(const std::filesystem::path& file,
                                const std::vector<FrameAnnotation>& frames, double min_iou = 0.5);
+// The same from FILE's parsed JSON; "file" entries resolve against base_dir.
+ImportResult import_detections_json(const Json& json, const std::string& file,
+                                    const std::filesystem::path& base_dir,
+                                    const std::vector<FrameAnnotation>& frames,
+                                    double min_iou = 0.5);
 
 }  // namespace csrd

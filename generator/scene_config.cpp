@@ -217,9 +217,11 @@ Json defaults_json() {
 
 Json parse_set_value(const std::string& text) {
   // Accepts JSON literals (numbers, true/false, arrays); anything else is a string.
+  // (A number beyond the double range stays a string too, and fails the type check.)
+  check_json_depth(text, "--set");
   try {
     return Json::parse(text);
-  } catch (const nlohmann::json::parse_error&) {
+  } catch (const nlohmann::json::exception&) {
     return Json(text);
   }
 }
@@ -414,9 +416,16 @@ SceneConfig resolve_config(const ConfigRequest& request) {
   }
   if (request.frames) {
     if (*request.frames <= 0) throw InputError("--frames", "", "must be positive");
-    const int train = merged["splits"]["train"].get<int>(),
-              test = merged["splits"]["test"].get<int>();
-    const double train_share = train + test > 0 ? double(train) / (train + test) : 0.0;
+    // The splits are not validated yet (typed_config does that); read them typed.
+    const std::string fallback = preset.empty() ? "config" : preset_path(preset).string();
+    auto split = [&](const std::string& name) {
+      const std::string path = "/splits/" + name;
+      return JsonView(merged.at(Json::json_pointer(path)), source_of(origin, path, fallback), path)
+          .as_int();
+    };
+    const int train = std::max(0, split("train")), test = std::max(0, split("test"));
+    const double total = double(train) + double(test);
+    const double train_share = total > 0 ? train / total : 0.0;
     const int new_train = static_cast<int>(std::lround(*request.frames * train_share));
     merged["splits"]["train"] = new_train;
     merged["splits"]["test"] = *request.frames - new_train;

@@ -112,10 +112,15 @@ std::vector<VecX> appearance_features(const BgrImage& image,
     const auto regions = part_regions(d);
     for (int p = 0; p < kAppearanceParts; ++p) {
       const Rect& rc = regions[p];
-      const int x1 = std::max(0, static_cast<int>(std::floor(rc.x1)));
-      const int y1 = std::max(0, static_cast<int>(std::floor(rc.y1)));
-      const int x2 = std::min(image.width, static_cast<int>(std::ceil(rc.x2)));
-      const int y2 = std::min(image.height, static_cast<int>(std::ceil(rc.y2)));
+      // Clamped in floating point first: a box far outside the image must not overflow
+      // the conversion to int.
+      auto clamp_px = [](double x, int hi) {
+        return static_cast<int>(std::clamp(x, 0.0, static_cast<double>(hi)));
+      };
+      const int x1 = clamp_px(std::floor(rc.x1), image.width);
+      const int y1 = clamp_px(std::floor(rc.y1), image.height);
+      const int x2 = clamp_px(std::ceil(rc.x2), image.width);
+      const int y2 = clamp_px(std::ceil(rc.y2), image.height);
       auto seg = f.segment(p * kAppearanceBinsPerPart, kAppearanceBinsPerPart);
       double total = 0;
       for (int y = y1; y < y2; ++y)

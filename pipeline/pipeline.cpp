@@ -132,8 +132,16 @@ std::vector<ViewFeatures> extract_features(const FrameInputs& in, const LocoNet&
     ViewFeatures f;
     f.view = vd.view;
     f.points = loconet.predict(vd.detections, pinhole);
-    if (v < in.images.size() && !in.images[v].empty() && !vd.detections.empty())
-      f.appearance = appearance_features(read_bgr_image(in.images[v]), vd.detections);
+    if (v < in.images.size() && !in.images[v].empty() && !vd.detections.empty()) {
+      const BgrImage image = read_bgr_image(in.images[v]);
+      // The detections' pixel coordinates refer to the dataset's image size.
+      if (image.width != in.width || image.height != in.height)
+        throw InputError(in.images[v].string(), "",
+                         "image is " + std::to_string(image.width) + "x" +
+                             std::to_string(image.height) + " px but the dataset's views are " +
+                             std::to_string(in.width) + "x" + std::to_string(in.height) + " px");
+      f.appearance = appearance_features(image, vd.detections);
+    }
     out.push_back(std::move(f));
   }
   return out;
@@ -203,6 +211,7 @@ std::vector<FrameInputs> frame_inputs(const std::filesystem::path& root,
   const JsonView cfg(manifest.config, (root / "dataset.json").string(), "/config");
   const int width = cfg.at("image").at("width").as_int();
   const int height = cfg.at("image").at("height").as_int();
+  if (width <= 0 || height <= 0) cfg.at("image").fail("image size must be positive");
   std::vector<FrameInputs> out;
   for (const ManifestFrame& mf : manifest.frames) {
     if (!split.empty() && mf.split != split) continue;
@@ -259,6 +268,18 @@ Predictions register_dataset(const RegisterRequest& r) {
   const LocoNet loconet =
       LocoNet::load(r.loconet.empty() ? default_loconet_path(preset) : r.loconet);
   const DetectionSet detections = read_detections(r.detections);
+  // Detections must be for this dataset: known frames, existing views.
+  for (const auto& [frame, fd] : detections.frames) {
+    const std::string where = "frame " + std::to_string(frame);
+    if (!manifest.find_frame(frame))
+      throw InputError(r.detections.string(), where, "the dataset has no such frame");
+    for (const ViewDetections& vd : fd.views)
+      if (vd.view > manifest.num_views)
+        throw InputError(r.detections.string(), where,
+                         "detections for view " + std::to_string(vd.view) +
+                             ", but the dataset has " + std::to_string(manifest.num_views) +
+                             " views");
+  }
   const auto frames = frame_inputs(r.dataset, manifest, detections, r.split, r.use_images);
   // Only the oracle reads the sidecar; every other method gets a null pointer.
   std::unique_ptr<DetectionIdSet> ids;

@@ -16,3 +16,13 @@ foreach(module assets generator eval cli pipeline)
     csrd_add_test_binary(${module}_tests SOURCES ${module_sources} LIBS csrd_${module})
   endif()
 endforeach()
+
+# The bad-input corpus (tests/bad_inputs/<kind>/, expectations in expected.json) runs
+# through the library parsers and, for a few cases, through the csrd binary.
+if(TARGET csrd_eval AND TARGET csrd_pipeline)
+  csrd_add_test_binary(bad_inputs_tests SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs/bad_inputs_test.cpp
+    LIBS csrd_generator csrd_eval csrd_pipeline)
+  target_compile_definitions(bad_inputs_tests PRIVATE
+    CSRD_BAD_INPUTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs" CSRD_BINARY="$<TARGET_FILE:csrd>")
+  add_dependencies(bad_inputs_tests csrd)
+endif()
