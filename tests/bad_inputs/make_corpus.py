@@ -87,7 +87,7 @@ dets_case("string_number", mod(lambda f: f["views"][0]["detections"][0].update(b
 w("detections/frame_twice.jsonl", line(good_frame) + "\n" + line(good_frame) + "\n", "detections", "frame 0 listed twice", "/frame", file="{case} line 2")
 w("detections/bad_second_line.jsonl", line(good_frame) + "\n\n" + '{"frame": 1, "views": [}' + "\n", "detections", "invalid JSON", file="{case} line 3")
 w("detections/deep_nesting.jsonl", '{"frame": 0, "views": ' + '[' * 1000 + ']' * 1000 + '}\n', "detections", "nests deeper than 64", file="{case} line 1")
-w("detections/binary_garbage.jsonl", bytes(range(256)) * 4, "detections", "invalid JSON")
+w("detections/binary_garbage.jsonl", bytes(range(256)) * 4, "detections", "invalid JSON", file="{case} line 1")
 
 # ---- detection id sidecar ------------------------------------------------------
 good_ids = {"frame": 0, "views": [{"view": 1, "ids": [5]}, {"view": 2, "ids": [3, None]}]}
@@ -126,7 +126,7 @@ def pred(name, obj, expect, field=None, parser="predictions", **kw):
     text = obj if isinstance(obj, str) else j(obj)
     w("predictions/" + name + ".json", text, parser, expect, field, **kw)
 pred("truncated", j(good_pred)[:-30], "invalid JSON")
-pred("nan_literal", j(good_pred).replace("30.0", "NaN"), ["'NaN' is not a number", "finite"], "frame 0, line 10")
+pred("nan_literal", j(good_pred).replace("30.0", "NaN"), ["'NaN' is not a number", "finite"], "frame 0, line 13")
 pred("infinity_literal", j(good_pred).replace("2.0", "-Infinity", 1), "'-Infinity' is not a number")
 pred("overflow", j(good_pred).replace("3.0", "1e999", 1), "'1e999' is not a number")
 pred("missing_method", pmod(lambda p: p.pop("method")), "required field is missing", "/method")
