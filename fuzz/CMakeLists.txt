@@ -18,11 +18,17 @@ add_library(csrd_generator_parsers STATIC
   ${CMAKE_SOURCE_DIR}/generator/detector_model.cpp)
 target_link_libraries(csrd_generator_parsers PUBLIC csrd_core)
 
+# target:library pairs; each target links only what its parser needs.
 set(csrd_fuzz_targets)
-foreach(name scene_config gltf_human detections detection_ids predictions frame_annotation
-        dataset_manifest leaderboard detections_import)
+foreach(pair scene_config:csrd_generator_parsers gltf_human:csrd_assets detections:csrd_core
+        detection_ids:csrd_core predictions:csrd_core frame_annotation:csrd_core
+        dataset_manifest:csrd_core leaderboard:csrd_eval
+        detections_import:csrd_generator_parsers)
+  string(REPLACE ":" ";" pair "${pair}")
+  list(GET pair 0 name)
+  list(GET pair 1 lib)
   add_executable(fuzz_${name} fuzz_${name}.cpp)
-  target_link_libraries(fuzz_${name} PRIVATE csrd_core csrd_assets csrd_eval csrd_generator_parsers)
+  target_link_libraries(fuzz_${name} PRIVATE ${lib})
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
   target_compile_definitions(fuzz_${name} PRIVATE CSRD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   list(APPEND csrd_fuzz_targets fuzz_${name})

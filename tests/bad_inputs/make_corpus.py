@@ -275,11 +275,14 @@ w(g+"truncated.gltf", gltf(model(["Hips"]))[:500], "gltf", "invalid glTF")
 w(g+"empty.gltf", "", "gltf", "empty file")
 w(g+"not_json.gltf", "solid cube\nfacet normal 0 0 1\n", "gltf", "invalid glTF")
 w(g+"short_buffer.gltf", gltf(model(["Hips"], buffer_len=20)), "gltf", "invalid glTF")
-acc_big = model(["Hips"]); acc_big["accessors"][0]["count"] = 4000000000
-w(g+"huge_accessor_count.gltf", gltf(acc_big), "gltf", "invalid glTF")
+mixamo = ["Hips", "Spine", "Spine1", "Spine2", "Neck", "Head", "HeadTop_End", "LeftShoulder", "LeftArm",
+          "LeftForeArm", "LeftHand", "RightShoulder", "RightArm", "RightForeArm", "RightHand", "LeftUpLeg",
+          "LeftLeg", "LeftFoot", "LeftToeBase", "RightUpLeg", "RightLeg", "RightFoot", "RightToeBase"]
+acc_big = model(mixamo); acc_big["accessors"][0]["count"] = 4000000000
+w(g+"huge_accessor_count.gltf", gltf(acc_big), "gltf", "accessor count 4000000000 is implausibly large", "meshes/0/primitives/0/attributes/POSITION")
 w(g+"deep_extras.gltf", '{"asset": {"version": "2.0", "extras": ' + '[' * 20000 + ']' * 20000 + '}}', "gltf", "nests deeper than 64")
 cyc = model(["Hips"]); cyc["nodes"][1]["children"] = [1]
-w(g+"node_cycle.gltf", gltf(cyc), "gltf", "invalid glTF")
+w(g+"node_cycle.gltf", gltf(cyc), "gltf", "node hierarchy has a cycle", "nodes")
 w(g+"truncated.glb", b"glTF\x02\x00\x00\x00\x40\x00\x00\x00\x20\x00\x00\x00JSON{\"asset\":", "gltf", "invalid glTF")
 
 # ---- images (register: the pipeline reads the views' images) --------------------
