@@ -28,7 +28,9 @@ struct GenerateArgs {
   std::string out;
   bool no_images = false;
   bool overwrite = false;
+  bool resume = false;
   std::string frame_range;
+  std::string shard;
   int frames = 0;
   uint64_t seed = 0;
   int threads = 0;
@@ -51,7 +53,13 @@ void add_generate(CLI::App& app) {
   cmd->add_option("--seed", args->seed, "Dataset seed (default: the preset's)");
   cmd->add_option("--frame-range", args->frame_range,
                   "Only frames a..b-1 (\"a:b\"); the bytes equal those of a full run");
+  cmd->add_option("--shard", args->shard,
+                  "Only shard i of N (\"i/N\", 0-based): frames [i*T/N, (i+1)*T/N) of the T "
+                  "frames; join the shard folders with `csrd merge`");
   cmd->add_option("--out", args->out, "Output dataset folder")->required();
+  cmd->add_flag("--resume", args->resume,
+                "Keep the frames already done in --out (after a kill, a full disk, ...) and "
+                "make only the rest; the result equals an uninterrupted run byte for byte");
   cmd->add_flag("--no-images", args->no_images,
                 "Write annotations only (no RGB, depth or id images)");
   cmd->add_flag("--overwrite", args->overwrite, "Replace another dataset found in --out");
@@ -64,7 +72,9 @@ void add_generate(CLI::App& app) {
     options.out = args->out;
     options.images = !args->no_images;
     options.overwrite = args->overwrite;
+    options.resume = args->resume;
     if (!args->frame_range.empty()) options.frame_range = parse_frame_range(args->frame_range);
+    if (!args->shard.empty()) options.shard = parse_shard(args->shard);
     std::unique_ptr<tbb::global_control> threads;
     if (args->threads > 0)
       threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
@@ -78,6 +88,19 @@ void add_generate(CLI::App& app) {
         s.frames, s.dataset_id.c_str(), config.views, s.people, s.view_annotations,
         options.images ? (", " + std::to_string(s.images) + " images").c_str() : "", s.seconds,
         options.out.c_str());
+    if (s.frames_skipped > 0 || s.removed_temp_files > 0)
+      std::printf(
+          "csrd generate: resumed: %d frames were already done, %d leftover temporary "
+          "files removed\n",
+          s.frames_skipped, s.removed_temp_files);
+    if (s.complete)
+      std::printf("csrd generate: dataset complete (%d of %d frames)\n", s.frames_done,
+                  s.total_frames);
+    else
+      std::printf(
+          "csrd generate: dataset incomplete (%d of %d frames; dataset.json says "
+          "\"complete\": false): generate the other frames into it or `csrd merge` the shards\n",
+          s.frames_done, s.total_frames);
   });
 }
 

@@ -1,9 +1,13 @@
 add_library(csrd_core
   annotation.cpp
   assignment.cpp
+  atomic_file.cpp
   camera.cpp
   coco.cpp
   dataset_manifest.cpp
+  dataset_merge.cpp
+  dataset_progress.cpp
+  dataset_verify.cpp
   detections.cpp predictions.cpp
   error.cpp
   geometry.cpp

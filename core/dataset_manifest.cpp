@@ -23,6 +23,29 @@ const ManifestFrame* DatasetManifest::find_frame(int frame) const {
   return it != frames.end() && it->frame == frame ? &*it : nullptr;
 }
 
+Json to_json(const ManifestFrame& f) {
+  Json files = Json::object();
+  for (const auto& [path, sha] : f.files_sha256) files[path] = sha;
+  return {{"frame", f.frame}, {"split", f.split}, {"files", files}};
+}
+
+ManifestFrame manifest_frame_from_json(const JsonView& f) {
+  ManifestFrame mf;
+  mf.frame = f.at("frame").as_int();
+  mf.split = f.at("split").as_string();
+  const JsonView files = f.at("files");
+  files.expect_object();
+  for (auto& [path, sha] : files.json().items()) {
+    const std::string value = files.at(path).as_string();
+    if (value.size() != 64 || value.find_first_not_of("0123456789abcdef") != std::string::npos)
+      files.at(path).fail("expected a SHA-256 as 64 lower-case hex digits");
+    if (path.empty() || path.front() == '/' || path.find("..") != std::string::npos)
+      files.at(path).fail("file paths are relative to the dataset root, without '..'");
+    mf.files_sha256[path] = value;
+  }
+  return mf;
+}
+
 Json to_json(const DatasetManifest& m) {
   Json j;
   j["format_version"] = m.format_version;
@@ -33,13 +56,11 @@ Json to_json(const DatasetManifest& m) {
   j["seed"] = m.seed;
   j["num_views"] = m.num_views;
   j["has_images"] = m.has_images;
+  j["total_frames"] = m.total_frames;
+  j["complete"] = m.complete();
   j["config"] = m.config;
   Json frames = Json::array();
-  for (const auto& f : m.frames) {
-    Json files = Json::object();
-    for (const auto& [path, sha] : f.files_sha256) files[path] = sha;
-    frames.push_back({{"frame", f.frame}, {"split", f.split}, {"files", files}});
-  }
+  for (const auto& f : m.frames) frames.push_back(to_json(f));
   j["frames"] = frames;
   return j;
 }
@@ -62,20 +83,29 @@ DatasetManifest dataset_manifest_from_json(const Json& json, const std::string& 
   m.num_views = root.at("num_views").as_int();
   m.has_images = root.at("has_images").as_bool();
   m.config = root.at("config").json();
+  if (root.has("total_frames")) {
+    m.total_frames = root.at("total_frames").as_int();
+  } else {
+    // Manifests written before "total_frames": the resolved config's splits.
+    const JsonView splits = root.at("config").at("splits");
+    m.total_frames = splits.at("train").as_int() + splits.at("test").as_int();
+  }
+  if (m.total_frames < 1) root.at("total_frames").fail("expected at least one frame");
   const JsonView frames = root.at("frames");
   for (size_t i = 0; i < frames.size(); ++i) {
     const JsonView f = frames.at(i);
-    ManifestFrame mf;
-    mf.frame = f.at("frame").as_int();
-    mf.split = f.at("split").as_string();
-    const JsonView files = f.at("files");
-    files.expect_object();
-    for (auto& [path, sha] : files.json().items())
-      mf.files_sha256[path] = files.at(path).as_string();
+    ManifestFrame mf = manifest_frame_from_json(f);
     if (!m.frames.empty() && m.frames.back().frame >= mf.frame)
       f.at("frame").fail("frames must be listed in increasing order without repeats");
+    if (mf.frame < 0 || mf.frame >= m.total_frames)
+      f.at("frame").fail("frame outside 0.." + std::to_string(m.total_frames - 1));
     m.frames.push_back(std::move(mf));
   }
+  if (root.has("complete") && root.at("complete").as_bool() != m.complete())
+    root.at("complete")
+        .fail("says " + std::string(m.complete() ? "false" : "true") + " but " +
+              std::to_string(m.frames.size()) + " of " + std::to_string(m.total_frames) +
+              " frames are listed");
   return m;
 }
 

@@ -29,29 +29,6 @@ Json read_json_file(const std::filesystem::path& path) {
   return parse_json_text(read_file_bytes(path), path.string());
 }
 
-void write_file_atomic(const std::filesystem::path& path, const std::string& bytes) {
-  const std::filesystem::path tmp =
-      path.string() + ".tmp" + std::to_string(static_cast<long>(::getpid()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path.string(), "", "cannot open for writing");
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) {
-      out.close();
-      std::error_code ignored;
-      std::filesystem::remove(tmp, ignored);
-      throw InputError(path.string(), "", "write failed (disk full or I/O error)");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw InputError(path.string(), "", "cannot move the finished file into place");
-  }
-}
-
 std::string dump_json(const Json& json) { return json.dump(1, ' ') + "\n"; }
 
 void write_json_atomic(const std::filesystem::path& path, const Json& json) {

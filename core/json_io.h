@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "core/atomic_file.h"
+
 namespace csrd {
 
 using Json = nlohmann::ordered_json;
@@ -12,9 +14,7 @@ using Json = nlohmann::ordered_json;
 Json read_json_file(const std::filesystem::path& path);
 Json parse_json_text(const std::string& text, const std::string& source_name);
 
-// Writes to a temporary name beside `path` and renames it, so a reader never sees a
-// partly written file under the final name.
-void write_file_atomic(const std::filesystem::path& path, const std::string& bytes);
+// Atomic (core/atomic_file.h): a reader never sees a partly written file.
 void write_json_atomic(const std::filesystem::path& path, const Json& json);
 std::string dump_json(const Json& json);  // the byte format every csrd JSON file uses
 std::string read_file_bytes(const std::filesystem::path& path);

@@ -65,45 +65,22 @@ std::pair<int, int> parse_frame_range(const std::string& text) {
 namespace {
 
 struct FrameResult {
-  ManifestFrame manifest;
   int people = 0;
   int view_annotations = 0;
   int images = 0;
 };
 
-// views: folders to make for images (0 = no images).
-void prepare_output(const std::filesystem::path& out, const std::string& id, bool overwrite,
-                    int views, DatasetManifest& existing, bool& has_existing) {
-  namespace fs = std::filesystem;
-  has_existing = false;
-  if (fs::exists(out / "dataset.json")) {
-    DatasetManifest m = read_dataset_manifest(out);
-    if (m.dataset_id == id) {
-      existing = std::move(m);
-      has_existing = true;
-    } else if (!overwrite) {
-      throw InputError((out / "dataset.json").string(), "dataset_id",
-                       "the folder holds another dataset (" + m.dataset_id +
-                           ", this config makes " + id +
-                           "); pass --overwrite to replace it or choose another --out");
-    }
-  } else if (fs::exists(out) && !fs::is_empty(out) && !overwrite) {
-    throw InputError(
-        out.string(), "",
-        "output folder exists and is not a csrd dataset; pass --overwrite or choose another --out");
-  }
-  if (overwrite && !has_existing) {
-    for (const char* sub : {"frames", "images", "depth", "ids"}) fs::remove_all(out / sub);
-    fs::remove(out / "dataset.json");
-  }
-  fs::create_directories(out / "frames");
-  if (views > 0) {
-    for (const char* kind : {"images", "depth", "ids"}) {
-      fs::create_directories(out / kind / "top");
-      for (int k = 1; k <= views; ++k)
-        fs::create_directories(out / kind / ("view" + std::to_string(k)));
-    }
-  }
+DatasetManifest manifest_header(const SceneConfig& config, const std::string& id, bool images) {
+  DatasetManifest m;
+  m.dataset_id = id;
+  m.generator_version = CSRD_VERSION;
+  m.seed = config.seed;
+  m.preset = config.name;
+  m.num_views = config.views;
+  m.has_images = images;
+  m.total_frames = config.total_frames();
+  m.config = config.resolved;
+  return m;
 }
 
 }  // namespace
@@ -120,23 +97,40 @@ GenerateSummary generate_dataset(const SceneConfig& config, const GenerateOption
                        "frames end at " + std::to_string(config.total_frames()) +
                            " for this config, asked for up to " + std::to_string(last));
   }
-  DatasetManifest existing;
-  bool has_existing = false;
-  prepare_output(options.out, id, options.overwrite, options.images ? config.views : 0, existing,
-                 has_existing);
+  if (options.shard) {
+    if (options.frame_range)
+      throw InputError("--shard", "", "give either --shard or --frame-range, not both");
+    std::tie(first, last) =
+        shard_frame_range(options.shard->first, options.shard->second, config.total_frames());
+  }
+  DatasetProgress state(options.out, manifest_header(config, id, options.images),
+                        options.overwrite);
+  namespace fs = std::filesystem;
+  fs::create_directories(options.out / "frames");
+  if (options.images) {
+    for (const char* kind : {"images", "depth", "ids"}) {
+      fs::create_directories(options.out / kind / "top");
+      for (int k = 1; k <= config.views; ++k)
+        fs::create_directories(options.out / kind / ("view" + std::to_string(k)));
+    }
+  }
+  std::vector<int> todo;
+  for (int frame = first; frame < last; ++frame)
+    if (!options.resume || !state.done(frame)) todo.push_back(frame);
 
   const FrameBuilder builder(config);
-  const int count = last - first;
+  const int count = static_cast<int>(todo.size());
   std::vector<FrameResult> results(count);
   std::mutex progress_mutex;
   int done = 0;
   tbb::parallel_for(0, count, [&](int i) {
-    const int frame = first + i;
+    const int frame = todo[i];
+    ManifestFrame mf;
     BuiltFrame built = builder.build(
         frame, options.images ? ListingRule::kAllInView : ListingRule::kSampledSurface);
     FrameResult& r = results[i];
-    r.manifest.frame = frame;
-    r.manifest.split = built.annotation.split;
+    mf.frame = frame;
+    mf.split = built.annotation.split;
     r.people = static_cast<int>(built.annotation.subjects.size());
     if (options.images) {
       RenderSettings settings;
@@ -157,7 +151,7 @@ GenerateSummary generate_dataset(const SceneConfig& config, const GenerateOption
         write_view_images(rendered, options.out / rgb, options.out / depth, options.out / ids,
                           config.jpeg_quality);
         for (const auto& rel : {rgb, depth, ids})
-          r.manifest.files_sha256[rel] = sha256_file_hex(options.out / rel);
+          mf.files_sha256[rel] = sha256_file_hex(options.out / rel);
         r.images += 1;
       };
       for (size_t k = 0; k < built.annotation.cameras.size(); ++k)
@@ -172,35 +166,28 @@ GenerateSummary generate_dataset(const SceneConfig& config, const GenerateOption
     const std::string bytes = dump_json(to_json(built.annotation));
     const std::string rel = "frames/" + frame_stem(frame) + ".json";
     write_file_atomic(options.out / rel, bytes);
-    r.manifest.files_sha256[rel] = sha256_hex(bytes);
+    mf.files_sha256[rel] = sha256_hex(bytes);
+    state.record(mf);
     if (progress) {
       std::lock_guard<std::mutex> lock(progress_mutex);
       progress(++done, count);
     }
   });
 
-  DatasetManifest manifest = has_existing ? existing : DatasetManifest{};
-  manifest.dataset_id = id;
-  manifest.generator_version = CSRD_VERSION;
-  manifest.seed = config.seed;
-  manifest.preset = config.name;
-  manifest.num_views = config.views;
-  manifest.has_images = options.images;
-  manifest.config = config.resolved;
-  std::map<int, ManifestFrame> frames;
-  for (auto& f : manifest.frames) frames[f.frame] = std::move(f);
+  const DatasetManifest manifest = state.finish();
   GenerateSummary summary;
   summary.dataset_id = id;
-  for (auto& r : results) {
-    summary.frames++;
+  summary.frames = count;
+  summary.frames_skipped = (last - first) - count;
+  summary.frames_done = static_cast<int>(manifest.frames.size());
+  summary.total_frames = manifest.total_frames;
+  summary.complete = manifest.complete();
+  summary.removed_temp_files = state.removed_temp_files();
+  for (const auto& r : results) {
     summary.people += r.people;
     summary.view_annotations += r.view_annotations;
     summary.images += r.images;
-    frames[r.manifest.frame] = std::move(r.manifest);
   }
-  manifest.frames.clear();
-  for (auto& [f, mf] : frames) manifest.frames.push_back(std::move(mf));
-  write_json_atomic(options.out / "dataset.json", to_json(manifest));
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;
 }

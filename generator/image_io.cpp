@@ -1,14 +1,13 @@
 #include "generator/image_io.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cctype>
 #include <string>
-#include <system_error>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 
 namespace csrd {
@@ -24,41 +23,26 @@ std::string lower_extension(const fs::path& path) {
   return ext;
 }
 
-// A temporary name beside the target that keeps its extension (OpenImageIO picks the
-// format from it) and is unique per process and call.
-fs::path temp_path_for(const fs::path& path) {
-  static std::atomic<uint64_t> counter{0};
-  const std::string name = "." + path.stem().string() + ".tmp" + std::to_string(::getpid()) + "_" +
-                           std::to_string(counter++) + path.extension().string();
-  return path.parent_path() / name;
-}
-
+// Encodes into memory (OpenImageIO picks the format from the extension), then one
+// atomic write: every image goes through the same errno-checked write path as JSON.
 void write_atomic(const fs::path& path, const OIIO::ImageSpec& spec, OIIO::TypeDesc data_type,
                   const void* data) {
-  const fs::path tmp = temp_path_for(path);
-  auto out = OIIO::ImageOutput::create(tmp.string());
+  auto out = OIIO::ImageOutput::create(path.string());
   if (!out)
     throw InputError(path.string(), "", "cannot write this image format: " + OIIO::geterror());
-  if (!out->open(tmp.string(), spec)) {
-    const std::string err = out->geterror();
-    throw InputError(path.string(), "", "cannot create the image file: " + err);
-  }
+  CSRD_CHECK(out->supports("ioproxy"), "OpenImageIO cannot encode " + path.string() + " to memory");
+  std::vector<unsigned char> encoded;
+  OIIO::Filesystem::IOVecOutput proxy(encoded);
+  if (!out->set_ioproxy(&proxy) || !out->open(path.string(), spec))
+    throw InputError(path.string(), "", "cannot encode the image: " + out->geterror());
   const bool ok = out->write_image(data_type, data);
   const std::string write_err = ok ? std::string() : out->geterror();
   const bool closed = out->close();
   const std::string close_err = closed ? std::string() : out->geterror();
   out.reset();
-  std::error_code ec;
-  if (!ok || !closed) {
-    fs::remove(tmp, ec);
-    throw InputError(path.string(), "", "writing the image failed: " + write_err + close_err);
-  }
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw InputError(path.string(), "",
-                     "cannot move the finished image into place: " + ec.message());
-  }
+  if (!ok || !closed)
+    throw InputError(path.string(), "", "encoding the image failed: " + write_err + close_err);
+  write_file_atomic(path, std::string(encoded.begin(), encoded.end()));
 }
 
 void check_buffer(const fs::path& path, int width, int height, size_t size, int channels) {

@@ -16,3 +16,9 @@ foreach(module assets generator eval cli pipeline)
     csrd_add_test_binary(${module}_tests SOURCES ${module_sources} LIBS csrd_${module})
   endif()
 endforeach()
+
+# The generator tests also run the csrd binary (a real kill -9 during generation).
+if(TARGET generator_tests AND TARGET csrd)
+  target_compile_definitions(generator_tests PRIVATE CSRD_BINARY="$<TARGET_FILE:csrd>")
+  add_dependencies(generator_tests csrd)
+endif()

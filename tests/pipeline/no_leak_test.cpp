@@ -62,6 +62,7 @@ Fixture make_fixture() {
   m.preset = "csrd2";
   m.num_views = 2;
   m.has_images = true;
+  m.total_frames = 4;  // frames 1..3 of 0..3
   m.config = {{"image", {{"width", kW}, {"height", kH}}}};
   DetectionSet dets;
   DetectionIdSet ids;
