@@ -1,6 +1,6 @@
 // Image files of a rendered view through OpenImageIO: RGB as JPEG or PNG, depth as a
 // one-channel float32 EXR (range in meters, +inf = sky), subject ids as a one-channel
-// 16-bit PNG. Writes are atomic (a temporary file in the same folder, then rename), so
+// 16-bit PNG. Encoded in memory and written with write_file_atomic (core/atomic_file.h), so
 // an interrupted run never leaves a truncated image under the final name.
 #pragma once
 

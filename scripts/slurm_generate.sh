@@ -42,10 +42,11 @@ common=(--parsable --chdir "$shard_root")
 # shellcheck disable=SC2206  # extra is a list of sbatch words by design
 [ -n "$extra" ] && common+=($extra)
 
-q() { printf '%q ' "$@"; }
+q() { printf '%q ' "$@"; }  # each word quoted, followed by a space
+q1() { printf '%q' "$1"; }
 n3="$(printf %03d "$shards")"
-shard_cmd="i=\$SLURM_ARRAY_TASK_ID; exec $(q "$csrd") generate $(q "$@") --threads $cpus \
---shard \$i/$shards --resume --out $(q "$shard_root")/shard-\$(printf %03d \$i)-of-$n3"
+shard_cmd="i=\$SLURM_ARRAY_TASK_ID; exec $(q1 "$csrd") generate $(q "$@") --threads $cpus \
+--shard \$i/$shards --resume --out $(q1 "$shard_root")/shard-\$(printf %03d \$i)-of-$n3"
 array_id="$(sbatch "${common[@]}" --job-name csrd-gen --array "0-$((shards - 1))" \
   --cpus-per-task "$cpus" --requeue --output "$shard_root/logs/shard-%a.out" \
   --wrap "$shard_cmd")"
@@ -53,8 +54,8 @@ array_id="${array_id%%;*}"
 
 dirs=""
 for ((i = 0; i < shards; ++i)); do dirs+="$(q "$(printf '%s/shard-%03d-of-%s' "$shard_root" "$i" "$n3")")"; done
-merge_cmd="$(q "$csrd") merge $(q "$out") $dirs && $(q "$csrd") verify $(q "$out")"
-[ "$keep" -eq 0 ] && merge_cmd+=" && find $(q "$shard_root") -mindepth 1 -maxdepth 1 -name 'shard-*' -exec rm -rf {} +"
+merge_cmd="$(q1 "$csrd") merge $(q1 "$out") $dirs&& $(q1 "$csrd") verify $(q1 "$out")"
+[ "$keep" -eq 0 ] && merge_cmd+=" && find $(q1 "$shard_root") -mindepth 1 -maxdepth 1 -name 'shard-*' -exec rm -rf {} +"
 merge_id="$(sbatch "${common[@]}" --job-name csrd-merge --dependency "afterok:$array_id" \
   --cpus-per-task 1 --output "$shard_root/logs/merge.out" --wrap "$merge_cmd")"
 merge_id="${merge_id%%;*}"
