@@ -31,10 +31,12 @@ Json record_json(const std::string& dataset_id, const ManifestFrame& f) {
   return j;
 }
 
+// The manifest goes first: a removal cut short must not leave a dataset.json that lists
+// removed files.
 void remove_dataset(const fs::path& root) {
+  fs::remove(root / "dataset.json");
   for (const char* sub : {"frames", "images", "depth", "ids", kProgressDir})
     fs::remove_all(root / sub);
-  fs::remove(root / "dataset.json");
 }
 
 // The dataset id of a completion record, "" if it is not one.

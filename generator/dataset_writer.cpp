@@ -1,6 +1,7 @@
 #include "generator/dataset_writer.h"
 
 #include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
 
 #include <chrono>
 #include <mutex>
@@ -123,6 +124,10 @@ GenerateSummary generate_dataset(const SceneConfig& config, const GenerateOption
   std::vector<FrameResult> results(count);
   std::mutex progress_mutex;
   int done = 0;
+  // When one frame fails, TBB cancels the others' nested loops (the renderer's tiles)
+  // too, so what they just computed may be partial: it must not be written. Cancellation
+  // is sticky, so a check after computing and before each write is enough.
+  const auto abandoned = [] { return tbb::is_current_task_group_canceling(); };
   tbb::parallel_for(0, count, [&](int i) {
     const int frame = todo[i];
     ManifestFrame mf;
@@ -144,6 +149,7 @@ GenerateSummary generate_dataset(const SceneConfig& config, const GenerateOption
                        static_cast<uint64_t>(view ? view->view : 0)});
         const RenderedView rendered =
             render_view(*built.scene, camera, built.annotation.environment, settings, pixel_seed);
+        if (abandoned()) return;
         if (view) apply_id_buffer(*view, *built.scene, camera, rendered);
         const std::string rgb = "images/" + folder + "/" + stem + ext;
         const std::string depth = "depth/" + folder + "/" + stem + ".exr";
@@ -163,6 +169,7 @@ GenerateSummary generate_dataset(const SceneConfig& config, const GenerateOption
     r.view_annotations = 0;
     for (const auto& v : built.annotation.views)
       r.view_annotations += static_cast<int>(v.annotations.size());
+    if (abandoned()) return;
     const std::string bytes = dump_json(to_json(built.annotation));
     const std::string rel = "frames/" + frame_stem(frame) + ".json";
     write_file_atomic(options.out / rel, bytes);

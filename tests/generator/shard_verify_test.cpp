@@ -211,7 +211,8 @@ TEST(Verify, FindsAFlippedByteAMissingFileAMissingFrameAndStrays) {
   EXPECT_TRUE(has_problem(r, "frames/000002.json", "frame schema")) << problems(r);
   EXPECT_TRUE(has_problem(r, "frames/.000004.json.tmp99_1.json", "stray file")) << problems(r);
   EXPECT_TRUE(has_problem(r, "frames/000006.json", "stray file")) << problems(r);
-  EXPECT_EQ(r.problems.size(), 6u) << problems(r);
+  // 5 above + the 10 files of frame 6, now unlisted.
+  EXPECT_EQ(r.problems.size(), 15u) << problems(r);
 
   // A manifest that claims complete with a frame missing is a schema error.
   Json m = read_json_file(dir / "dataset.json");
