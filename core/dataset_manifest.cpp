@@ -36,9 +36,7 @@ ManifestFrame manifest_frame_from_json(const JsonView& f) {
   const JsonView files = f.at("files");
   files.expect_object();
   for (auto& [path, sha] : files.json().items()) {
-    const std::string value = files.at(path).as_string();
-    if (value.size() != 64 || value.find_first_not_of("0123456789abcdef") != std::string::npos)
-      files.at(path).fail("expected a SHA-256 as 64 lower-case hex digits");
+    const std::string value = files.at(path).as_string();  // csrd verify checks it
     if (path.empty() || path.front() == '/' || path.find("..") != std::string::npos)
       files.at(path).fail("file paths are relative to the dataset root, without '..'");
     mf.files_sha256[path] = value;

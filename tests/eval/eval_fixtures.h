@@ -131,6 +131,8 @@ inline EvalData make_data(const std::vector<FixtureFrame>& frames, const Predict
     d.detections.frames[f.annotation.frame] = f.detections;
     d.ids.frames[f.annotation.frame] = f.ids;
   }
+  for (const auto& f : d.manifest.frames)
+    d.manifest.total_frames = std::max(d.manifest.total_frames, f.frame + 1);
   d.predictions = predictions;
   return d;
 }

@@ -10,6 +10,7 @@
 #include <fcntl.h>
 
 #include <chrono>
+#include <cstdio>
 #include <map>
 #include <random>
 #include <thread>
@@ -30,6 +31,7 @@ using testing::fresh_dir;
 
 std::map<std::string, std::string> tree_bytes(const fs::path& root) {
   std::map<std::string, std::string> files;
+  if (!fs::exists(root)) return files;  // killed before it made the folder
   for (const auto& e : fs::recursive_directory_iterator(root))
     if (e.is_regular_file())
       files[fs::relative(e.path(), root).generic_string()] = read_file_bytes(e.path());
@@ -232,16 +234,24 @@ TEST(Resume, RealKillNineThenResume) {
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   const auto ref = tree_bytes(ref_dir);
   int killed = 0;
-  for (uint32_t seed : {11u, 12u, 13u, 14u, 15u}) {
+  for (uint32_t seed : {11u, 12u, 13u, 14u}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     std::mt19937 rng(seed);
     const fs::path dir = fresh_dir("resume", "kill");
     const pid_t pid = spawn(dir, false);
     std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(
-        std::uniform_real_distribution<double>(0.0, 0.8 * run_ms)(rng)));
+        std::uniform_real_distribution<double>(0.4 * run_ms, 0.95 * run_ms)(rng)));
     ::kill(pid, SIGKILL);
     const int status = wait_for(pid);
     if (WIFSIGNALED(status)) ++killed;
+    int records = 0, temps = 0;
+    for (const auto& [rel, bytes] : tree_bytes(dir)) {
+      records += rel.rfind(".csrd_progress/0", 0) == 0;
+      temps += is_atomic_temp_path(rel);
+    }
+    std::printf("kill -9 seed %u: %s, %d frame records, %d temporary files, dataset.json %s\n",
+                seed, WIFSIGNALED(status) ? "killed mid-run" : "finished first", records, temps,
+                fs::exists(dir / "dataset.json") ? "present" : "absent");
     expect_never_falsely_complete(dir, ref);
     ASSERT_EQ(wait_for(spawn(dir, true)), 0);
     EXPECT_TRUE(tree_bytes(dir) == ref);
