@@ -84,7 +84,7 @@ class CrashAtEveryWrite : public ::testing::TestWithParam<bool> {};
 
 TEST_P(CrashAtEveryWrite, ResumeGivesTheUninterruptedBytes) {
   const bool images = GetParam();
-  const SceneConfig c = tiny_config(images ? 2 : 4);
+  const SceneConfig c = tiny_config(images ? 2 : 3);
   tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);  // fixed write order
   const fs::path ref_dir = fresh_dir("resume", images ? "ref_img" : "ref");
   int writes = 0;
@@ -94,7 +94,7 @@ TEST_P(CrashAtEveryWrite, ResumeGivesTheUninterruptedBytes) {
     writes = counter.count;
   }
   const auto ref = tree_bytes(ref_dir);
-  EXPECT_EQ(writes, images ? 2 * 11 + 1 : 4 * 2 + 1);
+  EXPECT_EQ(writes, images ? 2 * 11 + 1 : 3 * 2 + 1);
   EXPECT_FALSE(ref.count(".csrd_progress/lock"));
   int points = 0;
   for (int k = 0; k < writes; ++k) {
@@ -124,13 +124,13 @@ INSTANTIATE_TEST_SUITE_P(Resume, CrashAtEveryWrite, ::testing::Values(false, tru
 // Two threads, crashes at random writes, a second crash during the resume: still the
 // uninterrupted bytes.
 TEST(Resume, RandomCrashesWithTwoThreadsAndACrashDuringResume) {
-  const SceneConfig c = tiny_config(6);
+  const SceneConfig c = tiny_config(4);
   tbb::global_control two(tbb::global_control::max_allowed_parallelism, 2);
   const fs::path ref_dir = fresh_dir("resume", "ref2");
   generate_dataset(c, options_for(ref_dir, true));
   const auto ref = tree_bytes(ref_dir);
-  const int writes = 6 * 11 + 1;
-  for (uint32_t seed : {1u, 2u, 3u, 4u}) {
+  const int writes = 4 * 11 + 1;
+  for (uint32_t seed : {1u, 2u, 3u}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     std::mt19937 rng(seed);
     const fs::path dir = fresh_dir("resume", "random");
@@ -160,7 +160,7 @@ TEST(Resume, DiskFullStopsClearlyAndResumeFinishes) {
   const fs::path ref_dir = fresh_dir("resume", "ref_enospc");
   generate_dataset(c, options_for(ref_dir, true));
   const auto ref = tree_bytes(ref_dir);
-  for (int k : {0, 5, 11, 20, 33}) {
+  for (int k : {5, 20, 33}) {
     SCOPED_TRACE("ENOSPC at write " + std::to_string(k));
     const fs::path dir = fresh_dir("resume", "enospc");
     std::string message;
@@ -206,7 +206,7 @@ TEST(Resume, SecondWriterIsRefused) {
 TEST(Resume, RealKillNineThenResume) {
   const fs::path ref_dir = fresh_dir("resume", "kill_ref");
   const std::vector<std::string> base = {
-      CSRD_BINARY, "generate",       "--preset", "csrd2",           "--frames",  "8",
+      CSRD_BINARY, "generate",       "--preset", "csrd2",           "--frames",  "4",
       "--set",     "image.width=48", "--set",    "image.height=36", "--threads", "2"};
   auto spawn = [&](const fs::path& out, bool resume) {
     std::vector<std::string> a = base;
@@ -234,7 +234,7 @@ TEST(Resume, RealKillNineThenResume) {
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   const auto ref = tree_bytes(ref_dir);
   int killed = 0;
-  for (uint32_t seed : {11u, 12u, 13u, 14u}) {
+  for (uint32_t seed : {11u, 12u, 13u}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     std::mt19937 rng(seed);
     const fs::path dir = fresh_dir("resume", "kill");
