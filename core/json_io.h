@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "core/atomic_file.h"
+
 namespace csrd {
 
 using Json = nlohmann::ordered_json;
@@ -33,9 +35,7 @@ void for_each_json_line(const std::filesystem::path& path,
                         const std::function<void(const std::string&, int)>& per_line,
                         size_t max_line_bytes = kMaxJsonLineBytes);
 
-// Writes to a temporary name beside `path` and renames it, so a reader never sees a
-// partly written file under the final name.
-void write_file_atomic(const std::filesystem::path& path, const std::string& bytes);
+// Atomic (core/atomic_file.h): a reader never sees a partly written file.
 void write_json_atomic(const std::filesystem::path& path, const Json& json);
 std::string dump_json(const Json& json);  // the byte format every csrd JSON file uses
 // The whole file; an InputError when it is larger than max_bytes (checked before reading).

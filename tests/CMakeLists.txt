@@ -26,3 +26,9 @@ if(TARGET csrd_eval AND TARGET csrd_pipeline)
     CSRD_BAD_INPUTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs" CSRD_BINARY="$<TARGET_FILE:csrd>")
   add_dependencies(bad_inputs_tests csrd)
 endif()
+
+# The generator tests also run the csrd binary (a real kill -9 during generation).
+if(TARGET generator_tests AND TARGET csrd)
+  target_compile_definitions(generator_tests PRIVATE CSRD_BINARY="$<TARGET_FILE:csrd>")
+  add_dependencies(generator_tests csrd)
+endif()
