@@ -42,3 +42,9 @@ if(NOT "eval" IN_LIST CSRD_SKIP_MODULES)
 endif()
 add_subdirectory(cli)
 add_subdirectory(tests)
+# Speed benchmarks of every stage (Google Benchmark, libbenchmark-dev): built with the
+# normal build, never run by ctest; scripts/speed.sh runs them.
+find_package(benchmark QUIET)
+if(benchmark_FOUND AND NOT "pipeline" IN_LIST CSRD_SKIP_MODULES AND NOT "eval" IN_LIST CSRD_SKIP_MODULES)
+  add_subdirectory(benchmarks)
+endif()

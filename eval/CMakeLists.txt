@@ -19,10 +19,3 @@ target_include_directories(csrd_eval PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(csrd_eval PRIVATE
   CSRD_LEADERBOARD_DIR="${CMAKE_CURRENT_SOURCE_DIR}/leaderboards")
 
-# Speed of scoring (Google Benchmark); built on request, never run by ctest.
-find_package(benchmark QUIET)
-if(benchmark_FOUND)
-  add_executable(eval_bench bench/eval_bench.cpp)
-  target_link_libraries(eval_bench PRIVATE csrd_eval benchmark::benchmark)
-  set_target_properties(eval_bench PROPERTIES EXCLUDE_FROM_ALL ON)
-endif()

@@ -23,9 +23,3 @@ target_link_libraries(csrd_generator
 # export_wildtrack writes OpenCV FileStorage XML; PUBLIC so tests can read it back.
 target_link_libraries(csrd_generator PUBLIC ${OpenCV_LIBS})
 
-# Renderer benchmark (Google Benchmark); built when the library is there, never run by ctest.
-find_package(benchmark QUIET)
-if(benchmark_FOUND)
-  add_executable(render_bench bench/render_bench.cpp)
-  target_link_libraries(render_bench PRIVATE csrd_generator TBB::tbb benchmark::benchmark)
-endif()

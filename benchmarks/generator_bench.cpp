@@ -1,0 +1,316 @@
+// Generator stages on the speed frames: scene sampling (a frame's people, cameras and
+// annotations with its Embree scene, no rendering), rendering (first-person view, top
+// view, ids + depth only, and a bare Embree primary-ray loop over the same scenes and
+// cameras), the ray-rate ratio of the two measured side by side, visible boxes, image
+// files, one whole generated frame, and the simulated detector.
+#include <benchmark/benchmark.h>
+
+#include <tbb/blocked_range2d.h>
+#include <tbb/parallel_for.h>
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <limits>
+
+#include "benchmarks/speed_data.h"
+#include "core/rng.h"
+#include "generator/dataset_writer.h"
+#include "generator/image_io.h"
+#include "generator/renderer.h"
+#include "generator/visible_boxes.h"
+
+namespace csrd::speed {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct View {
+  const BuiltFrame* frame;
+  const PinholeCamera* camera;
+  int view;  // 0 = top
+};
+
+std::vector<View> fpv_views() {
+  std::vector<View> out;
+  for (const BuiltFrame& f : speed_data().built)
+    for (const auto& c : f.annotation.cameras) out.push_back({&f, &c.camera, c.view});
+  return out;
+}
+
+std::vector<View> top_views() {
+  std::vector<View> out;
+  for (const BuiltFrame& f : speed_data().built) out.push_back({&f, &f.annotation.top.camera, 0});
+  return out;
+}
+
+// The seed dataset_writer gives the view's pixels, so the benchmark renders the very
+// images of the dataset.
+uint64_t pixel_seed(const View& v) {
+  return hash_keys({speed_data().config.seed, kRenderStream,
+                    static_cast<uint64_t>(v.frame->annotation.frame),
+                    static_cast<uint64_t>(v.view)});
+}
+
+RenderSettings render_settings() {
+  RenderSettings s;
+  s.samples_per_pixel = speed_data().config.samples_per_pixel;
+  return s;
+}
+
+void set_rates(benchmark::State& state, double images, double rays) {
+  state.SetItemsProcessed(static_cast<int64_t>(images));
+  state.counters["images/s"] = benchmark::Counter(images, benchmark::Counter::kIsRate);
+  if (rays > 0) state.counters["rays/s"] = benchmark::Counter(rays, benchmark::Counter::kIsRate);
+}
+
+// ---- scene sampling ------------------------------------------------------------------
+
+void build_frames(benchmark::State& state, ListingRule rule) {
+  const SpeedData& d = speed_data();
+  size_t k = 0;
+  for (auto _ : state) {
+    BuiltFrame f = d.builder->build(d.annotations[k++ % d.annotations.size()].frame, rule);
+    benchmark::DoNotOptimize(f.scene.get());
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(k));
+  state.counters["frames/s"] = benchmark::Counter(k, benchmark::Counter::kIsRate);
+}
+
+// What `csrd generate` builds per frame before rendering (people drawn, placed and
+// posed, cameras on the wearers, Embree scene committed, every view annotated).
+void BM_SceneBuildFrame(benchmark::State& state) { build_frames(state, ListingRule::kAllInView); }
+BENCHMARK(BM_SceneBuildFrame)
+    ->Name("scene/build_frame")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The same with the annotation-only listing rule of `csrd generate --no-images`.
+void BM_SceneBuildFrameNoImages(benchmark::State& state) {
+  build_frames(state, ListingRule::kSampledSurface);
+}
+BENCHMARK(BM_SceneBuildFrameNoImages)
+    ->Name("scene/build_frame_no_images")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// ---- rendering -----------------------------------------------------------------------
+
+void render_views(benchmark::State& state, const std::vector<View>& views, bool shade) {
+  RenderSettings settings = render_settings();
+  settings.shade = shade;
+  double images = 0, rays = 0;
+  size_t k = 0;
+  for (auto _ : state) {
+    const View& v = views[k++ % views.size()];
+    const RenderedView r = render_view(*v.frame->scene, *v.camera, v.frame->annotation.environment,
+                                       settings, pixel_seed(v));
+    benchmark::DoNotOptimize(r.ids.data());
+    images += 1;
+    rays += static_cast<double>(r.rays_traced);
+  }
+  set_rates(state, images, rays);
+}
+
+void BM_RenderFpv(benchmark::State& state) { render_views(state, fpv_views(), true); }
+BENCHMARK(BM_RenderFpv)->Name("render/fpv")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_RenderTop(benchmark::State& state) { render_views(state, top_views(), true); }
+BENCHMARK(BM_RenderTop)->Name("render/top")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_RenderFpvIdsDepth(benchmark::State& state) { render_views(state, fpv_views(), false); }
+BENCHMARK(BM_RenderFpvIdsDepth)
+    ->Name("render/fpv_ids_depth_only")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The reference: one coherent 16-ray packet per 4x4 pixel block through the pixel
+// centres, same tiles and threads as the renderer, nothing else; hits are counted so
+// nothing is optimised away. Returns the number of rays.
+double bare_primary_rays(const FrameScene& scene, const PinholeCamera& camera) {
+  const CameraRays cr(camera);
+  const int W = camera.width, H = camera.height;
+  std::atomic<uint64_t> hits{0};
+  tbb::parallel_for(tbb::blocked_range2d<int>(0, (H + 15) / 16, 0, (W + 15) / 16),
+                    [&](const auto& r) {
+                      RTCIntersectContext context;
+                      rtcInitIntersectContext(&context);
+                      context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+                      uint64_t local = 0;
+                      for (int ty = r.rows().begin(); ty < r.rows().end(); ++ty)
+                        for (int tx = r.cols().begin(); tx < r.cols().end(); ++tx)
+                          for (int by = ty * 16; by < std::min(H, ty * 16 + 16); by += 4)
+                            for (int bx = tx * 16; bx < std::min(W, tx * 16 + 16); bx += 4) {
+                              RTCRayHit16 rh;
+                              alignas(64) int valid[16];
+                              for (int i = 0; i < 16; ++i) {
+                                const int x = bx + (i & 3), y = by + (i >> 2);
+                                valid[i] = x < W && y < H ? -1 : 0;
+                                const Eigen::Vector3f d = cr.direction(x + 0.5f, y + 0.5f);
+                                rh.ray.org_x[i] = cr.origin.x();
+                                rh.ray.org_y[i] = cr.origin.y();
+                                rh.ray.org_z[i] = cr.origin.z();
+                                rh.ray.dir_x[i] = d.x();
+                                rh.ray.dir_y[i] = d.y();
+                                rh.ray.dir_z[i] = d.z();
+                                rh.ray.tnear[i] = 0.0f;
+                                rh.ray.tfar[i] = std::numeric_limits<float>::infinity();
+                                rh.ray.time[i] = 0.0f;
+                                rh.ray.mask[i] = 0xFFFFFFFFu;
+                                rh.ray.id[i] = i;
+                                rh.ray.flags[i] = 0;
+                                rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+                                rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+                              }
+                              rtcIntersect16(valid, scene.handle(), &context, &rh);
+                              for (int i = 0; i < 16; ++i)
+                                local += valid[i] && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+                            }
+                      hits += local;
+                    });
+  benchmark::DoNotOptimize(hits.load());
+  return static_cast<double>(W) * H;
+}
+
+void BM_BareEmbreeFpv(benchmark::State& state) {
+  const std::vector<View> views = fpv_views();
+  double images = 0, rays = 0;
+  size_t k = 0;
+  for (auto _ : state) {
+    const View& v = views[k++ % views.size()];
+    rays += bare_primary_rays(*v.frame->scene, *v.camera);
+    images += 1;
+  }
+  set_rates(state, images, rays);
+}
+BENCHMARK(BM_BareEmbreeFpv)
+    ->Name("render/bare_embree_fpv")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// Issue 3's figure: the renderer's ray rate (every ray it traces: primary, shadow, sky
+// occlusion) over the bare loop's primary-ray rate, on the same views. Each iteration
+// renders one view and runs the bare loop on it, so both see the same machine load.
+void BM_RayRateRatio(benchmark::State& state) {
+  const std::vector<View> views = fpv_views();
+  const RenderSettings settings = render_settings();
+  double render_rays = 0, bare_rays = 0, render_s = 0, bare_s = 0;
+  size_t k = 0;
+  for (auto _ : state) {
+    const View& v = views[k++ % views.size()];
+    const auto t0 = Clock::now();
+    const RenderedView r = render_view(*v.frame->scene, *v.camera, v.frame->annotation.environment,
+                                       settings, pixel_seed(v));
+    benchmark::DoNotOptimize(r.rgb.data());
+    const auto t1 = Clock::now();
+    bare_rays += bare_primary_rays(*v.frame->scene, *v.camera);
+    const auto t2 = Clock::now();
+    render_rays += static_cast<double>(r.rays_traced);
+    render_s += std::chrono::duration<double>(t1 - t0).count();
+    bare_s += std::chrono::duration<double>(t2 - t1).count();
+  }
+  const double render_rate = render_rays / render_s, bare_rate = bare_rays / bare_s;
+  state.counters["render_rays/s"] = render_rate;
+  state.counters["bare_rays/s"] = bare_rate;
+  state.counters["ratio"] = render_rate / bare_rate;
+  state.counters["fpv_images/s"] = static_cast<double>(k) / render_s;
+  state.counters["rays/pixel"] =
+      render_rays / (static_cast<double>(k) * views[0].camera->width * views[0].camera->height);
+}
+BENCHMARK(BM_RayRateRatio)
+    ->Name("render/ray_rate_ratio")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// Visible boxes and visible fractions of one view from its id buffer.
+void BM_ApplyIdBuffer(benchmark::State& state) {
+  const SpeedData& d = speed_data();
+  const BuiltFrame& f = d.built.front();
+  std::vector<RenderedView> rendered;
+  for (const auto& c : f.annotation.cameras)
+    rendered.push_back(render_view(*f.scene, c.camera, f.annotation.environment, render_settings(),
+                                   pixel_seed({&f, &c.camera, c.view})));
+  size_t k = 0;
+  for (auto _ : state) {
+    const size_t i = k++ % rendered.size();
+    ViewAnnotation view = f.annotation.views[i];
+    apply_id_buffer(view, *f.scene, f.annotation.cameras[i].camera, rendered[i]);
+    benchmark::DoNotOptimize(view.annotations.data());
+  }
+  set_rates(state, static_cast<double>(k), 0);
+}
+BENCHMARK(BM_ApplyIdBuffer)
+    ->Name("render/visible_boxes")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// RGB (the dataset's format), depth EXR and id PNG of one view, as `csrd generate` writes them.
+void BM_WriteViewImages(benchmark::State& state) {
+  const SpeedData& d = speed_data();
+  const BuiltFrame& f = d.built.front();
+  const auto& c = f.annotation.cameras.front();
+  const RenderedView r = render_view(*f.scene, c.camera, f.annotation.environment,
+                                     render_settings(), pixel_seed({&f, &c.camera, c.view}));
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("csrd_speed_write_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  size_t k = 0;
+  for (auto _ : state) {
+    write_view_images(r, dir / ("rgb." + d.config.image_format), dir / "depth.exr", dir / "ids.png",
+                      d.config.jpeg_quality);
+    ++k;
+  }
+  std::filesystem::remove_all(dir);
+  set_rates(state, static_cast<double>(k), 0);
+}
+BENCHMARK(BM_WriteViewImages)
+    ->Name("render/write_view_images")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// One whole frame of `csrd generate` (build, render every view, visible boxes, files,
+// checksums, manifest) into a scratch folder.
+void BM_GenerateFrame(benchmark::State& state) {
+  const SpeedData& d = speed_data();
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("csrd_speed_generate_" + std::to_string(::getpid()));
+  size_t k = 0;
+  for (auto _ : state) {
+    const int frame = d.annotations[k++ % d.annotations.size()].frame;
+    GenerateOptions options;
+    options.out = dir;
+    options.frame_range = std::make_pair(frame, frame + 1);
+    options.overwrite = true;
+    benchmark::DoNotOptimize(generate_dataset(d.config, options).images);
+  }
+  std::filesystem::remove_all(dir);
+  state.SetItemsProcessed(static_cast<int64_t>(k));
+  state.counters["frames/s"] = benchmark::Counter(k, benchmark::Counter::kIsRate);
+  state.counters["images/s"] =
+      benchmark::Counter(k * d.images_per_frame(), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_GenerateFrame)->Name("generate/frame")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// ---- detection model -----------------------------------------------------------------
+
+void BM_SimulateDetections(benchmark::State& state) {
+  const SpeedData& d = speed_data();
+  size_t k = 0, people = 0;
+  for (auto _ : state) {
+    const FrameDetectionResult r = simulate_frame_detections(
+        d.annotations[k++ % d.annotations.size()], d.detector, d.manifest.seed);
+    people += r.people.size();
+    benchmark::DoNotOptimize(r.detections.views.data());
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(k));
+  state.counters["frames/s"] = benchmark::Counter(k, benchmark::Counter::kIsRate);
+  state.counters["people/s"] = benchmark::Counter(people, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_SimulateDetections)
+    ->Name("detect/simulate_frame")
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
+
+}  // namespace
+}  // namespace csrd::speed

@@ -1,0 +1,166 @@
+// The registration pipeline on the speed frames, module by module (LocoNet, image
+// decoding, appearance features, similarity matrices, SAM candidates, registration,
+// self-supervised appearance training) and whole (`run_method` of bevsee per frame,
+// images read from disk as `csrd register` does).
+#include <benchmark/benchmark.h>
+
+#include "benchmarks/speed_data.h"
+
+namespace csrd::speed {
+namespace {
+
+void frame_rates(benchmark::State& state, size_t frames, size_t detections) {
+  state.SetItemsProcessed(static_cast<int64_t>(frames));
+  state.counters["frames/s"] = benchmark::Counter(frames, benchmark::Counter::kIsRate);
+  if (detections)
+    state.counters["detections/s"] = benchmark::Counter(detections, benchmark::Counter::kIsRate);
+}
+
+size_t detection_count(const FrameInputs& in) {
+  size_t n = 0;
+  for (const auto& v : in.detections->views) n += v.detections.size();
+  return n;
+}
+
+// LocoNet on every detection of a frame (all views).
+void BM_LocoNet(benchmark::State& state) {
+  const SpeedData& d = speed_data();
+  size_t k = 0, dets = 0;
+  for (auto _ : state) {
+    const FrameInputs& in = d.inputs[k++ % d.inputs.size()];
+    const AssumedPinhole pinhole = AssumedPinhole::for_image(in.width, in.height);
+    for (const auto& v : in.detections->views) {
+      const std::vector<BevPoint> points = d.loconet.predict(v.detections, pinhole);
+      benchmark::DoNotOptimize(points.data());
+    }
+    dets += detection_count(in);
+  }
+  frame_rates(state, k, dets);
+}
+BENCHMARK(BM_LocoNet)->Name("pipeline/loconet")->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+// Reading and decoding one view's image (what the appearance features start from).
+void BM_ReadImage(benchmark::State& state) {
+  const SpeedData& d = speed_data();
+  std::vector<std::filesystem::path> paths;
+  for (const FrameInputs& in : d.inputs)
+    paths.insert(paths.end(), in.images.begin(), in.images.end());
+  size_t k = 0;
+  for (auto _ : state) {
+    const BgrImage img = read_bgr_image(paths[k++ % paths.size()]);
+    benchmark::DoNotOptimize(img.bgr.data());
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(k));
+  state.counters["images/s"] = benchmark::Counter(k, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ReadImage)->Name("pipeline/read_image")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Appearance features of every detection of a frame from its decoded images.
+void BM_Appearance(benchmark::State& state) {
+  const SpeedData& d = speed_data();
+  size_t k = 0, dets = 0;
+  for (auto _ : state) {
+    const size_t f = k++ % d.inputs.size();
+    const FrameInputs& in = d.inputs[f];
+    for (size_t v = 0; v < in.detections->views.size(); ++v) {
+      const std::vector<VecX> feats =
+          appearance_features(d.images[f][v], in.detections->views[v].detections);
+      benchmark::DoNotOptimize(feats.data());
+    }
+    dets += detection_count(in);
+  }
+  frame_rates(state, k, dets);
+}
+BENCHMARK(BM_Appearance)->Name("pipeline/appearance")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The cross-view similarity matrices of a frame (self-supervised weighted metric).
+void BM_Similarity(benchmark::State& state) {
+  const SpeedData& d = speed_data();
+  size_t k = 0;
+  for (auto _ : state) {
+    const size_t f = k++ % d.inputs.size();
+    const FrameObservation obs = make_observation(
+        d.inputs[f].frame, d.features[f], d.bevsee.appearance, d.tuned.selfsup_weights, nullptr);
+    benchmark::DoNotOptimize(obs.similarity.size());
+  }
+  frame_rates(state, k, 0);
+}
+BENCHMARK(BM_Similarity)->Name("pipeline/similarity")->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+// SAM: top-k pairs, one pose candidate per pair and the centroid selection, for every
+// non-reference view of a frame against the reference view.
+void BM_Sam(benchmark::State& state) {
+  const SpeedData& d = speed_data();
+  Rng rng(d.bevsee.params.seed);
+  size_t k = 0;
+  for (auto _ : state) {
+    const FrameObservation& obs = d.observations[k++ % d.observations.size()];
+    for (size_t b = 1; b < obs.views.size(); ++b) {
+      const std::vector<CandidatePair> pairs = top_k_pairs(obs.sim(0, b), d.bevsee.params.top_k);
+      std::vector<RelativePose> candidates;
+      for (const CandidatePair& p : pairs)
+        candidates.push_back(
+            pose_from_pair(obs.views[0].points[p.ref], obs.views[b].points[p.unr]));
+      if (!candidates.empty())
+        benchmark::DoNotOptimize(select_candidate(candidates, d.bevsee.params.selection, rng));
+    }
+  }
+  frame_rates(state, k, 0);
+}
+BENCHMARK(BM_Sam)->Name("pipeline/sam")->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+// Registration of a frame from its observation: SAM, subject matching (constrained
+// multi-view), fusion.
+void BM_RegisterFrame(benchmark::State& state) {
+  const SpeedData& d = speed_data();
+  size_t k = 0;
+  for (auto _ : state) {
+    const FrameRegistration r =
+        register_frame(d.observations[k++ % d.observations.size()], d.bevsee.params);
+    benchmark::DoNotOptimize(r.subjects.data());
+  }
+  frame_rates(state, k, 0);
+}
+BENCHMARK(BM_RegisterFrame)
+    ->Name("pipeline/register_frame")
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
+
+// Self-supervised appearance weights trained on the frames' own registrations
+// (default options, as `csrd tune --selfsup`); frames/s counts training frames.
+void BM_SelfSupervision(benchmark::State& state) {
+  const SpeedData& d = speed_data();
+  size_t frames = 0;
+  for (auto _ : state) {
+    const VecX w = train_selfsup_weights(d.selfsup_frames, SelfSupervisionOptions{});
+    benchmark::DoNotOptimize(w.data());
+    frames += d.selfsup_frames.size();
+  }
+  frame_rates(state, frames, 0);
+}
+BENCHMARK(BM_SelfSupervision)
+    ->Name("pipeline/selfsup_train")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The whole method on one frame: images read from disk, LocoNet, appearance,
+// similarity, registration, prediction record.
+void BM_BevseeFrame(benchmark::State& state) {
+  const SpeedData& d = speed_data();
+  size_t k = 0, dets = 0;
+  for (auto _ : state) {
+    const FrameInputs& in = d.inputs[k++ % d.inputs.size()];
+    const Predictions p =
+        run_method(d.bevsee, {in}, d.loconet, d.manifest.dataset_id, d.tuned, nullptr);
+    benchmark::DoNotOptimize(p.frames.data());
+    dets += detection_count(in);
+  }
+  frame_rates(state, k, dets);
+}
+BENCHMARK(BM_BevseeFrame)
+    ->Name("pipeline/bevsee_frame")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+}  // namespace
+}  // namespace csrd::speed
