@@ -218,8 +218,10 @@ void BM_RayRateRatio(benchmark::State& state) {
   state.counters["rays/pixel"] =
       render_rays / (static_cast<double>(k) * views[0].camera->width * views[0].camera->height);
 }
+// Longer than the default so the ratio averages over several views.
 BENCHMARK(BM_RayRateRatio)
     ->Name("render/ray_rate_ratio")
+    ->MinTime(4.0)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -82,6 +82,23 @@ std::string context_value(const JsonView& ctx, const char* key) {
   return j.dump();
 }
 
+// The benchmark's own name: Google Benchmark appends run options ("/min_time:4.000",
+// "/real_time") as extra path segments.
+std::string display_name(const std::string& run_name) {
+  std::string out;
+  size_t start = 0;
+  while (start <= run_name.size()) {
+    const size_t end = std::min(run_name.find('/', start), run_name.size());
+    const std::string part = run_name.substr(start, end - start);
+    const bool option = part == "real_time" || part == "process_time" ||
+                        part.rfind("min_time:", 0) == 0 || part.rfind("iterations:", 0) == 0 ||
+                        part.rfind("repeats:", 0) == 0 || part.rfind("threads:", 0) == 0;
+    if (!option) out += (out.empty() ? "" : "/") + part;
+    start = end + 1;
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string speed_markdown(const Json& results, const std::string& source) {
@@ -109,11 +126,7 @@ std::string speed_markdown(const Json& results, const std::string& source) {
   for (size_t i = 0; i < runs.size(); ++i) {
     const Json& r = runs.at(i).json();
     if (has_aggregates && r.value("aggregate_name", "") != "median") continue;
-    std::string name = r.value("run_name", r.value("name", "?"));
-    const std::string suffix = "/real_time";
-    if (name.size() > suffix.size() &&
-        name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0)
-      name.resize(name.size() - suffix.size());
+    const std::string name = display_name(r.value("run_name", r.value("name", "?")));
     const std::string stage = name.substr(0, name.find('/'));
     if (!rows.count(stage)) stages.push_back(stage);
     if (r.value("error_occurred", false)) {
