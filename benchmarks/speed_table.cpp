@@ -105,7 +105,8 @@ std::string speed_markdown(const Json& results, const std::string& source) {
   const JsonView root(results, source);
   const JsonView ctx = root.at("context");
   std::ostringstream out;
-  out << "Machine: " << context_value(ctx, "cpu_model") << ", " << context_value(ctx, "num_cpus")
+  out << "Machine: " << context_value(ctx, "cpu_model") << " at "
+      << context_value(ctx, "mhz_per_cpu") << " MHz, " << context_value(ctx, "num_cpus")
       << " logical CPUs (TBB threads " << context_value(ctx, "tbb_threads") << "), load average "
       << context_value(ctx, "load_avg") << " (1 / 5 / 15 min) at start; "
       << context_value(ctx, "date") << ".\n";
