@@ -109,7 +109,7 @@ std::string speed_markdown(const Json& results, const std::string& source) {
       << context_value(ctx, "mhz_per_cpu") << " MHz, " << context_value(ctx, "num_cpus")
       << " logical CPUs (TBB threads " << context_value(ctx, "tbb_threads") << "), load average "
       << context_value(ctx, "load_avg") << " (1 / 5 / 15 min) at start; "
-      << context_value(ctx, "date") << ".\n";
+      << context_value(ctx, "date") << ".\n\n";
   out << "Frames: " << context_value(ctx, "dataset_id") << ", " << context_value(ctx, "frames")
       << " frames x " << context_value(ctx, "views") << " views + top, "
       << context_value(ctx, "image_size") << ", spp " << context_value(ctx, "samples_per_pixel")
