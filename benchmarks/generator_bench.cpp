@@ -225,14 +225,25 @@ BENCHMARK(BM_RayRateRatio)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+// The first-person views of the first frame, rendered once (Google Benchmark calls a
+// benchmark function several times).
+const std::vector<RenderedView>& first_frame_views() {
+  static const std::vector<RenderedView> views = [] {
+    const BuiltFrame& f = speed_data().built.front();
+    std::vector<RenderedView> out;
+    for (const auto& c : f.annotation.cameras)
+      out.push_back(render_view(*f.scene, c.camera, f.annotation.environment, render_settings(),
+                                pixel_seed({&f, &c.camera, c.view})));
+    return out;
+  }();
+  return views;
+}
+
 // Visible boxes and visible fractions of one view from its id buffer.
 void BM_ApplyIdBuffer(benchmark::State& state) {
   const SpeedData& d = speed_data();
   const BuiltFrame& f = d.built.front();
-  std::vector<RenderedView> rendered;
-  for (const auto& c : f.annotation.cameras)
-    rendered.push_back(render_view(*f.scene, c.camera, f.annotation.environment, render_settings(),
-                                   pixel_seed({&f, &c.camera, c.view})));
+  const std::vector<RenderedView>& rendered = first_frame_views();
   size_t k = 0;
   for (auto _ : state) {
     const size_t i = k++ % rendered.size();
@@ -250,10 +261,7 @@ BENCHMARK(BM_ApplyIdBuffer)
 // RGB (the dataset's format), depth EXR and id PNG of one view, as `csrd generate` writes them.
 void BM_WriteViewImages(benchmark::State& state) {
   const SpeedData& d = speed_data();
-  const BuiltFrame& f = d.built.front();
-  const auto& c = f.annotation.cameras.front();
-  const RenderedView r = render_view(*f.scene, c.camera, f.annotation.environment,
-                                     render_settings(), pixel_seed({&f, &c.camera, c.view}));
+  const RenderedView& r = first_frame_views().front();
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / ("csrd_speed_write_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
