@@ -20,6 +20,10 @@ void Linear::init(int in, int out, Rng& rng) {
 
 MatX Linear::forward(const MatX& input) {
   x = input;
+  return apply(input);
+}
+
+MatX Linear::apply(const MatX& input) const {
   MatX y = w * input;
   y.colwise() += b;
   return y;
@@ -40,14 +44,16 @@ void BatchNorm::init(int n) {
   grad_beta = VecX::Zero(n);
 }
 
+MatX BatchNorm::apply(const MatX& input) const {
+  const VecX s = (running_var.array() + eps).rsqrt().matrix();
+  MatX y = (input.colwise() - running_mean);
+  y = (y.array().colwise() * (s.array() * gamma.array())).matrix();
+  y.colwise() += beta;
+  return y;
+}
+
 MatX BatchNorm::forward(const MatX& input, bool train) {
-  if (!train) {
-    const VecX s = (running_var.array() + eps).rsqrt().matrix();
-    MatX y = (input.colwise() - running_mean);
-    y = (y.array().colwise() * (s.array() * gamma.array())).matrix();
-    y.colwise() += beta;
-    return y;
-  }
+  if (!train) return apply(input);
   const int n = static_cast<int>(input.cols());
   CSRD_CHECK(n > 1, "batch norm needs a batch of at least 2 in training");
   const VecX mean = input.rowwise().mean();
@@ -124,11 +130,21 @@ MatX ResidualMlp::forward(const MatX& input, bool train, Rng& rng) {
   return out_.forward(y);
 }
 
+MatX DenseBlock::apply(const MatX& input) const {
+  const MatX y = bn.apply(linear.apply(input));
+  return (y.array() > 0.0).select(y, 0.0);
+}
+
+// The same operations as forward(input, false) without touching any cache, so inference
+// is const and thread-safe without copying the net (its weights and gradients are
+// megabytes: copying them per call was most of LocoNet's time).
 MatX ResidualMlp::forward_eval(const MatX& input) const {
-  // A copy keeps inference const and thread-safe; the net is small.
-  ResidualMlp copy = *this;
-  Rng unused(0);
-  return copy.forward(input, false, unused);
+  MatX y = in_.apply(input);
+  for (int s = 0; s < config_.stages; ++s) {
+    const MatX z = stage_blocks_[2 * s + 1].apply(stage_blocks_[2 * s].apply(y));
+    y += z;
+  }
+  return out_.apply(y);
 }
 
 MatX ResidualMlp::backward(const MatX& grad_out) {

@@ -36,6 +36,7 @@ struct Linear {
 
   void init(int in, int out, Rng& rng);  // PyTorch's default: U(-1/sqrt(in), 1/sqrt(in))
   MatX forward(const MatX& input);
+  MatX apply(const MatX& input) const;  // forward without caching (inference)
   MatX backward(const MatX& grad_out);  // accumulates grads, returns grad of the input
 };
 
@@ -50,6 +51,7 @@ struct BatchNorm {
   // Training uses the batch statistics (biased variance, PyTorch's convention) and
   // updates the running ones; inference uses the running ones.
   MatX forward(const MatX& input, bool train);
+  MatX apply(const MatX& input) const;  // inference: running statistics, nothing cached
   MatX backward(const MatX& grad_out);
 };
 
@@ -62,6 +64,7 @@ struct DenseBlock {
 
   void init(int in, int out, Rng& rng);
   MatX forward(const MatX& input, bool train, double dropout, Rng& rng);
+  MatX apply(const MatX& input) const;  // inference (no dropout), nothing cached
   MatX backward(const MatX& grad_out);
 };
 

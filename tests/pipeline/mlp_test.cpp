@@ -116,6 +116,26 @@ std::vector<LocoNetSample> toy_samples(int n) {
   return s;
 }
 
+// forward_eval (const, no copy) must give the very bits of forward(train = false), with
+// running statistics away from their initial values.
+TEST(Mlp, ForwardEvalMatchesInferenceForward) {
+  MlpConfig c;
+  c.input = 6;
+  c.hidden = 16;
+  c.output = 3;
+  c.stages = 2;
+  ResidualMlp net(c, 5);
+  Rng rng(9);
+  for (int i = 0; i < 3; ++i) net.forward(random_matrix(c.input, 8, 20 + i), true, rng);
+  const MatX in = random_matrix(c.input, 5, 30);
+  const MatX expected = ResidualMlp(net).forward(in, false, rng);
+  const MatX got = net.forward_eval(in);
+  ASSERT_EQ(got.rows(), expected.rows());
+  ASSERT_EQ(got.cols(), expected.cols());
+  EXPECT_EQ((got - expected).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_GT(expected.cwiseAbs().maxCoeff(), 0.0);
+}
+
 TEST(LocoNet, TrainingIsDeterministicAndLearns) {
   const auto samples = toy_samples(300);
   LocoNetTrainOptions o;
