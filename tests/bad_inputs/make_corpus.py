@@ -191,6 +191,7 @@ fa("missing_top", amod(lambda a: a.pop("top")), "required field is missing", "/t
 # ---- dataset manifest ----------------------------------------------------------
 good_man = {"format_version": 1, "dataset_id": "tiny-000000000000", "generator": "csrd", "generator_version": "0.1.0",
             "preset": "csrd2", "seed": 1, "num_views": 2, "has_images": False, "config": {},
+            "total_frames": 4, "complete": False,
             "frames": [{"frame": 0, "split": "test", "files": {"frames/000000.json": "00"}}]}
 def mmod(fn):
     m = copy.deepcopy(good_man); fn(m); return m
