@@ -167,7 +167,9 @@ Leaderboard leaderboard_from_paper_results(const Json& ref, const std::string& b
         b.columns.push_back(c);
     const JsonView rows = table.at("rows");
     rows.expect_object();
-    for (const auto& [method, values] : rows.json().items()) {
+    for (const auto& item : rows.json().items()) {
+      // A named copy: lambdas cannot capture structured bindings in C++17 (clang).
+      const std::string method = item.key();
       const JsonView v = rows.at(method);
       v.expect_array(cols.size());
       auto it = std::find_if(b.rows.begin(), b.rows.end(),
@@ -184,7 +186,7 @@ Leaderboard leaderboard_from_paper_results(const Json& ref, const std::string& b
         it->source.insert(it->source.size() - std::string(", original CSRD").size(), ", " + label);
       }
       for (size_t i = 0; i < cols.size(); ++i)
-        it->metrics[cols[i]] = values[i].is_null() ? kNaN : v.at(i).as_number();
+        it->metrics[cols[i]] = item.value()[i].is_null() ? kNaN : v.at(i).as_number();
     }
   }
   return b;
