@@ -22,6 +22,12 @@ std::pair<int, int> png_size(const std::filesystem::path& p) {
   return {int(be32(16)), int(be32(20))};
 }
 
+LeaderboardView sorted_by(const std::string& metric) {
+  LeaderboardView v;
+  v.sort_metric = metric;
+  return v;
+}
+
 // The layout of paper-results.json, with made-up numbers.
 Json reference() {
   return Json::parse(R"({
@@ -41,13 +47,13 @@ TEST(Leaderboard, PaperRowsMergeByMethodAndSortBestFirst) {
   EXPECT_EQ(b.rows[0].method, "A");
   EXPECT_EQ(b.rows[0].source, "paper Table 1, Table 2, original CSRD");
   EXPECT_EQ(b.rows[0].kind, "paper");
-  const std::string md = leaderboard_markdown(b, {"Cam.Pos.Avg"});  // lower first
+  const std::string md = leaderboard_markdown(b, sorted_by("Cam.Pos.Avg"));  // lower first
   EXPECT_LT(md.find("| B |"), md.find("| A |"));
   EXPECT_LT(md.find("| A |"), md.find("| C |"));
-  EXPECT_LT(md.find("| C |"), md.find("| D |"));                   // no value: last
-  const std::string md2 = leaderboard_markdown(b, {"Cam.Pos@1"});  // higher first
+  EXPECT_LT(md.find("| C |"), md.find("| D |"));                            // no value: last
+  const std::string md2 = leaderboard_markdown(b, sorted_by("Cam.Pos@1"));  // higher first
   EXPECT_LT(md2.find("| B |"), md2.find("| A |"));
-  EXPECT_THROW(leaderboard_markdown(b, {"Nope"}), InputError);
+  EXPECT_THROW(leaderboard_markdown(b, sorted_by("Nope")), InputError);
   EXPECT_NE(md.find("Measured by csrd"), std::string::npos);
   // Round trip through the file format.
   const auto dir = testing::temp_dir("board");
@@ -74,7 +80,7 @@ TEST(Leaderboard, MeasuredRowsNameDatasetAndCommandAndStayApart) {
   EXPECT_EQ(b.rows.size(), 5u);
   EXPECT_DOUBLE_EQ(b.rows.back().metrics.at("Cam.Pos.Avg"), 0.25);
   // The best Cam.Pos.Avg overall is measured, but it is listed in its own section.
-  const std::string md = leaderboard_markdown(b, {"Cam.Pos.Avg"});
+  const std::string md = leaderboard_markdown(b, sorted_by("Cam.Pos.Avg"));
   EXPECT_LT(md.find("| B |"), md.find("Measured by csrd"));
   EXPECT_GT(md.find("| mine |"), md.find("Measured by csrd"));
   EXPECT_NE(md.find("`csrd eval ...`"), std::string::npos);

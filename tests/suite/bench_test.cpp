@@ -3,6 +3,8 @@
 // submission scored like the method that made it, and bad requests failing up front.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 
 #include "core/error.h"
@@ -14,15 +16,27 @@ namespace csrd {
 namespace {
 namespace fs = std::filesystem;
 
+// One folder per process: CTest runs each test in its own process, in parallel.
 fs::path scratch() {
   static const fs::path dir = [] {
-    const fs::path d = fs::temp_directory_path() / "csrd_bench_test";
+    const fs::path d =
+        fs::temp_directory_path() / ("csrd_bench_test_" + std::to_string(::getpid()));
     fs::remove_all(d);
     fs::create_directories(d);
     return d;
   }();
   return dir;
 }
+
+class RemoveScratch : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(scratch(), ec);
+  }
+};
+[[maybe_unused]] ::testing::Environment* const kRemoveScratch =
+    ::testing::AddGlobalTestEnvironment(new RemoveScratch);
 
 BenchRequest tiny_request(const std::string& out) {
   BenchRequest r;
@@ -91,9 +105,11 @@ TEST(Bench, SecondRunIsServedFromTheCacheWithTheSameNumbers) {
   const BenchResult& a = first_run();
   const BenchResult b = run_bench(tiny_request("run2"));
   EXPECT_EQ(a.dataset_id, b.dataset_id);
-  for (const auto& s : b.stages)
-    if (s.stage == "dataset" || s.stage == "detect" || s.stage == "register")
+  for (const auto& s : b.stages) {
+    if (s.stage == "dataset" || s.stage == "detect" || s.stage == "register") {
       EXPECT_TRUE(s.cached) << s.stage;
+    }
+  }
   ASSERT_EQ(a.methods.size(), b.methods.size());
   for (size_t i = 0; i < a.methods.size(); ++i)
     EXPECT_EQ(dump_json(a.methods[i].metrics["metrics"]),
