@@ -15,20 +15,6 @@
 namespace csrd::cli {
 namespace {
 
-std::vector<std::string> split_list(const std::string& text) {
-  std::vector<std::string> out;
-  size_t start = 0;
-  while (start <= text.size()) {
-    const size_t comma = text.find(',', start);
-    const std::string item =
-        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    if (!item.empty()) out.push_back(item);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return out;
-}
-
 std::unique_ptr<tbb::global_control> thread_limit(int threads) {
   if (threads <= 0) return nullptr;
   return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
@@ -84,7 +70,7 @@ void add_bench(CLI::App& app) {
     BenchRequest r = a->request;
     if (c->count("--frames")) r.frames = a->frames;
     if (c->count("--seed")) r.seed = a->seed;
-    r.methods = split_list(a->methods);
+    r.methods = split_comma_list(a->methods);
     for (const auto& p : a->preds) r.user_predictions.insert(parse_named_file(p, "--pred"));
     r.out = a->out;
     r.cache = a->cache;

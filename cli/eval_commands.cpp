@@ -120,11 +120,7 @@ void run_leaderboard(const BoardArgs& a) {
   }
   LeaderboardView view;
   view.sort_metric = a.sort;
-  for (size_t start = 0; start < a.columns.size();) {
-    const size_t comma = std::min(a.columns.find(',', start), a.columns.size());
-    if (comma > start) view.columns.push_back(a.columns.substr(start, comma - start));
-    start = comma + 1;
-  }
+  view.columns = split_comma_list(a.columns);
   view.commands = !a.no_commands;
   std::cout << (a.format == "csv" ? leaderboard_csv(b, view) : leaderboard_markdown(b, view));
   if ((!a.add.empty() || !a.import_paper.empty()) && !a.dry_run) {
