@@ -82,13 +82,12 @@ std::string file_sha_or_missing(const fs::path& p) {
 }
 
 // A dataset folder holds the complete dataset of `id`: manifest readable, same id, images,
-// and every frame of the config.
-bool dataset_complete(const fs::path& root, const std::string& id, const SceneConfig& config) {
+// every frame (the manifest's own completeness) and every listed file present.
+bool dataset_complete(const fs::path& root, const std::string& id) {
   if (!fs::exists(root / "dataset.json")) return false;
   try {
     const DatasetManifest m = read_dataset_manifest(root);
-    if (m.dataset_id != id || !m.has_images) return false;
-    if (static_cast<int>(m.frames.size()) != config.train_frames + config.test_frames) return false;
+    if (m.dataset_id != id || !m.has_images || !m.complete()) return false;
     for (const ManifestFrame& f : m.frames)
       for (const auto& [rel, sha] : f.files_sha256)
         if (!fs::exists(root / rel)) return false;
@@ -165,7 +164,7 @@ BenchResult run_bench(const BenchRequest& req) {
 
   // ---- dataset ---------------------------------------------------------------------
   auto t0 = Clock::now();
-  StageTiming ds{"dataset"};
+  StageTiming ds("dataset");
   if (!req.dataset.empty()) {
     result.dataset_dir = req.dataset;
     ds.cached = true;
@@ -180,7 +179,7 @@ BenchResult run_bench(const BenchRequest& req) {
     const SceneConfig config = resolve_config(cr);
     const std::string id = dataset_id(config, /*images=*/true);
     result.dataset_dir = cache / "datasets" / id;
-    if (dataset_complete(result.dataset_dir, id, config)) {
+    if (dataset_complete(result.dataset_dir, id)) {
       ds.cached = true;
       ds.detail = "reused " + result.dataset_dir.string();
       log.say("dataset " + id + ": reusing " + result.dataset_dir.string());
@@ -208,7 +207,7 @@ BenchResult run_bench(const BenchRequest& req) {
 
   // ---- detections ------------------------------------------------------------------
   t0 = Clock::now();
-  StageTiming st{"detect"};
+  StageTiming st("detect");
   const Json det_key_json = {{"stage", "detect"},
                              {"dataset", manifest.dataset_id},
                              {"params", detector_params_json(det_params)},
@@ -286,7 +285,7 @@ BenchResult run_bench(const BenchRequest& req) {
     to_run_keys.push_back(key_json);
   }
   t0 = Clock::now();
-  StageTiming rs{"register"};
+  StageTiming rs("register");
   if (to_run.empty()) {
     rs.cached = !method_names_run.empty();
     rs.detail = rs.cached ? "reused " + std::to_string(method_names_run.size()) + " methods"
@@ -326,7 +325,7 @@ BenchResult run_bench(const BenchRequest& req) {
 
   // ---- evaluation + figures ----------------------------------------------------------
   t0 = Clock::now();
-  StageTiming es{"eval"};
+  StageTiming es("eval");
   const std::string command = bench_command_line(req);
   fs::create_directories(req.out / "methods");
   const fs::path figures = req.out / "figures";
@@ -386,7 +385,7 @@ BenchResult run_bench(const BenchRequest& req) {
   write_file_atomic(result.leaderboard_markdown, result.leaderboard_text);
   write_file_atomic(result.leaderboard_csv, leaderboard_csv(board, view));
   write_leaderboard(req.out / "leaderboard.json", board);
-  StageTiming rep{"report"};
+  StageTiming rep("report");
   rep.seconds = seconds_since(t0);
   result.stages.push_back(rep);
 

@@ -12,6 +12,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/json_io.h"
@@ -49,6 +50,8 @@ std::pair<std::string, std::filesystem::path> parse_named_file(const std::string
                                                                const std::string& flag);
 
 struct StageTiming {
+  StageTiming() = default;
+  explicit StageTiming(std::string name) : stage(std::move(name)) {}
   std::string stage;  // "dataset", "detect", "register bevsee", "eval bevsee", "report"
   double seconds = 0.0;
   bool cached = false;
