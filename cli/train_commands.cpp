@@ -26,6 +26,8 @@ struct TrainArgs {
   int epochs = 60, hidden = 512, batch = 256, val_every = 10;
   double lr = 1e-3;
   uint64_t seed = 1;
+  std::string frame = "ray";
+  bool mirror = true;
 };
 
 void add_train(CLI::App& app) {
@@ -42,6 +44,13 @@ void add_train(CLI::App& app) {
   cmd->add_option("--lr", a->lr, "Initial learning rate (cosine decay)")->capture_default_str();
   cmd->add_option("--seed", a->seed, "Seed (init, shuffles, dropout)")->capture_default_str();
   cmd->add_option("--split", a->split, "Split to train on")->capture_default_str();
+  cmd->add_option("--frame", a->frame,
+                  "Output frame: ray (distance and yaw relative to the pixel's ray) or ego")
+      ->check(CLI::IsMember({"ray", "ego"}))
+      ->capture_default_str();
+  cmd->add_flag("--mirror,!--no-mirror", a->mirror,
+                "Add every sample's mirror image (left-right flip)")
+      ->capture_default_str();
   cmd->add_option("--val-every", a->val_every,
                   "Hold out frames with frame % N == 0 for the report (0 = none)")
       ->capture_default_str();
@@ -67,6 +76,8 @@ void add_train(CLI::App& app) {
     o.batch = a->batch;
     o.lr = a->lr;
     o.seed = a->seed;
+    o.frame = a->frame == "ego" ? LocoNetFrame::kEgo : LocoNetFrame::kRay;
+    o.mirror = a->mirror;
     std::cerr << "csrd train: " << train.size() << " samples, " << val.size() << " held out\n";
     const auto t0 = std::chrono::steady_clock::now();
     LocoNet net = train_loconet(train, o, [&](int epoch, double loss) {
@@ -84,6 +95,8 @@ void add_train(CLI::App& app) {
     info["batch"] = o.batch;
     info["lr"] = o.lr;
     info["seed"] = o.seed;
+    info["frame"] = a->frame;
+    info["mirror"] = o.mirror;
     info["train_seconds"] = round_to(secs, 0.1);
     Json held;
     held["count"] = ev.count;

@@ -124,7 +124,8 @@ std::vector<PlacedPerson> FrameBuilder::place_people(int frame, Rng& rng,
     p.posed = pose_human(model, p.shape, p.gait, look);
 
     // Placement by rejection: rendered cameras stand around the focus point facing it,
-    // everyone else anywhere in the area facing anywhere.
+    // everyone else anywhere in the area (or in the crowd disc around the focus) facing
+    // anywhere.
     bool placed = false;
     for (int attempt = 0; attempt < 400 && !placed; ++attempt) {
       if (p.view) {
@@ -136,6 +137,12 @@ std::vector<PlacedPerson> FrameBuilder::place_people(int frame, Rng& rng,
         const Vec2 to_focus = focus - p.position;
         p.yaw_deg = wrap_deg(rad_to_deg(std::atan2(to_focus.y(), to_focus.x())) +
                              rng.uniform(-c.aim_spread_deg, c.aim_spread_deg));
+      } else if (c.crowd_radius_m > 0) {
+        const double radius = c.crowd_radius_m * std::sqrt(rng.uniform());
+        const double a = rng.uniform(-kPi, kPi);
+        p.position = focus + radius * Vec2(std::cos(a), std::sin(a));
+        p.yaw_deg = rng.uniform(-180.0, 180.0);
+        if (std::abs(p.position.x()) > half.x() || std::abs(p.position.y()) > half.y()) continue;
       } else {
         p.position = Vec2(rng.uniform(-half.x(), half.x()), rng.uniform(-half.y(), half.y()));
         p.yaw_deg = rng.uniform(-180.0, 180.0);

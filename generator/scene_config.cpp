@@ -68,6 +68,9 @@ const std::vector<ConfigField>& config_schema() {
       num("/people/prop_clearance_m", 0.2, 0, 5, "m",
           "Least gap between a body and a prop or building"),
       num("/people/walking_share", 0.6, 0, 1, "", "Share of people walking (the rest stand)"),
+      num("/people/crowd_radius_m", 0, 0, 500, "m",
+          "Everyone but the rendered cameras stands within this distance of the cameras' "
+          "common focus (inside the area); 0 = anywhere in the area"),
       num("/people/height_min_m", 1.5, 1.0, 2.2, "m", "Shortest body height"),
       num("/people/height_max_m", 1.95, 1.0, 2.2, "m", "Tallest body height"),
       num("/camera/head_turn_deg_max", 15, 0, 90, "deg",
@@ -309,6 +312,7 @@ SceneConfig typed_config(const Json& merged, const std::map<std::string, std::st
   c.min_distance_m = get("/people/min_distance_m").get<double>();
   c.prop_clearance_m = get("/people/prop_clearance_m").get<double>();
   c.walking_share = get("/people/walking_share").get<double>();
+  c.crowd_radius_m = get("/people/crowd_radius_m").get<double>();
   c.height_min_m = get("/people/height_min_m").get<double>();
   c.height_max_m = get("/people/height_max_m").get<double>();
   c.head_turn_deg_max = get("/camera/head_turn_deg_max").get<double>();

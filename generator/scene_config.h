@@ -47,6 +47,7 @@ struct SceneConfig {
 
   int walkers_min = 5, walkers_max = 20, camera_wearers = 5;
   double min_distance_m = 0.7, prop_clearance_m = 0.2, walking_share = 0.6;
+  double crowd_radius_m = 0.0;  // 0 = anywhere in the area
   double height_min_m = 1.5, height_max_m = 1.95;
 
   double head_turn_deg_max = 15.0, pitch_deg_min = -4.0, pitch_deg_max = 2.0, roll_deg_max = 2.0;

@@ -1,6 +1,7 @@
 #include "pipeline/loconet.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -30,6 +31,49 @@ VecX encode_keypoints(const Detection& detection, const AssumedPinhole& pinhole)
     in(2 * kNumCocoJoints + j) = 1.0;
   }
   return in;
+}
+
+double ray_bearing_deg(const Eigen::Ref<const Eigen::VectorXd>& in) {
+  auto mean_u = [&](std::initializer_list<int> joints, double* u) {
+    double sum = 0;
+    int n = 0;
+    for (int j : joints)
+      if (in(2 * kNumCocoJoints + j) > 0.5) sum += in(2 * j), ++n;
+    if (n) *u = sum / n;
+    return n > 0;
+  };
+  double u = 0;  // 10 (u - cx) / fx
+  if (!mean_u({kLeftShoulder, kRightShoulder, kLeftHip, kRightHip}, &u))
+    mean_u({0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16}, &u);
+  // Image u grows to the right, the ego frame's y to the left.
+  return rad_to_deg(std::atan(-u / 10.0));
+}
+
+BevPoint to_ray_frame(const BevPoint& p, double bearing_deg) {
+  const double c = std::cos(deg_to_rad(bearing_deg)), s = std::sin(deg_to_rad(bearing_deg));
+  return {c * p.x + s * p.y, -s * p.x + c * p.y, wrap_deg(p.yaw_deg - bearing_deg)};
+}
+
+BevPoint from_ray_frame(const BevPoint& p, double bearing_deg) {
+  const double c = std::cos(deg_to_rad(bearing_deg)), s = std::sin(deg_to_rad(bearing_deg));
+  return {c * p.x - s * p.y, s * p.x + c * p.y, wrap_deg(p.yaw_deg + bearing_deg)};
+}
+
+LocoNetSample mirrored(const LocoNetSample& sample) {
+  static constexpr std::array<int, kNumCocoJoints> kMirror = {
+      kNose,         kRightEye,   kLeftEye,   kRightEar,   kLeftEar,   kRightShoulder,
+      kLeftShoulder, kRightElbow, kLeftElbow, kRightWrist, kLeftWrist, kRightHip,
+      kLeftHip,      kRightKnee,  kLeftKnee,  kRightAnkle, kLeftAnkle};
+  LocoNetSample m;
+  m.input = VecX::Zero(kLocoNetInputs);
+  for (int j = 0; j < kNumCocoJoints; ++j) {
+    const int k = kMirror[j];
+    m.input(2 * k) = -sample.input(2 * j);
+    m.input(2 * k + 1) = sample.input(2 * j + 1);
+    m.input(2 * kNumCocoJoints + k) = sample.input(2 * kNumCocoJoints + j);
+  }
+  m.target = {sample.target.x, -sample.target.y, wrap_deg(-sample.target.yaw_deg)};
+  return m;
 }
 
 namespace {
@@ -71,12 +115,13 @@ MatX loconet_target(const std::vector<BevPoint>& points) {
   return t;
 }
 
-BevPoint LocoNet::decode(const Eigen::Ref<const VecX>& out) {
+BevPoint LocoNet::decode(const Eigen::Ref<const VecX>& out,
+                         const Eigen::Ref<const VecX>& input) const {
   BevPoint p;
   p.x = out(0) * kLocoNetPositionScaleM;
   p.y = out(1) * kLocoNetPositionScaleM;
   p.yaw_deg = wrap_deg(rad_to_deg(std::atan2(out(2), out(3))));
-  return p;
+  return frame_ == LocoNetFrame::kRay ? from_ray_frame(p, ray_bearing_deg(input)) : p;
 }
 
 std::vector<BevPoint> LocoNet::predict(const std::vector<Detection>& detections,
@@ -87,7 +132,7 @@ std::vector<BevPoint> LocoNet::predict(const std::vector<Detection>& detections,
   for (size_t i = 0; i < detections.size(); ++i)
     in.col(i) = encode_keypoints(detections[i], pinhole);
   const MatX out = net_.forward_eval(in);
-  for (int i = 0; i < out.cols(); ++i) points.push_back(decode(out.col(i)));
+  for (int i = 0; i < out.cols(); ++i) points.push_back(decode(out.col(i), in.col(i)));
   return points;
 }
 
@@ -111,7 +156,13 @@ void LocoNet::save(const std::filesystem::path& path) const {
   header["input_encoding"] =
       "17 x (10(u-cx)/fx, 10(v-cy)/fy) interleaved, 0 when conf == 0; then 17 masks (conf > 0); "
       "assumed pinhole fx = W*5.7/7.2, fy = H*5.7/5.4, cx = W/2, cy = H/2";
-  header["output_encoding"] = "(x/10 m, y/10 m, sin yaw, cos yaw) in the ego BEV frame";
+  header["output_encoding"] =
+      frame_ == LocoNetFrame::kRay
+          ? "(x/10 m, y/10 m, sin yaw, cos yaw) in the ray frame: the ego BEV frame turned by "
+            "the bearing atan(-(u-cx)/fx) of the mean detected shoulder/hip u (else of all "
+            "detected joints)"
+          : "(x/10 m, y/10 m, sin yaw, cos yaw) in the ego BEV frame";
+  header["output_frame"] = frame_ == LocoNetFrame::kRay ? "ray" : "ego";
   header["dtype"] = "float32 little-endian, row-major";
   Json tensors = Json::array();
   for (const auto& p : params) tensors.push_back({{"name", p.name}, {"shape", {p.rows, p.cols}}});
@@ -151,7 +202,14 @@ LocoNet LocoNet::load(const std::filesystem::path& path) {
   c.dropout = h.at("config").at("dropout").as_number();
   if (c.input != kLocoNetInputs || c.output != kLocoNetOutputs)
     throw InputError(file, "/config", "input/output sizes do not match this LocoNet encoding");
-  LocoNet net(c, 0);
+  // Files without output_frame predate the ray frame and predict in the ego frame.
+  LocoNetFrame frame = LocoNetFrame::kEgo;
+  if (h.has("output_frame")) {
+    const std::string f = h.at("output_frame").as_string();
+    if (f != "ego" && f != "ray") h.at("output_frame").fail("expected \"ego\" or \"ray\"");
+    frame = f == "ray" ? LocoNetFrame::kRay : LocoNetFrame::kEgo;
+  }
+  LocoNet net(c, 0, frame);
   if (header.contains("info")) net.info_ = header["info"];
   std::vector<ParamRef> params = net.net_.params(true);
   const JsonView tensors = h.at("tensors");
@@ -195,7 +253,7 @@ LocoNetEval evaluate_loconet(const LocoNet& net, const std::vector<LocoNetSample
   const MatX out = net.net_const().forward_eval(in);
   std::vector<double> pos, yaw;
   for (size_t i = 0; i < samples.size(); ++i) {
-    const BevPoint p = LocoNet::decode(out.col(i));
+    const BevPoint p = net.decode(out.col(i), in.col(i));
     pos.push_back(std::hypot(p.x - samples[i].target.x, p.y - samples[i].target.y));
     yaw.push_back(angle_diff_deg(p.yaw_deg, samples[i].target.yaw_deg));
   }
@@ -213,10 +271,19 @@ LocoNetEval evaluate_loconet(const LocoNet& net, const std::vector<LocoNetSample
   return e;
 }
 
-LocoNet train_loconet(const std::vector<LocoNetSample>& samples, const LocoNetTrainOptions& o,
+LocoNet train_loconet(const std::vector<LocoNetSample>& given, const LocoNetTrainOptions& o,
                       const std::function<void(int, double)>& progress) {
-  CSRD_CHECK(samples.size() >= 2, "LocoNet training needs at least 2 samples");
-  LocoNet net(o.net, hash_keys({o.seed, 0x494e4954ull}));
+  CSRD_CHECK(given.size() >= 2, "LocoNet training needs at least 2 samples");
+  std::vector<LocoNetSample> samples = given;
+  if (o.mirror)
+    for (const LocoNetSample& s : given) samples.push_back(mirrored(s));
+  // Targets in the network's output frame, once.
+  std::vector<BevPoint> targets;
+  for (const LocoNetSample& s : samples)
+    targets.push_back(o.frame == LocoNetFrame::kRay
+                          ? to_ray_frame(s.target, ray_bearing_deg(s.input))
+                          : s.target);
+  LocoNet net(o.net, hash_keys({o.seed, 0x494e4954ull}), o.frame);
   Rng shuffle_rng = Rng::stream({o.seed, 0x53485546ull});
   Rng dropout_rng = Rng::stream({o.seed, 0x44524f50ull});
   Adam adam(net.net().params(false), o.lr, o.weight_decay);
@@ -238,7 +305,7 @@ LocoNet train_loconet(const std::vector<LocoNetSample>& samples, const LocoNetTr
       std::vector<BevPoint> t;
       for (int k = start; k < end; ++k) {
         in.col(k - start) = samples[order[k]].input;
-        t.push_back(samples[order[k]].target);
+        t.push_back(targets[order[k]]);
       }
       target = loconet_target(t);
       const double progress_frac = static_cast<double>(step) / std::max(1, total_steps);

@@ -6,7 +6,11 @@
 // the image size (never the true intrinsics), `10·(u−cx)/fx, 10·(v−cy)/fy`, interleaved
 // (34 numbers; 0 for a missing joint), then a 17-dim mask (1 = joint detected, conf > 0).
 // The mask makes "missing" explicit: a missing joint and a joint on the principal point
-// encode differently. Output: (x/10, y/10, sin yaw, cos yaw).
+// encode differently. Output: (x/10, y/10, sin yaw, cos yaw), either in the ego frame
+// (the first shipped weights) or in the detection's ray frame: the ego frame turned by
+// the bearing of the body's centre pixel, so the network predicts a distance along the
+// ray and the yaw relative to the ray (what the keypoints actually show), and the
+// bearing, known from the pixel, is added back exactly.
 #pragma once
 
 #include <filesystem>
@@ -31,6 +35,13 @@ constexpr double kLocoNetPositionScaleM = 10.0;  // output units: 10 m
 
 VecX encode_keypoints(const Detection& detection, const AssumedPinhole& pinhole);
 
+// Bearing (degrees, counter-clockwise from the optical axis, as the ego frame's yaw) of
+// the mean of the detected shoulders and hips (else of every detected joint) of an
+// encoded input; 0 when no joint is detected.
+double ray_bearing_deg(const Eigen::Ref<const Eigen::VectorXd>& input);
+
+enum class LocoNetFrame { kEgo, kRay };
+
 // One subject seen from one view, in that view's ego BEV frame.
 struct BevPoint {
   double x = 0, y = 0;  // meters
@@ -42,11 +53,14 @@ struct BevPoint {
 // d loss / d out when not null.
 double loconet_loss(const MatX& out, const MatX& target, MatX* grad);
 MatX loconet_target(const std::vector<BevPoint>& points);
+BevPoint to_ray_frame(const BevPoint& point_in_ego, double bearing_deg);
+BevPoint from_ray_frame(const BevPoint& point_in_ray, double bearing_deg);
 
 class LocoNet {
  public:
   LocoNet() = default;
-  LocoNet(const MlpConfig& config, uint64_t seed) : net_(config, seed) {}
+  LocoNet(const MlpConfig& config, uint64_t seed, LocoNetFrame frame = LocoNetFrame::kRay)
+      : net_(config, seed), frame_(frame) {}
 
   // Weight file format: pipeline/README.md ("csrd-mlp 1" + JSON header + float32 tensors).
   static LocoNet load(const std::filesystem::path& path);
@@ -54,7 +68,9 @@ class LocoNet {
 
   std::vector<BevPoint> predict(const std::vector<Detection>& detections,
                                 const AssumedPinhole& pinhole) const;
-  static BevPoint decode(const Eigen::Ref<const VecX>& out);
+  // One network output (for its encoded input) -> the point in the ego frame.
+  BevPoint decode(const Eigen::Ref<const VecX>& out, const Eigen::Ref<const VecX>& input) const;
+  LocoNetFrame frame() const { return frame_; }
 
   ResidualMlp& net() { return net_; }
   const ResidualMlp& net_const() const { return net_; }
@@ -63,13 +79,19 @@ class LocoNet {
 
  private:
   ResidualMlp net_;
+  LocoNetFrame frame_ = LocoNetFrame::kRay;
   Json info_ = Json::object();
 };
 
 struct LocoNetSample {
   VecX input;
-  BevPoint target;
+  BevPoint target;  // ego frame
 };
+
+// The same person seen in the mirrored image: u -> 2 cx - u, left and right joints
+// swapped, y -> -y, yaw -> -yaw. The camera model is left-right symmetric, so this is
+// another valid sample.
+LocoNetSample mirrored(const LocoNetSample& sample);
 
 struct LocoNetTrainOptions {
   MlpConfig net;
@@ -79,6 +101,8 @@ struct LocoNetTrainOptions {
   double lr_final = 1e-5;  // cosine decay to this
   double weight_decay = 1e-4;
   uint64_t seed = 1;
+  LocoNetFrame frame = LocoNetFrame::kRay;
+  bool mirror = true;  // add every sample's mirror image
 };
 
 struct LocoNetEval {

@@ -72,8 +72,8 @@ std::string model_preset(const std::string& dataset_preset) {
 
 const std::vector<std::string>& method_names() {
   static const std::vector<std::string> names = {
-      "bevsee",           "bevsee-max", "bevsee-random", "bevsee-pairwise", "bevsee-noconstraints",
-      "bevsee-noselfsup", "oracle-ids", "csrd-consensus"};
+      "bevsee",           "bevsee-max", "bevsee-random",  "bevsee-pairwise", "bevsee-noconstraints",
+      "bevsee-noselfsup", "oracle-ids", "csrd-consensus", "csrd-rigid"};
   return names;
 }
 
@@ -121,6 +121,11 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
   } else if (name == "csrd-consensus") {
     m.params.estimator = PoseEstimator::kConsensus;
     m.description = "csrd: consensus over all pairs + least-squares rigid refinement";
+  } else if (name == "csrd-rigid") {
+    m.params.estimator = PoseEstimator::kRigidConsensus;
+    m.description =
+        "csrd: consensus over single pairs and two-pair rigid fits (rotation from positions) "
+        "+ least-squares refinement";
   } else {
     std::string list;
     for (const auto& n : method_names()) list += (list.empty() ? "" : ", ") + n;

@@ -149,31 +149,72 @@ RelativePose refine_pose(RelativePose t, const std::vector<BevPoint>& ref,
 
 }  // namespace
 
+namespace {
+
+// The rigid transform mapping b1 -> a1 and b2 -> a2 best (rotation from the two
+// directions, translation from the midpoints).
+RelativePose two_point_pose(const BevPoint& a1, const BevPoint& a2, const BevPoint& b1,
+                            const BevPoint& b2) {
+  const double th = std::atan2(a2.y - a1.y, a2.x - a1.x) - std::atan2(b2.y - b1.y, b2.x - b1.x);
+  const double c = std::cos(th), s = std::sin(th);
+  const double bx = 0.5 * (b1.x + b2.x), by = 0.5 * (b1.y + b2.y);
+  RelativePose t;
+  t.yaw_deg = wrap_deg(rad_to_deg(th));
+  t.x = 0.5 * (a1.x + a2.x) - (c * bx - s * by);
+  t.y = 0.5 * (a1.y + a2.y) - (s * bx + c * by);
+  return t;
+}
+
+}  // namespace
+
 std::optional<RelativePose> consensus_pose(const std::vector<BevPoint>& ref,
                                            const std::vector<BevPoint>& unr, const MatX& sim,
                                            const RegistrationParams& prm) {
   if (ref.empty() || unr.empty()) return std::nullopt;
+  const double r = prm.consensus_radius_m;
   // Score of a hypothesis: matched inliers weighted by closeness and similarity.
   auto score_of = [&](const RelativePose& t, std::vector<Match>* matches) {
     std::vector<BevPoint> moved;
     for (const auto& p : unr) moved.push_back(transform_point(t, p));
-    auto m = greedy_matches(ref, moved, sim, prm.consensus_radius_m, prm.consensus_angle_deg,
-                            prm.consensus_min_similarity);
+    auto m =
+        greedy_matches(ref, moved, sim, r, prm.consensus_angle_deg, prm.consensus_min_similarity);
     double score = 0;
-    for (const auto& x : m)
-      score += (1.0 - 0.5 * x.dist / prm.consensus_radius_m) * (0.5 + sim(x.ref, x.unr));
+    for (const auto& x : m) score += (1.0 - 0.5 * x.dist / r) * (0.5 + sim(x.ref, x.unr));
     if (matches) *matches = std::move(m);
     return score;
   };
+  struct Pair {
+    int i, j;
+  };
+  std::vector<Pair> pairs;
+  for (int i = 0; i < static_cast<int>(ref.size()); ++i)
+    for (int j = 0; j < static_cast<int>(unr.size()); ++j)
+      if (sim(i, j) >= prm.consensus_min_similarity) pairs.push_back({i, j});
   RelativePose best;
   double best_score = -1;
-  for (size_t i = 0; i < ref.size(); ++i)
-    for (size_t j = 0; j < unr.size(); ++j) {
-      if (sim(i, j) < prm.consensus_min_similarity) continue;
-      const RelativePose t = pose_from_pair(ref[i], unr[j]);
-      const double s = score_of(t, nullptr);
-      if (s > best_score) best_score = s, best = t;
-    }
+  auto consider = [&](const RelativePose& t) {
+    const double s = score_of(t, nullptr);
+    if (s > best_score) best_score = s, best = t;
+  };
+  for (const Pair& p : pairs) consider(pose_from_pair(ref[p.i], unr[p.j]));
+  if (prm.estimator == PoseEstimator::kRigidConsensus) {
+    for (size_t p = 0; p < pairs.size(); ++p)
+      for (size_t q = p + 1; q < pairs.size(); ++q) {
+        const Pair &P = pairs[p], &Q = pairs[q];
+        if (P.i == Q.i || P.j == Q.j) continue;
+        const BevPoint &a1 = ref[P.i], &a2 = ref[Q.i], &b1 = unr[P.j], &b2 = unr[Q.j];
+        const double da = std::hypot(a2.x - a1.x, a2.y - a1.y);
+        const double db = std::hypot(b2.x - b1.x, b2.y - b1.y);
+        if (std::min(da, db) < prm.rigid_min_separation_m ||
+            std::abs(da - db) > prm.rigid_distance_tolerance_m)
+          continue;
+        const RelativePose t = two_point_pose(a1, a2, b1, b2);
+        if (angle_diff_deg(wrap_deg(a1.yaw_deg - b1.yaw_deg), t.yaw_deg) > prm.rigid_angle_deg ||
+            angle_diff_deg(wrap_deg(a2.yaw_deg - b2.yaw_deg), t.yaw_deg) > prm.rigid_angle_deg)
+          continue;
+        consider(t);
+      }
+  }
   if (best_score < 0) return std::nullopt;
   // Refine on the inliers, re-match, refine again.
   for (int round = 0; round < 3; ++round) {
@@ -238,9 +279,8 @@ FrameRegistration register_frame(const FrameObservation& obs, const Registration
     Rng rng = Rng::stream({prm.seed, static_cast<uint64_t>(obs.frame), static_cast<uint64_t>(v)});
     const auto& ref = obs.views[0].points;
     const auto& unr = obs.views[v].points;
-    pose[v] = prm.estimator == PoseEstimator::kConsensus
-                  ? consensus_pose(ref, unr, obs.sim(0, v), prm)
-                  : sam_pose(ref, unr, obs.sim(0, v), prm, rng);
+    pose[v] = prm.estimator != PoseEstimator::kSam ? consensus_pose(ref, unr, obs.sim(0, v), prm)
+                                                   : sam_pose(ref, unr, obs.sim(0, v), prm, rng);
     if (pose[v]) reg.cameras[obs.views[v].view] = *pose[v];
   }
   // 2. Nodes in the reference frame (views that could not be registered are left out).

@@ -31,7 +31,10 @@ struct FrameObservation {
   double sim(int a, int i, int b, int j) const;  // any order of a, b
 };
 
-enum class PoseEstimator { kSam, kConsensus };
+// kSam: the paper's camera selection among the top-K pair candidates. kConsensus: csrd's
+// consensus over every single-pair candidate. kRigidConsensus: also two-pair rigid fits,
+// whose rotation comes from the two positions and not from the (noisier) face yaws.
+enum class PoseEstimator { kSam, kConsensus, kRigidConsensus };
 enum class MultiViewMatching { kConstrained, kNoConstraints, kPairwise };
 
 struct RegistrationParams {
@@ -49,6 +52,12 @@ struct RegistrationParams {
   double consensus_min_similarity = 0.0;
   double consensus_sigma_pos_m = 0.5;
   double consensus_sigma_yaw_deg = 20.0;
+  // Two-pair hypotheses: the two ego distances must agree within this, the two points
+  // must be at least this far apart, and each pair's yaw difference must lie within the
+  // yaw gate of the fitted rotation.
+  double rigid_distance_tolerance_m = 1.0;
+  double rigid_min_separation_m = 1.0;
+  double rigid_angle_deg = 90.0;
 };
 
 struct RegisteredSubject {
@@ -63,8 +72,9 @@ struct FrameRegistration {
 
 FrameRegistration register_frame(const FrameObservation& obs, const RegistrationParams& params);
 
-// Consensus over every candidate pair, then least-squares rigid refinement on the
-// inliers (positions and yaws). Exposed for tests. Empty when either view is empty.
+// Consensus over every candidate pair (and with kRigidConsensus every two-pair rigid
+// fit), then least-squares rigid refinement on the inliers (positions and yaws).
+// Exposed for tests. Empty when either view is empty.
 std::optional<RelativePose> consensus_pose(const std::vector<BevPoint>& ref,
                                            const std::vector<BevPoint>& unr, const MatX& sim,
                                            const RegistrationParams& params);

@@ -23,14 +23,12 @@ namespace csrd {
 namespace fs = std::filesystem;
 
 std::vector<std::string> default_bench_methods() {
-  return {"bevsee",
-          "bevsee-max",
-          "bevsee-random",
-          "bevsee-pairwise",
-          "bevsee-noconstraints",
-          "bevsee-noselfsup",
-          "csrd-consensus",
-          "oracle-ids"};
+  // Every bundled method, the oracle last (it is an upper bound, not a competitor).
+  std::vector<std::string> names;
+  for (const std::string& n : method_names())
+    if (n != "oracle-ids") names.push_back(n);
+  names.push_back("oracle-ids");
+  return names;
 }
 
 fs::path default_bench_cache() {

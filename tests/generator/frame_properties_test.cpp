@@ -58,6 +58,20 @@ TEST_P(FrameProperties, HoldOnGeneratedFrames) {
     EXPECT_GE(walkers, config.walkers_min);
     EXPECT_LE(walkers, config.walkers_max);
     EXPECT_EQ(static_cast<int>(f.cameras.size()), config.views);
+    // The crowd: everyone but the rendered cameras within crowd_radius_m of one focus, so
+    // no two of them are further apart than the disc's diameter.
+    if (config.crowd_radius_m > 0) {
+      std::vector<Vec2> crowd;
+      for (const auto& s : f.subjects) {
+        bool rendered = false;
+        for (const auto& cam : f.cameras) rendered |= cam.wearer_id == s.id;
+        if (!rendered) crowd.push_back(s.position);
+      }
+      for (size_t i = 0; i < crowd.size(); ++i)
+        for (size_t j = i + 1; j < crowd.size(); ++j)
+          EXPECT_LE((crowd[i] - crowd[j]).norm(), 2 * config.crowd_radius_m + 1e-9)
+              << "frame " << frame;
+    }
     for (size_t i = 0; i < f.subjects.size(); ++i) {
       const auto& s = f.subjects[i];
       EXPECT_LE(std::abs(s.position.x()), config.area_x_m / 2) << "frame " << frame;

@@ -1,5 +1,8 @@
 // Numerical gradient check of the LocoNet network and loss, determinism, Adam.
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
 
 #include "core/error.h"
 #include "core/geometry.h"
@@ -196,6 +199,76 @@ TEST(LocoNet, EncodingNormalisesAndMasksMissingJoints) {
   Detection half = d;
   for (auto& kp : half.keypoints) kp.u *= 0.5, kp.v *= 0.5;
   EXPECT_LT((encode_keypoints(half, AssumedPinhole::for_image(512, 384)) - in).norm(), 1e-12);
+}
+
+}  // namespace
+}  // namespace csrd
+
+namespace csrd {
+namespace {
+
+Detection detection_at(double u0, double v0) {
+  Detection d;
+  for (int j = 0; j < kNumCocoJoints; ++j) {
+    d.keypoints[j].u = u0 + (j % 2 ? 7.0 : -5.0) + j;
+    d.keypoints[j].v = v0 + 9.0 * j;
+    d.keypoints[j].conf = j == kLeftWrist ? 0.0 : 0.9;  // one joint missing
+  }
+  return d;
+}
+
+TEST(LocoNet, RayBearingFollowsThePixel) {
+  const AssumedPinhole k = AssumedPinhole::for_image(1024, 768);
+  EXPECT_NEAR(ray_bearing_deg(VecX::Zero(kLocoNetInputs)), 0.0, 1e-12);
+  Detection centred;
+  for (auto& kp : centred.keypoints) kp = {k.cx, k.cy, 0.9};
+  EXPECT_NEAR(ray_bearing_deg(encode_keypoints(centred, k)), 0.0, 1e-9);
+  // The body's shoulders and hips at u = cx + fx: 45 degrees to the right (negative yaw).
+  Detection right = centred;
+  for (int j : {kLeftShoulder, kRightShoulder, kLeftHip, kRightHip})
+    right.keypoints[j].u = k.cx + k.fx;
+  right.keypoints[kNose].u = k.cx;  // ignored while shoulders or hips exist
+  EXPECT_NEAR(ray_bearing_deg(encode_keypoints(right, k)), -45.0, 1e-9);
+}
+
+TEST(LocoNet, RayFrameRoundTripAndMirrorIsAnInvolution) {
+  const BevPoint p{7.0, -2.5, 100.0};
+  const BevPoint r = to_ray_frame(p, 30.0);
+  EXPECT_NEAR(std::hypot(r.x, r.y), std::hypot(p.x, p.y), 1e-12);
+  EXPECT_NEAR(r.yaw_deg, 70.0, 1e-12);
+  const BevPoint back = from_ray_frame(r, 30.0);
+  EXPECT_NEAR(back.x, p.x, 1e-12);
+  EXPECT_NEAR(back.y, p.y, 1e-12);
+  EXPECT_NEAR(back.yaw_deg, p.yaw_deg, 1e-12);
+
+  const AssumedPinhole k = AssumedPinhole::for_image(1024, 768);
+  LocoNetSample s{encode_keypoints(detection_at(700, 300), k), {9.0, -3.0, 40.0}};
+  const LocoNetSample m = mirrored(s);
+  EXPECT_NEAR(m.target.y, 3.0, 1e-12);
+  EXPECT_NEAR(m.target.yaw_deg, -40.0, 1e-12);
+  // The mirrored left shoulder is the original right one, at -u; the missing left
+  // wrist becomes a missing right wrist.
+  EXPECT_NEAR(m.input(2 * kLeftShoulder), -s.input(2 * kRightShoulder), 1e-12);
+  EXPECT_NEAR(m.input(2 * kLeftShoulder + 1), s.input(2 * kRightShoulder + 1), 1e-12);
+  EXPECT_EQ(m.input(2 * kNumCocoJoints + kRightWrist), 0.0);
+  EXPECT_EQ(m.input(2 * kNumCocoJoints + kLeftWrist), 1.0);
+  EXPECT_NEAR(ray_bearing_deg(m.input), -ray_bearing_deg(s.input), 1e-12);
+  const LocoNetSample mm = mirrored(m);
+  EXPECT_TRUE(mm.input.isApprox(s.input));
+  EXPECT_NEAR(mm.target.yaw_deg, s.target.yaw_deg, 1e-12);
+}
+
+TEST(LocoNet, WeightFileRecordsTheOutputFrame) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("csrd_loconet_frame_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  MlpConfig c;
+  c.hidden = 8;
+  for (LocoNetFrame f : {LocoNetFrame::kEgo, LocoNetFrame::kRay}) {
+    LocoNet(c, 3, f).save(dir / "w.bin");
+    EXPECT_EQ(LocoNet::load(dir / "w.bin").frame(), f);
+  }
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

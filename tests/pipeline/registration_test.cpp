@@ -112,6 +112,33 @@ TEST(Registration, ConsensusBeatsSamUnderYawNoise) {
   EXPECT_LT(err_cons, 0.6 * err_sam);
 }
 
+// Positions exact, yaws off by up to 40 degrees: the two-pair rigid fits take the
+// rotation from the positions, so csrd-rigid recovers the pose exactly; single-pair
+// hypotheses (whose rotation is a yaw difference) need the refinement to get close.
+TEST(Registration, RigidConsensusTakesTheRotationFromPositions) {
+  double err_cons = 0, err_rigid = 0;
+  for (uint64_t seed = 0; seed < 20; ++seed) {
+    const RelativePose truth{4.0, 7.0, -110.0};
+    FrameObservation obs = synthetic_frame(truth, 0.0, 0.0, 100 + seed, 6);
+    Rng rng(seed);
+    for (auto& p : obs.views[1].points) p.yaw_deg = wrap_deg(p.yaw_deg + rng.uniform(-40, 40));
+    RegistrationParams p;
+    p.consensus_sigma_yaw_deg = 1e6;  // refine on positions only
+    p.estimator = PoseEstimator::kConsensus;
+    const auto a = consensus_pose(obs.views[0].points, obs.views[1].points, obs.sim(0, 1), p);
+    p.estimator = PoseEstimator::kRigidConsensus;
+    const auto b = consensus_pose(obs.views[0].points, obs.views[1].points, obs.sim(0, 1), p);
+    ASSERT_TRUE(a && b);
+    err_cons += std::hypot(a->x - truth.x, a->y - truth.y);
+    err_rigid += std::hypot(b->x - truth.x, b->y - truth.y);
+    EXPECT_NEAR(b->x, truth.x, 1e-6) << "seed " << seed;
+    EXPECT_NEAR(b->y, truth.y, 1e-6) << "seed " << seed;
+    EXPECT_NEAR(angle_diff_deg(b->yaw_deg, truth.yaw_deg), 0.0, 1e-6) << "seed " << seed;
+  }
+  EXPECT_GT(err_cons, 0.1);
+  EXPECT_LT(err_rigid, 1e-4);
+}
+
 TEST(Registration, SplitClusterLeavesOneMemberPerView) {
   FrameObservation obs;
   obs.views = {{1, {{0, 0, 0}, {0, 0, 0}}}, {2, {{0, 0, 0}, {0, 0, 0}}}, {3, {{0, 0, 0}}}};
