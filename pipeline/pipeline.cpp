@@ -123,6 +123,8 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
     m.description = "csrd: consensus over all pairs + least-squares rigid refinement";
   } else if (name == "csrd-rigid") {
     m.params.estimator = PoseEstimator::kRigidConsensus;
+    // Chosen on the train split (Cam.Pos@1 over radii 0.7 ... 3 m; csrd2 crowd, 150 frames).
+    m.params.consensus_radius_m = 2.5;
     m.description =
         "csrd: consensus over single pairs and two-pair rigid fits (rotation from positions) "
         "+ least-squares refinement";
