@@ -23,3 +23,4 @@ target_link_libraries(csrd_generator
 # export_wildtrack writes OpenCV FileStorage XML; PUBLIC so tests can read it back.
 target_link_libraries(csrd_generator PUBLIC ${OpenCV_LIBS})
 
+set_source_files_properties(renderer.cpp shading.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

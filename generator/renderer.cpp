@@ -169,34 +169,72 @@ void init_context(RTCIntersectContext& context, bool coherent) {
       coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
 }
 
-// Occlusion of a list of rays in 16-ray packets; occluded[i] = 1 when ray i is blocked.
-void occluded_batch(RTCScene scene, const RayRec* rays, int n, uint8_t* occluded) {
-  RTCIntersectContext context;
-  init_context(context, false);
-  for (int base = 0; base < n; base += 16) {
-    RTCRay16 packet;
-    alignas(64) int valid[16];
-    for (int i = 0; i < 16; ++i) {
-      const bool on = base + i < n;
-      valid[i] = on ? -1 : 0;
-      const RayRec& r = rays[on ? base + i : base];
-      packet.org_x[i] = r.o.x();
-      packet.org_y[i] = r.o.y();
-      packet.org_z[i] = r.o.z();
-      packet.dir_x[i] = r.d.x();
-      packet.dir_y[i] = r.d.y();
-      packet.dir_z[i] = r.d.z();
-      packet.tnear[i] = 0.0f;
-      packet.tfar[i] = r.tfar;
-      packet.time[i] = 0.0f;
-      packet.mask[i] = 0xFFFFFFFFu;
-      packet.id[i] = i;
-      packet.flags[i] = 0;
-    }
-    rtcOccluded16(valid, scene, &context, &packet);
-    for (int i = 0; i < 16 && base + i < n; ++i) occluded[base + i] = packet.tfar[i] < 0.0f;
+// Occlusion rays queued straight into 16-ray packets (no per-ray record to transpose
+// later); ray i is lane i % 16 of packet i / 16, so batching is the order of push().
+class OcclusionQueue {
+ public:
+  void clear() { n_ = 0; }
+  size_t size() const { return n_; }
+  int sample(size_t i) const { return sample_[i]; }
+  void push(const Vec3f& o, const Vec3f& d, float tfar, int sample) {
+    const size_t lane = n_ % 16, packet = n_ / 16;
+    if (lane == 0 && packet == packets_.size()) packets_.emplace_back();
+    RTCRay16& r = packets_[packet];
+    r.org_x[lane] = o.x();
+    r.org_y[lane] = o.y();
+    r.org_z[lane] = o.z();
+    r.dir_x[lane] = d.x();
+    r.dir_y[lane] = d.y();
+    r.dir_z[lane] = d.z();
+    r.tfar[lane] = tfar;
+    if (sample_.size() <= n_) sample_.resize(n_ + 1);
+    sample_[n_++] = sample;
   }
-}
+  Vec3f direction(size_t i) const {
+    const RTCRay16& r = packets_[i / 16];
+    return Vec3f(r.dir_x[i % 16], r.dir_y[i % 16], r.dir_z[i % 16]);
+  }
+  void set_direction(size_t i, const Vec3f& d) {
+    RTCRay16& r = packets_[i / 16];
+    r.dir_x[i % 16] = d.x();
+    r.dir_y[i % 16] = d.y();
+    r.dir_z[i % 16] = d.z();
+  }
+  // Traces every queued ray; afterwards blocked(i) tells whether ray i is occluded.
+  void trace(RTCScene scene) {
+    RTCIntersectContext context;
+    init_context(context, false);
+    for (size_t base = 0; base < n_; base += 16) {
+      RTCRay16& r = packets_[base / 16];
+      alignas(64) int valid[16];
+      for (int i = 0; i < 16; ++i) {
+        const bool on = base + i < n_;
+        valid[i] = on ? -1 : 0;
+        if (!on) {  // idle lanes repeat lane 0
+          r.org_x[i] = r.org_x[0];
+          r.org_y[i] = r.org_y[0];
+          r.org_z[i] = r.org_z[0];
+          r.dir_x[i] = r.dir_x[0];
+          r.dir_y[i] = r.dir_y[0];
+          r.dir_z[i] = r.dir_z[0];
+          r.tfar[i] = r.tfar[0];
+        }
+        r.tnear[i] = 0.0f;
+        r.time[i] = 0.0f;
+        r.mask[i] = 0xFFFFFFFFu;
+        r.id[i] = i;
+        r.flags[i] = 0;
+      }
+      rtcOccluded16(valid, scene, &context, &r);
+    }
+  }
+  bool blocked(size_t i) const { return packets_[i / 16].tfar[i % 16] < 0.0f; }
+
+ private:
+  std::vector<RTCRay16> packets_;
+  std::vector<int> sample_;
+  size_t n_ = 0;
+};
 
 // Fills a 16-ray packet with camera rays through the given image points.
 void fill_camera_packet(RTCRayHit16& rh, int* valid, const CameraRays& rays, const float* u,
@@ -256,8 +294,8 @@ struct Sample {
 
 struct TileScratch {
   std::vector<Sample> samples;
-  std::vector<RayRec> primary, shadow, sky;
-  std::vector<uint8_t> blocked;
+  std::vector<RayRec> primary;
+  OcclusionQueue shadow, sky;
 };
 
 // True when two neighbouring centre hits belong to different surfaces (object,
@@ -472,8 +510,8 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
                   s.sun_cos = std::max(0.0f, surf.ns.dot(to_sun));
                   const Vec3f o = c.p + offset_for(c.t) * c.ng;
                   for (int k = 0; k < sky_n; ++k)
-                    skyr.push_back({o, cosine_direction(c.ng, k, sky_n, rng), radius,
-                                    static_cast<int>(samples.size())});
+                    skyr.push(o, cosine_direction(c.ng, k, sky_n, rng), radius,
+                              static_cast<int>(samples.size()));
                 }
                 samples.push_back(s);
                 n_samples[slot] = 1;
@@ -542,8 +580,8 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
               s.sun_cos = std::max(0.0f, surf.ns.dot(to_sun));
               // Sky rays carry ng until their directions are drawn below.
               const Vec3f o = p + offset_for(s.t) * ng;
-              if (ng.dot(to_sun) > 0.0f) shadow.push_back({o, to_sun, kInf, rr.sample});
-              for (int k = 0; k < sky_per_sub; ++k) skyr.push_back({o, ng, radius, rr.sample});
+              if (ng.dot(to_sun) > 0.0f) shadow.push(o, to_sun, kInf, rr.sample);
+              for (int k = 0; k < sky_per_sub; ++k) skyr.push(o, ng, radius, rr.sample);
             }
           }
           // Sky directions of edge samples, drawn per pixel in sample order so that the
@@ -551,26 +589,25 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
           {
             int last_pixel_slot = -1;
             PixelRng rng(0, 0, 0);
-            for (auto& rr : skyr) {
-              const Sample& s = samples[rr.sample];
+            for (size_t i = 0; i < skyr.size(); ++i) {
+              const Sample& s = samples[skyr.sample(i)];
               if (!edge[s.slot]) continue;
               if (s.slot != last_pixel_slot) {
                 const int x = x0 + s.slot % kTile, y = y0 + s.slot / kTile;
                 rng = PixelRng(image_key ^ 0x5ca1ab1eull, x, y);
                 last_pixel_slot = s.slot;
               }
-              const int k = (rr.sample - first[s.slot]);
-              rr.d = cosine_direction(rr.d, k, n_samples[s.slot], rng);
+              const int k = (skyr.sample(i) - first[s.slot]);
+              skyr.set_direction(i, cosine_direction(skyr.direction(i), k, n_samples[s.slot], rng));
             }
           }
-          auto& blocked = scratch.blocked;
-          blocked.resize(std::max(shadow.size(), skyr.size()));
-          occluded_batch(handle, shadow.data(), static_cast<int>(shadow.size()), blocked.data());
-          for (size_t i = 0; i < shadow.size(); ++i) samples[shadow[i].sample].sun = !blocked[i];
-          occluded_batch(handle, skyr.data(), static_cast<int>(skyr.size()), blocked.data());
+          shadow.trace(handle);
+          for (size_t i = 0; i < shadow.size(); ++i)
+            samples[shadow.sample(i)].sun = !shadow.blocked(i);
+          skyr.trace(handle);
           for (size_t i = 0; i < skyr.size(); ++i) {
-            Sample& s = samples[skyr[i].sample];
-            s.ao += blocked[i] ? 0.0f : 1.0f;
+            Sample& s = samples[skyr.sample(i)];
+            s.ao += skyr.blocked(i) ? 0.0f : 1.0f;
             s.ao_rays += 1;
           }
           count += shadow.size() + skyr.size();

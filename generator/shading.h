@@ -28,20 +28,22 @@ SunSky make_sun_sky(const Environment& env);
 
 // Radiance of the sky seen along a unit world direction (horizon gradient, sun glow,
 // a hazy band at the horizon and a ground-haze colour below it).
-Rgb sky_radiance(const SunSky& sky, const Eigen::Vector3f& direction);
+inline Rgb sky_radiance(const SunSky& sky, const Eigen::Vector3f& direction);
 
 // Unoccluded hemispherical irradiance for a surface with unit normal n (sky from above,
 // ground bounce from below); the renderer multiplies it by ambient occlusion.
-Rgb hemisphere_irradiance(const SunSky& sky, const Eigen::Vector3f& n);
+inline Rgb hemisphere_irradiance(const SunSky& sky, const Eigen::Vector3f& n);
 
 // Mixes a surface colour into the haze by distance (aerial perspective).
-Rgb apply_haze(const SunSky& sky, const Rgb& colour, float distance_m);
+inline Rgb apply_haze(const SunSky& sky, const Rgb& colour, float distance_m);
 
 // Albedo of `m` at uv (meters) for a pixel footprint of `footprint_m` (the width of
 // one pixel on the surface); details smaller than the footprint average out.
-Rgb pattern_albedo(const Material& m, const Eigen::Vector2f& uv, float footprint_m);
+inline Rgb pattern_albedo(const Material& m, const Eigen::Vector2f& uv, float footprint_m);
 
 // Linear [0, inf) to 8-bit sRGB with a soft shoulder above 0.8 instead of hard clipping.
-uint8_t linear_to_srgb8(float linear);
+inline uint8_t linear_to_srgb8(float linear);
 
 }  // namespace csrd
+
+#include "generator/shading_inline.h"  // IWYU pragma: export
