@@ -145,16 +145,30 @@ struct AzimuthTable {
 
 const AzimuthTable kAzimuths;  // namespace scope: no static-init guard per call
 
-[[gnu::always_inline]] inline Vec3f cosine_direction(const Vec3f& n, int k, int count,
+// x / n for a stratum count n. When n is a power of two, 1/n is exact and x * (1/n) is
+// the same correctly rounded quotient, without the division's latency.
+[[gnu::always_inline]] inline float divide_by_count(float x, int n) {
+  return (n & (n - 1)) == 0 ? x * (1.0f / static_cast<float>(n)) : x / static_cast<float>(n);
+}
+
+// Cosine-weighted direction around n with basis (b1, b2); k of count strata in azimuth.
+[[gnu::always_inline]] inline Vec3f cosine_direction(const Vec3f& n, const Vec3f& b1,
+                                                     const Vec3f& b2, int k, int count,
                                                      PixelRng& rng) {
   const AzimuthTable& table = kAzimuths;
-  Vec3f b1, b2;
-  basis(n, b1, b2);
-  const int a = std::min(AzimuthTable::kSize - 1,
-                         static_cast<int>((k + rng.next()) / count * AzimuthTable::kSize));
+  const int a =
+      std::min(AzimuthTable::kSize - 1,
+               static_cast<int>(divide_by_count(k + rng.next(), count) * AzimuthTable::kSize));
   const float r2 = rng.next();
   const float r = std::sqrt(r2);
   return (r * table.c[a]) * b1 + (r * table.s[a]) * b2 + std::sqrt(1.0f - r2) * n;
+}
+
+[[gnu::always_inline]] inline Vec3f cosine_direction(const Vec3f& n, int k, int count,
+                                                     PixelRng& rng) {
+  Vec3f b1, b2;
+  basis(n, b1, b2);
+  return cosine_direction(n, b1, b2, k, count, rng);
 }
 
 struct RayRec {
@@ -175,8 +189,8 @@ class OcclusionQueue {
  public:
   void clear() { n_ = 0; }
   size_t size() const { return n_; }
-  int sample(size_t i) const { return sample_[i]; }
-  void push(const Vec3f& o, const Vec3f& d, float tfar, int sample) {
+  int tag(size_t i) const { return tag_[i]; }  // what ray i belongs to (sample, pixel)
+  void push(const Vec3f& o, const Vec3f& d, float tfar, int tag) {
     const size_t lane = n_ % 16, packet = n_ / 16;
     if (lane == 0 && packet == packets_.size()) packets_.emplace_back();
     RTCRay16& r = packets_[packet];
@@ -187,8 +201,8 @@ class OcclusionQueue {
     r.dir_y[lane] = d.y();
     r.dir_z[lane] = d.z();
     r.tfar[lane] = tfar;
-    if (sample_.size() <= n_) sample_.resize(n_ + 1);
-    sample_[n_++] = sample;
+    if (tag_.size() <= n_) tag_.resize(n_ + 1);
+    tag_[n_++] = tag;
   }
   Vec3f direction(size_t i) const {
     const RTCRay16& r = packets_[i / 16];
@@ -203,6 +217,8 @@ class OcclusionQueue {
   // Traces every queued ray; afterwards blocked(i) tells whether ray i is occluded.
   void trace(RTCScene scene) {
     RTCIntersectContext context;
+    // Incoherent on purpose: rtcOccluded16 with the COHERENT flag through the city
+    // instance never returns (Embree 3.13.5).
     init_context(context, false);
     for (size_t base = 0; base < n_; base += 16) {
       RTCRay16& r = packets_[base / 16];
@@ -232,7 +248,7 @@ class OcclusionQueue {
 
  private:
   std::vector<RTCRay16> packets_;
-  std::vector<int> sample_;
+  std::vector<int> tag_;
   size_t n_ = 0;
 };
 
@@ -375,19 +391,17 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
   // outer parallel loop (it would share the thread-local centre buffer).
   tbb::this_task_arena::isolate([&] {
     tbb::parallel_for(tbb::blocked_range2d<int>(0, tiles_y, 0, tiles_x), [&](const auto& r) {
+      thread_local OcclusionQueue shadow;
       uint64_t count = 0;
       for (int ty = r.rows().begin(); ty < r.rows().end(); ++ty)
-        for (int tx = r.cols().begin(); tx < r.cols().end(); ++tx)
+        for (int tx = r.cols().begin(); tx < r.cols().end(); ++tx) {
+          shadow.clear();
           for (int by = ty * kTile; by < std::min(H, (ty + 1) * kTile); by += 4)
             for (int bx = tx * kTile; bx < std::min(W, (tx + 1) * kTile); bx += 4) {
               RTCRayHit16 rh;
               bool on[16];
               trace_centre_block(handle, rays, bx, by, W, H, 0xFFFFFFFFu, rh, on);
-              RTCRay16 shadow;
-              alignas(64) int shadow_valid[16];
-              int n_shadow = 0;
               for (int i = 0; i < 16; ++i) {
-                shadow_valid[i] = 0;
                 if (!on[i]) continue;
                 ++count;
                 const size_t pix = static_cast<size_t>(by + (i >> 2)) * W + bx + (i & 3);
@@ -413,37 +427,15 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
                 out.depth[pix] = c.t;
                 out.ids[pix] = static_cast<uint16_t>(scene.subject_of(c.inst, c.geom));
                 if (!settings.shade || c.ng.dot(to_sun) <= 0.0f) continue;
-                const Vec3f o = c.p + offset_for(c.t) * c.ng;
-                shadow_valid[i] = -1;
-                shadow.org_x[i] = o.x();
-                shadow.org_y[i] = o.y();
-                shadow.org_z[i] = o.z();
-                ++n_shadow;
+                shadow.push(c.p + offset_for(c.t) * c.ng, to_sun, kInf, static_cast<int>(pix));
               }
-              if (n_shadow == 0) continue;
-              for (int i = 0; i < 16; ++i) {
-                shadow.dir_x[i] = to_sun.x();
-                shadow.dir_y[i] = to_sun.y();
-                shadow.dir_z[i] = to_sun.z();
-                shadow.tnear[i] = 0.0f;
-                shadow.tfar[i] = kInf;
-                shadow.time[i] = 0.0f;
-                shadow.mask[i] = 0xFFFFFFFFu;
-                shadow.id[i] = i;
-                shadow.flags[i] = 0;
-                if (!shadow_valid[i]) shadow.org_x[i] = shadow.org_y[i] = shadow.org_z[i] = 0.0f;
-              }
-              RTCIntersectContext context;
-              // Incoherent on purpose: rtcOccluded16 with the COHERENT flag through the
-              // city instance never returns (Embree 3.13.5); intersect16 is fine.
-              init_context(context, false);
-              rtcOccluded16(shadow_valid, handle, &context, &shadow);
-              count += n_shadow;
-              for (int i = 0; i < 16; ++i)
-                if (shadow_valid[i])
-                  centre[static_cast<size_t>(by + (i >> 2)) * W + bx + (i & 3)].sun =
-                      shadow.tfar[i] >= 0.0f;
             }
+          // The tile's sun shadow rays in full packets.
+          shadow.trace(handle);
+          for (size_t i = 0; i < shadow.size(); ++i)
+            centre[static_cast<size_t>(shadow.tag(i))].sun = !shadow.blocked(i);
+          count += shadow.size();
+        }
       ray_count += count;
     });
   });
@@ -471,6 +463,7 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
           const int x1 = std::min(W, x0 + kTile), y1 = std::min(H, y0 + kTile);
           std::array<uint8_t, kTilePixels> edge{};
           std::array<int, kTilePixels> first{}, n_samples{};
+          std::array<uint32_t, kTilePixels> tile_key;  // centre-hit keys, for the AO filter
           auto& samples = scratch.samples;
           auto& primary = scratch.primary;
           auto& shadow = scratch.shadow;
@@ -485,11 +478,12 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
             for (int x = x0; x < x1; ++x) {
               const int slot = (y - y0) * kTile + (x - x0);
               const CentreHit& c = centre[static_cast<size_t>(y) * W + x];
-              bool e = false;
-              if (x > 0) e |= differs(c, centre[static_cast<size_t>(y) * W + x - 1]);
-              if (x + 1 < W) e |= differs(c, centre[static_cast<size_t>(y) * W + x + 1]);
-              if (y > 0) e |= differs(c, centre[static_cast<size_t>(y - 1) * W + x]);
-              if (y + 1 < H) e |= differs(c, centre[static_cast<size_t>(y + 1) * W + x]);
+              tile_key[slot] = c.key;
+              const bool e =
+                  (x > 0 && differs(c, centre[static_cast<size_t>(y) * W + x - 1])) ||
+                  (x + 1 < W && differs(c, centre[static_cast<size_t>(y) * W + x + 1])) ||
+                  (y > 0 && differs(c, centre[static_cast<size_t>(y - 1) * W + x])) ||
+                  (y + 1 < H && differs(c, centre[static_cast<size_t>(y + 1) * W + x]));
               edge[slot] = e && spp > 1;
               PixelRng rng(image_key, x, y);
               first[slot] = static_cast<int>(samples.size());
@@ -509,8 +503,10 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
                   s.sun = c.sun;
                   s.sun_cos = std::max(0.0f, surf.ns.dot(to_sun));
                   const Vec3f o = c.p + offset_for(c.t) * c.ng;
+                  Vec3f b1, b2;
+                  basis(c.ng, b1, b2);
                   for (int k = 0; k < sky_n; ++k)
-                    skyr.push(o, cosine_direction(c.ng, k, sky_n, rng), radius,
+                    skyr.push(o, cosine_direction(c.ng, b1, b2, k, sky_n, rng), radius,
                               static_cast<int>(samples.size()));
                 }
                 samples.push_back(s);
@@ -523,8 +519,8 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
               for (int i = spp - 1; i > 0; --i)
                 std::swap(perm[i], perm[std::min(i, static_cast<int>(rng.next() * (i + 1)))]);
               for (int i = 0; i < spp; ++i) {
-                const float u = x + (perm[i] + rng.next()) / spp;
-                const float v = y + (i + rng.next()) / spp;
+                const float u = x + divide_by_count(perm[i] + rng.next(), spp);
+                const float v = y + divide_by_count(i + rng.next(), spp);
                 Sample s;
                 s.slot = slot;
                 primary.push_back(
@@ -590,23 +586,23 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
             int last_pixel_slot = -1;
             PixelRng rng(0, 0, 0);
             for (size_t i = 0; i < skyr.size(); ++i) {
-              const Sample& s = samples[skyr.sample(i)];
+              const Sample& s = samples[skyr.tag(i)];
               if (!edge[s.slot]) continue;
               if (s.slot != last_pixel_slot) {
                 const int x = x0 + s.slot % kTile, y = y0 + s.slot / kTile;
                 rng = PixelRng(image_key ^ 0x5ca1ab1eull, x, y);
                 last_pixel_slot = s.slot;
               }
-              const int k = (skyr.sample(i) - first[s.slot]);
+              const int k = (skyr.tag(i) - first[s.slot]);
               skyr.set_direction(i, cosine_direction(skyr.direction(i), k, n_samples[s.slot], rng));
             }
           }
           shadow.trace(handle);
           for (size_t i = 0; i < shadow.size(); ++i)
-            samples[shadow.sample(i)].sun = !shadow.blocked(i);
+            samples[shadow.tag(i)].sun = !shadow.blocked(i);
           skyr.trace(handle);
           for (size_t i = 0; i < skyr.size(); ++i) {
-            Sample& s = samples[skyr.sample(i)];
+            Sample& s = samples[skyr.tag(i)];
             s.ao += skyr.blocked(i) ? 0.0f : 1.0f;
             s.ao_rays += 1;
           }
@@ -624,17 +620,16 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
             for (int x = x0; x < x1; ++x) {
               const int slot = (y - y0) * kTile + (x - x0);
               if (edge[slot] || !samples[first[slot]].hit) continue;
-              const CentreHit& c = centre[static_cast<size_t>(y) * W + x];
+              const uint32_t key = tile_key[slot];
               float sum = 0.0f;
               int n = 0;
-              for (int dy = -1; dy <= 1; ++dy)
-                for (int dx = -1; dx <= 1; ++dx) {
-                  const int xx = x + dx, yy = y + dy;
-                  if (xx < x0 || xx >= x1 || yy < y0 || yy >= y1) continue;
+              const int xa = std::max(x0, x - 1), xb = std::min(x1 - 1, x + 1);
+              const int ya = std::max(y0, y - 1), yb = std::min(y1 - 1, y + 1);
+              for (int yy = ya; yy <= yb; ++yy)
+                for (int xx = xa; xx <= xb; ++xx) {
                   const int s2 = (yy - y0) * kTile + (xx - x0);
-                  if (edge[s2]) continue;
                   // Non-edge neighbours with the same key lie on the same surface.
-                  if (centre[static_cast<size_t>(yy) * W + xx].key != c.key) continue;
+                  if (edge[s2] || tile_key[s2] != key) continue;
                   sum += ao_raw[s2];
                   ++n;
                 }
@@ -657,7 +652,7 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
                                   a * hemisphere_irradiance(sky, s.ns);
                 sum += apply_haze(sky, s.albedo.cwiseProduct(light), s.t);
               }
-              sum /= static_cast<float>(n_samples[slot]);
+              if (n_samples[slot] > 1) sum /= static_cast<float>(n_samples[slot]);  // x / 1 == x
               uint8_t* px = &out.rgb[3 * (static_cast<size_t>(y) * W + x)];
               for (int ch = 0; ch < 3; ++ch) px[ch] = linear_to_srgb8(sum[ch]);
             }
