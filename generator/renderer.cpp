@@ -530,6 +530,7 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
               n_samples[slot] = spp;
             }
 
+          const size_t first_edge_sky = skyr.size();  // rays queued below are edge samples
           // Edge samples: trace, then queue their shadow and sky rays.
           RTCIntersectContext context;
           init_context(context, false);
@@ -585,9 +586,8 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
           {
             int last_pixel_slot = -1;
             PixelRng rng(0, 0, 0);
-            for (size_t i = 0; i < skyr.size(); ++i) {
+            for (size_t i = first_edge_sky; i < skyr.size(); ++i) {
               const Sample& s = samples[skyr.tag(i)];
-              if (!edge[s.slot]) continue;
               if (s.slot != last_pixel_slot) {
                 const int x = x0 + s.slot % kTile, y = y0 + s.slot / kTile;
                 rng = PixelRng(image_key ^ 0x5ca1ab1eull, x, y);
