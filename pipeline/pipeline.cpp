@@ -73,7 +73,7 @@ std::string model_preset(const std::string& dataset_preset) {
 const std::vector<std::string>& method_names() {
   static const std::vector<std::string> names = {
       "bevsee",           "bevsee-max", "bevsee-random",  "bevsee-pairwise", "bevsee-noconstraints",
-      "bevsee-noselfsup", "oracle-ids", "csrd-consensus", "csrd-rigid"};
+      "bevsee-noselfsup", "oracle-ids", "csrd-consensus", "csrd-rigid",      "csrd-rigid-tree"};
   return names;
 }
 
@@ -128,6 +128,13 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
     m.description =
         "csrd: consensus over single pairs and two-pair rigid fits (rotation from positions) "
         "+ least-squares refinement";
+  } else if (name == "csrd-rigid-tree") {
+    m.params.estimator = PoseEstimator::kRigidConsensus;
+    m.params.consensus_radius_m = 2.5;  // as csrd-rigid
+    m.params.pose_tree = true;
+    m.description =
+        "csrd: csrd-rigid over every view pair, poses chained along a maximum spanning tree of "
+        "the pairs' inlier scores (same as csrd-rigid for two views)";
   } else {
     std::string list;
     for (const auto& n : method_names()) list += (list.empty() ? "" : ", ") + n;

@@ -147,10 +147,6 @@ RelativePose refine_pose(RelativePose t, const std::vector<BevPoint>& ref,
   return t;
 }
 
-}  // namespace
-
-namespace {
-
 // The rigid transform mapping b1 -> a1 and b2 -> a2 best (rotation from the two
 // directions, translation from the midpoints).
 RelativePose two_point_pose(const BevPoint& a1, const BevPoint& a2, const BevPoint& b1,
@@ -167,9 +163,19 @@ RelativePose two_point_pose(const BevPoint& a1, const BevPoint& a2, const BevPoi
 
 }  // namespace
 
+RelativePose compose(const RelativePose& a, const RelativePose& b) {
+  const BevPoint p = transform_point(a, {b.x, b.y, b.yaw_deg});
+  return {p.x, p.y, p.yaw_deg};
+}
+
+RelativePose inverse(const RelativePose& a) {
+  const double c = std::cos(deg_to_rad(a.yaw_deg)), s = std::sin(deg_to_rad(a.yaw_deg));
+  return {-(c * a.x + s * a.y), -(-s * a.x + c * a.y), wrap_deg(-a.yaw_deg)};
+}
+
 std::optional<RelativePose> consensus_pose(const std::vector<BevPoint>& ref,
                                            const std::vector<BevPoint>& unr, const MatX& sim,
-                                           const RegistrationParams& prm) {
+                                           const RegistrationParams& prm, double* score_out) {
   if (ref.empty() || unr.empty()) return std::nullopt;
   const double r = prm.consensus_radius_m;
   // Score of a hypothesis: matched inliers weighted by closeness and similarity.
@@ -223,8 +229,47 @@ std::optional<RelativePose> consensus_pose(const std::vector<BevPoint>& ref,
     if (m.empty()) break;
     best = refine_pose(best, ref, unr, m, prm);
   }
+  if (score_out) *score_out = score_of(best, nullptr);
   return best;
 }
+
+namespace {
+
+// Every view pair by consensus, then Prim's maximum spanning tree from the reference over
+// the pairs' inlier scores; a view's pose is the chain of the tree's edges.
+std::vector<std::optional<RelativePose>> pose_tree(const FrameObservation& obs,
+                                                   const RegistrationParams& prm) {
+  const int nv = static_cast<int>(obs.views.size());
+  std::vector<std::vector<std::optional<RelativePose>>> b_in_a(
+      nv, std::vector<std::optional<RelativePose>>(nv));
+  std::vector<std::vector<double>> score(nv, std::vector<double>(nv, -1));
+  for (int a = 0; a < nv; ++a)
+    for (int b = a + 1; b < nv; ++b) {
+      double s = -1;
+      b_in_a[a][b] =
+          consensus_pose(obs.views[a].points, obs.views[b].points, obs.sim(a, b), prm, &s);
+      if (!b_in_a[a][b]) continue;
+      b_in_a[b][a] = inverse(*b_in_a[a][b]);
+      score[a][b] = score[b][a] = s;
+    }
+  std::vector<std::optional<RelativePose>> pose(nv);
+  pose[0] = RelativePose{};
+  for (int added = 1; added < nv; ++added) {
+    int best_from = -1, best_to = -1;
+    double best = 0;  // an edge without inliers joins nothing
+    for (int a = 0; a < nv; ++a) {
+      if (!pose[a]) continue;
+      for (int b = 0; b < nv; ++b)
+        if (!pose[b] && b_in_a[a][b] && score[a][b] > best)
+          best = score[a][b], best_from = a, best_to = b;
+    }
+    if (best_to < 0) break;
+    pose[best_to] = compose(*pose[best_from], *b_in_a[best_from][best_to]);
+  }
+  return pose;
+}
+
+}  // namespace
 
 std::vector<std::vector<std::pair<int, int>>> split_cluster(
     std::vector<std::pair<int, int>> members, const FrameObservation& obs, double min_similarity) {
@@ -272,17 +317,20 @@ FrameRegistration register_frame(const FrameObservation& obs, const Registration
   FrameRegistration reg;
   const int nv = static_cast<int>(obs.views.size());
   if (nv == 0) return reg;
-  // 1. Cameras: every view against the reference (index 0).
-  std::vector<std::optional<RelativePose>> pose(nv);
+  // 1. Cameras: every view against the reference (index 0), or along the pose tree.
+  const bool tree = prm.pose_tree && prm.estimator != PoseEstimator::kSam && nv > 2;
+  std::vector<std::optional<RelativePose>> pose =
+      tree ? pose_tree(obs, prm) : std::vector<std::optional<RelativePose>>(nv);
   pose[0] = RelativePose{};
-  for (int v = 1; v < nv; ++v) {
+  for (int v = 1; v < nv && !tree; ++v) {
     Rng rng = Rng::stream({prm.seed, static_cast<uint64_t>(obs.frame), static_cast<uint64_t>(v)});
     const auto& ref = obs.views[0].points;
     const auto& unr = obs.views[v].points;
     pose[v] = prm.estimator != PoseEstimator::kSam ? consensus_pose(ref, unr, obs.sim(0, v), prm)
                                                    : sam_pose(ref, unr, obs.sim(0, v), prm, rng);
-    if (pose[v]) reg.cameras[obs.views[v].view] = *pose[v];
   }
+  for (int v = 1; v < nv; ++v)
+    if (pose[v]) reg.cameras[obs.views[v].view] = *pose[v];
   // 2. Nodes in the reference frame (views that could not be registered are left out).
   std::vector<Node> nodes;
   for (int v = 0; v < nv; ++v) {

@@ -46,6 +46,10 @@ struct RegistrationParams {
   double min_similarity = 0.25;  // tuned on the train split (csrd tune)
   double max_angle_deg = 180.0;  // 180 = off, as in the authors' code
   uint64_t seed = 1;             // for CameraSelection::kRandom
+  // Consensus estimators with more than two views: estimate every view pair and chain the
+  // poses along a maximum spanning tree of their inlier scores rooted at the reference
+  // (instead of each view against the reference alone).
+  bool pose_tree = false;
   // Consensus (csrd's own): inlier radius, yaw gate, least-squares weights.
   double consensus_radius_m = 1.0;
   double consensus_angle_deg = 60.0;
@@ -75,9 +79,15 @@ FrameRegistration register_frame(const FrameObservation& obs, const Registration
 // Consensus over every candidate pair (and with kRigidConsensus every two-pair rigid
 // fit), then least-squares rigid refinement on the inliers (positions and yaws).
 // Exposed for tests. Empty when either view is empty.
+// `score` (when not null) receives the refined pose's inlier score.
 std::optional<RelativePose> consensus_pose(const std::vector<BevPoint>& ref,
                                            const std::vector<BevPoint>& unr, const MatX& sim,
-                                           const RegistrationParams& params);
+                                           const RegistrationParams& params,
+                                           double* score = nullptr);
+
+// a ∘ b: the pose of b's frame in the frame that a is expressed in; and the inverse.
+RelativePose compose(const RelativePose& a, const RelativePose& b);
+RelativePose inverse(const RelativePose& a);
 
 // Supplementary Algorithm 1 on one cluster: members as (view index, detection) with
 // the similarity callback; returns clusters with at most one member per view.

@@ -139,6 +139,58 @@ TEST(Registration, RigidConsensusTakesTheRotationFromPositions) {
   EXPECT_LT(err_rigid, 1e-4);
 }
 
+TEST(Registration, ComposeAndInverse) {
+  const RelativePose a{3.0, -1.0, 70.0}, b{-2.0, 4.0, -150.0};
+  const BevPoint p{1.5, 2.5, 10.0};
+  const BevPoint ab_p = transform_point(compose(a, b), p);
+  const BevPoint a_b_p = transform_point(a, transform_point(b, p));
+  EXPECT_NEAR(ab_p.x, a_b_p.x, 1e-9);
+  EXPECT_NEAR(ab_p.y, a_b_p.y, 1e-9);
+  EXPECT_NEAR(angle_diff_deg(ab_p.yaw_deg, a_b_p.yaw_deg), 0.0, 1e-9);
+  const RelativePose id = compose(a, inverse(a));
+  EXPECT_NEAR(id.x, 0.0, 1e-9);
+  EXPECT_NEAR(id.y, 0.0, 1e-9);
+  EXPECT_NEAR(angle_diff_deg(id.yaw_deg, 0.0), 0.0, 1e-9);
+}
+
+// Three views: view 3 shares nobody with the reference but everybody with view 2, so
+// only the pose tree (1 -> 2 -> 3) can register it.
+TEST(Registration, PoseTreeChainsViewsThatMissTheReference) {
+  const RelativePose two_in_one{8.0, 1.0, 120.0}, three_in_two{-3.0, 6.0, -70.0};
+  Rng rng(5);
+  FrameObservation obs;
+  obs.views = {{1, {}}, {2, {}}, {3, {}}};
+  auto add = [&](int a, int b, const RelativePose& b_in_a, int n) {
+    const RelativePose a_in_b = inverse(b_in_a);
+    for (int i = 0; i < n; ++i) {
+      const BevPoint pa{rng.uniform(2, 14), rng.uniform(-6, 6), rng.uniform(-180, 180)};
+      obs.views[a].points.push_back(pa);
+      obs.views[b].points.push_back(transform_point(a_in_b, pa));
+    }
+  };
+  add(0, 1, two_in_one, 6);    // views 1-2 share people 0-5
+  add(1, 2, three_in_two, 6);  // views 2-3 share view 2's people 6-11
+  const int n0 = 6, n1 = 12, n2 = 6;
+  obs.similarity[{0, 1}] = MatX::Constant(n0, n1, 0.5);
+  obs.similarity[{0, 2}] = MatX::Constant(n0, n2, 0.5);
+  obs.similarity[{1, 2}] = MatX::Constant(n1, n2, 0.5);
+  RegistrationParams p;
+  p.estimator = PoseEstimator::kRigidConsensus;
+  p.min_similarity = 0.0;
+  const FrameRegistration star = register_frame(obs, p);
+  p.pose_tree = true;
+  const FrameRegistration tree = register_frame(obs, p);
+  const RelativePose truth3 = compose(two_in_one, three_in_two);
+  ASSERT_EQ(tree.cameras.count(3), 1u);
+  EXPECT_NEAR(tree.cameras.at(2).x, two_in_one.x, 1e-6);
+  EXPECT_NEAR(tree.cameras.at(3).x, truth3.x, 1e-6);
+  EXPECT_NEAR(tree.cameras.at(3).y, truth3.y, 1e-6);
+  EXPECT_NEAR(angle_diff_deg(tree.cameras.at(3).yaw_deg, truth3.yaw_deg), 0.0, 1e-6);
+  // The star registers view 3 against the reference from nobody in common: wrong.
+  ASSERT_EQ(star.cameras.count(3), 1u);
+  EXPECT_GT(std::hypot(star.cameras.at(3).x - truth3.x, star.cameras.at(3).y - truth3.y), 1.0);
+}
+
 TEST(Registration, SplitClusterLeavesOneMemberPerView) {
   FrameObservation obs;
   obs.views = {{1, {{0, 0, 0}, {0, 0, 0}}}, {2, {{0, 0, 0}, {0, 0, 0}}}, {3, {{0, 0, 0}}}};
