@@ -121,20 +121,17 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
   } else if (name == "csrd-consensus") {
     m.params.estimator = PoseEstimator::kConsensus;
     m.description = "csrd: consensus over all pairs + least-squares rigid refinement";
-  } else if (name == "csrd-rigid") {
+  } else if (name == "csrd-rigid" || name == "csrd-rigid-tree") {
     m.params.estimator = PoseEstimator::kRigidConsensus;
     // Chosen on the train split (Cam.Pos@1 over radii 0.7 ... 3 m; csrd2 crowd, 150 frames).
     m.params.consensus_radius_m = 2.5;
+    m.params.pose_tree = name == "csrd-rigid-tree";
     m.description =
-        "csrd: consensus over single pairs and two-pair rigid fits (rotation from positions) "
-        "+ least-squares refinement";
-  } else if (name == "csrd-rigid-tree") {
-    m.params.estimator = PoseEstimator::kRigidConsensus;
-    m.params.consensus_radius_m = 2.5;  // as csrd-rigid
-    m.params.pose_tree = true;
-    m.description =
-        "csrd: csrd-rigid over every view pair, poses chained along a maximum spanning tree of "
-        "the pairs' inlier scores (same as csrd-rigid for two views)";
+        m.params.pose_tree
+            ? "csrd: csrd-rigid over every view pair, poses chained along a maximum spanning tree "
+              "of the pairs' inlier scores (same as csrd-rigid for two views)"
+            : "csrd: consensus over single pairs and two-pair rigid fits (rotation from positions) "
+              "+ least-squares refinement";
   } else {
     std::string list;
     for (const auto& n : method_names()) list += (list.empty() ? "" : ", ") + n;
