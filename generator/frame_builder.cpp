@@ -164,7 +164,8 @@ std::vector<PlacedPerson> FrameBuilder::place_people(int frame, Rng& rng,
                        "frame " + std::to_string(frame) + ": could not place person " +
                            std::to_string(p.id) + " of " + std::to_string(total) +
                            " without overlapping others or props; lower the people counts, "
-                           "min_distance_m or the number of props, or enlarge the area");
+                           "min_distance_m or the number of props, or enlarge the area" +
+                           (c.crowd_radius_m > 0 ? " or people.crowd_radius_m" : ""));
     const Eigen::AngleAxisd yaw(deg_to_rad(p.yaw_deg), Vec3::UnitZ());
     p.world_from_body = Rigid3::Identity();
     p.world_from_body.linear() = yaw.toRotationMatrix();
