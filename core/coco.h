@@ -32,6 +32,12 @@ const std::array<std::string_view, kNumCocoJoints>& coco_joint_names();
 // COCO's skeleton edges, 1-based as in the COCO categories entry.
 const std::array<std::pair<int, int>, 19>& coco_skeleton_1based();
 
+// The same joint on the other side of the body (the nose maps to itself): COCO numbers
+// every left joint odd and its right partner one higher.
+constexpr int mirror_coco_joint(int joint) {
+  return joint == kNose ? kNose : (joint % 2 == 1 ? joint + 1 : joint - 1);
+}
+
 // COCO visibility flags.
 enum CocoVisibility : int { kOutsideImage = 0, kOccluded = 1, kVisible = 2 };
 

@@ -107,11 +107,6 @@ double joint_sigma_scale(const DetectorParams& p, int joint) {
   return p.sigma_scale_wrist_ankle;  // wrists, ankles
 }
 
-// The joint on the other side of the body (nose maps to itself).
-int mirror_joint(int joint) {
-  return joint == kNose ? kNose : (joint % 2 == 1 ? joint + 1 : joint - 1);
-}
-
 // OpenPifPaf's instance score: a weighted mean of the sorted joint confidences with the
 // three best joints weighted 3x, so a few confident joints carry a detection.
 double pifpaf_score(const std::array<DetectedKeypoint, kNumCocoJoints>& kps) {
@@ -411,7 +406,7 @@ FrameDetectionResult simulate_frame_detections(const FrameAnnotation& frame,
         // A fixed number of draws per joint keeps the stream aligned whatever happens.
         const double u_drop = rng.uniform(), u_conf = rng.uniform(), u_outlier = rng.uniform();
         const double nx = rng.normal(), ny = rng.normal();
-        const Keypoint& gt = a.keypoints[swap ? mirror_joint(j) : j];
+        const Keypoint& gt = a.keypoints[swap ? mirror_coco_joint(j) : j];
         if (gt.vis == kOutsideImage) continue;
         const bool visible = gt.vis == kVisible;
         if (u_drop < (visible ? p.visible_drop_prob : p.occluded_drop_prob)) continue;

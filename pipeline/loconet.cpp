@@ -1,12 +1,12 @@
 #include "pipeline/loconet.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <numeric>
 
+#include "core/coco.h"
 #include "core/error.h"
 #include "core/geometry.h"
 
@@ -34,24 +34,19 @@ VecX encode_keypoints(const Detection& detection, const AssumedPinhole& pinhole)
 }
 
 double ray_bearing_deg(const Eigen::Ref<const Eigen::VectorXd>& in) {
-  auto mean_u = [&](std::initializer_list<int> joints, double* u) {
-    double sum = 0;
-    int n = 0;
-    for (int j : joints)
-      if (in(2 * kNumCocoJoints + j) > 0.5) sum += in(2 * j), ++n;
-    if (n) *u = sum / n;
-    return n > 0;
-  };
-  double u = 0;  // 10 (u - cx) / fx
-  if (!mean_u({kLeftShoulder, kRightShoulder, kLeftHip, kRightHip}, &u))
-    mean_u({0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16}, &u);
+  auto present = [&](int j) { return in(2 * kNumCocoJoints + j) > 0.5; };
+  const bool torso =
+      present(kLeftShoulder) || present(kRightShoulder) || present(kLeftHip) || present(kRightHip);
+  double sum = 0;  // of 10 (u - cx) / fx
+  int n = 0;
+  for (int j = 0; j < kNumCocoJoints; ++j) {
+    const bool torso_joint =
+        j == kLeftShoulder || j == kRightShoulder || j == kLeftHip || j == kRightHip;
+    if (present(j) && (torso_joint || !torso)) sum += in(2 * j), ++n;
+  }
+  if (n == 0) return 0.0;
   // Image u grows to the right, the ego frame's y to the left.
-  return rad_to_deg(std::atan(-u / 10.0));
-}
-
-BevPoint to_ray_frame(const BevPoint& p, double bearing_deg) {
-  const double c = std::cos(deg_to_rad(bearing_deg)), s = std::sin(deg_to_rad(bearing_deg));
-  return {c * p.x + s * p.y, -s * p.x + c * p.y, wrap_deg(p.yaw_deg - bearing_deg)};
+  return rad_to_deg(std::atan(-sum / n / 10.0));
 }
 
 BevPoint from_ray_frame(const BevPoint& p, double bearing_deg) {
@@ -59,15 +54,15 @@ BevPoint from_ray_frame(const BevPoint& p, double bearing_deg) {
   return {c * p.x - s * p.y, s * p.x + c * p.y, wrap_deg(p.yaw_deg + bearing_deg)};
 }
 
+BevPoint to_ray_frame(const BevPoint& p, double bearing_deg) {
+  return from_ray_frame(p, -bearing_deg);
+}
+
 LocoNetSample mirrored(const LocoNetSample& sample) {
-  static constexpr std::array<int, kNumCocoJoints> kMirror = {
-      kNose,         kRightEye,   kLeftEye,   kRightEar,   kLeftEar,   kRightShoulder,
-      kLeftShoulder, kRightElbow, kLeftElbow, kRightWrist, kLeftWrist, kRightHip,
-      kLeftHip,      kRightKnee,  kLeftKnee,  kRightAnkle, kLeftAnkle};
   LocoNetSample m;
   m.input = VecX::Zero(kLocoNetInputs);
   for (int j = 0; j < kNumCocoJoints; ++j) {
-    const int k = kMirror[j];
+    const int k = mirror_coco_joint(j);
     m.input(2 * k) = -sample.input(2 * j);
     m.input(2 * k + 1) = sample.input(2 * j + 1);
     m.input(2 * kNumCocoJoints + k) = sample.input(2 * kNumCocoJoints + j);

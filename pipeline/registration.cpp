@@ -163,16 +163,6 @@ RelativePose two_point_pose(const BevPoint& a1, const BevPoint& a2, const BevPoi
 
 }  // namespace
 
-RelativePose compose(const RelativePose& a, const RelativePose& b) {
-  const BevPoint p = transform_point(a, {b.x, b.y, b.yaw_deg});
-  return {p.x, p.y, p.yaw_deg};
-}
-
-RelativePose inverse(const RelativePose& a) {
-  const double c = std::cos(deg_to_rad(a.yaw_deg)), s = std::sin(deg_to_rad(a.yaw_deg));
-  return {-(c * a.x + s * a.y), -(-s * a.x + c * a.y), wrap_deg(-a.yaw_deg)};
-}
-
 std::optional<RelativePose> consensus_pose(const std::vector<BevPoint>& ref,
                                            const std::vector<BevPoint>& unr, const MatX& sim,
                                            const RegistrationParams& prm, double* score_out) {

@@ -85,10 +85,6 @@ std::optional<RelativePose> consensus_pose(const std::vector<BevPoint>& ref,
                                            const RegistrationParams& params,
                                            double* score = nullptr);
 
-// a ∘ b: the pose of b's frame in the frame that a is expressed in; and the inverse.
-RelativePose compose(const RelativePose& a, const RelativePose& b);
-RelativePose inverse(const RelativePose& a);
-
 // Supplementary Algorithm 1 on one cluster: members as (view index, detection) with
 // the similarity callback; returns clusters with at most one member per view.
 std::vector<std::vector<std::pair<int, int>>> split_cluster(

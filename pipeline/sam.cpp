@@ -39,6 +39,16 @@ BevPoint transform_point(const RelativePose& t, const BevPoint& p) {
   return {t.x + c * p.x - s * p.y, t.y + s * p.x + c * p.y, wrap_deg(p.yaw_deg + t.yaw_deg)};
 }
 
+RelativePose compose(const RelativePose& a, const RelativePose& b) {
+  const BevPoint p = transform_point(a, {b.x, b.y, b.yaw_deg});
+  return {p.x, p.y, p.yaw_deg};
+}
+
+RelativePose inverse(const RelativePose& a) {
+  const double c = std::cos(deg_to_rad(a.yaw_deg)), s = std::sin(deg_to_rad(a.yaw_deg));
+  return {-(c * a.x + s * a.y), -(-s * a.x + c * a.y), wrap_deg(-a.yaw_deg)};
+}
+
 int select_candidate(const std::vector<RelativePose>& c, CameraSelection selection, Rng& rng) {
   if (c.empty()) return -1;
   if (selection == CameraSelection::kMax) return 0;

@@ -29,6 +29,9 @@ std::vector<CandidatePair> top_k_pairs(const MatX& similarity, int k);
 // δθ = yaw_ref − yaw_unr, δ = p_ref − R(δθ)·p_unr.
 RelativePose pose_from_pair(const BevPoint& ref, const BevPoint& unr);
 BevPoint transform_point(const RelativePose& pose, const BevPoint& p);
+// a ∘ b: the pose of b's frame in the frame that a is expressed in; and the inverse.
+RelativePose compose(const RelativePose& a, const RelativePose& b);
+RelativePose inverse(const RelativePose& a);
 
 enum class CameraSelection { kCentroid, kMax, kRandom };
 // Index into `candidates` (ordered by similarity, most similar first). Centroid: the
