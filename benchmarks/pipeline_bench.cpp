@@ -79,8 +79,8 @@ void BM_Similarity(benchmark::State& state) {
   size_t k = 0;
   for (auto _ : state) {
     const size_t f = k++ % d.inputs.size();
-    const FrameObservation obs = make_observation(
-        d.inputs[f].frame, d.features[f], d.bevsee.appearance, d.tuned.selfsup_weights, nullptr);
+    const FrameObservation obs =
+        make_observation(d.inputs[f].frame, d.features[f], d.bevsee.appearance, d.tuned, nullptr);
     benchmark::DoNotOptimize(obs.similarity.size());
   }
   frame_rates(state, k, 0);

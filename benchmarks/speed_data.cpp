@@ -88,8 +88,8 @@ SpeedData make_speed_data(const SpeedOptions& options) {
     for (const fs::path& p : in.images) images.push_back(read_bgr_image(p));
     d.images.push_back(std::move(images));
     d.features.push_back(extract_features(in, d.loconet));
-    d.observations.push_back(make_observation(in.frame, d.features.back(), d.bevsee.appearance,
-                                              d.tuned.selfsup_weights, nullptr));
+    d.observations.push_back(
+        make_observation(in.frame, d.features.back(), d.bevsee.appearance, d.tuned, nullptr));
     d.selfsup_frames.push_back(
         {d.features.back(), register_frame(d.observations.back(), d.bevsee.params)});
   }

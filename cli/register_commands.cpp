@@ -43,6 +43,9 @@ void add_register(CLI::App& app) {
       for (const auto& n : method_names()) {
         TunedParams t;
         t.selfsup_weights = VecX::Ones(kAppearanceDims);
+        t.reid_metric.projection = MatX::Identity(kAppearanceDims, 1);  // any: only the text
+        t.reid_metric.part_mean = VecX::Zero(kAppearanceDims);
+        t.reid_metric.weights = VecX::Ones(1);
         std::cout << n << "\t" << method_spec(n, t).description << "\n";
       }
       return;

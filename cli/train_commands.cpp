@@ -11,6 +11,7 @@
 #include "core/detections.h"
 #include "core/error.h"
 #include "core/geometry.h"
+#include "pipeline/appearance_metric.h"
 #include "pipeline/loconet.h"
 #include "pipeline/pipeline.h"
 #include "pipeline/self_supervision.h"
@@ -120,19 +121,22 @@ void add_train(CLI::App& app) {
 struct TuneArgs {
   std::string dataset, detections, loconet, out;
   bool selfsup = true;
+  bool reid = true;
 };
 
 void add_tune(CLI::App& app) {
   auto a = std::make_shared<TuneArgs>();
   CLI::App* cmd =
       app.add_subcommand("tune",
-                         "Choose registration thresholds and train the self-supervised appearance "
-                         "weights on the train split");
+                         "Choose registration thresholds, train the self-supervised appearance "
+                         "weights and fit the re-id metric on the train split");
   cmd->add_option("--dataset", a->dataset, "Dataset folder")->required();
   cmd->add_option("--detections", a->detections, "Detections (sidecar beside)")->required();
   cmd->add_option("--loconet", a->loconet, "LocoNet weights (default: the preset's)");
   cmd->add_option("--out", a->out, "Output (default assets/models/registration_<preset>.json)");
   cmd->add_flag("--selfsup,!--no-selfsup", a->selfsup, "Train the self-supervised weights");
+  cmd->add_flag("--reid,!--no-reid", a->reid,
+                "Fit the re-id metric (supervised by the train split's id sidecar)");
   cmd->callback([a] {
     const DatasetManifest manifest = read_dataset_manifest(a->dataset);
     const std::string preset = manifest.preset.empty() ? "csrd2" : manifest.preset;
@@ -145,10 +149,16 @@ void add_tune(CLI::App& app) {
     if (frames.empty()) throw InputError(a->dataset, "split", "no train frames with detections");
     std::vector<std::vector<ViewFeatures>> features;
     for (const auto& f : frames) features.push_back(extract_features(f, loconet));
-    auto score = [&](const MethodSpec& m, const VecX& w, std::vector<FrameRegistration>* regs) {
+    // models[f]: the appearance models frame f is scored with (one per frame, so the
+    // re-id metric can be cross-fitted: each frame sees a metric fitted without it).
+    using FrameModels = std::vector<const TunedParams*>;
+    auto same_for_all = [&](const TunedParams& t) { return FrameModels(frames.size(), &t); };
+    auto score = [&](const MethodSpec& m, const FrameModels& models,
+                     std::vector<FrameRegistration>* regs) {
       Predictions p;
       for (size_t f = 0; f < frames.size(); ++f) {
-        const auto obs = make_observation(frames[f].frame, features[f], m.appearance, w, nullptr);
+        const auto obs =
+            make_observation(frames[f].frame, features[f], m.appearance, *models[f], nullptr);
         FrameRegistration r = register_frame(obs, m.params);
         p.frames.push_back(to_frame_prediction(frames[f].frame, features[f], r));
         if (regs) regs->push_back(std::move(r));
@@ -156,7 +166,7 @@ void add_tune(CLI::App& app) {
       return association_score(p, ids).f1;
     };
     TunedParams tuned;
-    auto grid = [&](AppearanceMode mode, const VecX& w) {
+    auto grid = [&](AppearanceMode mode, const FrameModels& models) {
       double best = -1;
       TunedParams out = tuned;
       for (double angle : {30.0, 60.0, 90.0, 180.0})
@@ -166,7 +176,7 @@ void add_tune(CLI::App& app) {
           t.max_angle_deg = angle;
           MethodSpec m = method_spec("bevsee-noselfsup", t);
           m.appearance = mode;
-          const double f1 = score(m, w, nullptr);
+          const double f1 = score(m, models, nullptr);
           if (f1 > best + 1e-12)
             best = f1, out.min_similarity = t.min_similarity, out.max_angle_deg = angle;
         }
@@ -175,7 +185,8 @@ void add_tune(CLI::App& app) {
       return std::make_pair(out, best);
     };
     std::cerr << "csrd tune: " << frames.size() << " train frames; histogram similarity\n";
-    auto [base, base_f1] = grid(AppearanceMode::kHistogram, VecX());
+    const TunedParams no_models;
+    auto [base, base_f1] = grid(AppearanceMode::kHistogram, same_for_all(no_models));
     tuned = base;
     Json prov;
     prov["dataset"] = manifest.dataset_id;
@@ -185,18 +196,104 @@ void add_tune(CLI::App& app) {
     prov["histogram_train_f1"] = base_f1;
     if (a->selfsup) {
       std::vector<FrameRegistration> regs;
-      score(method_spec("bevsee-noselfsup", tuned), VecX(), &regs);
+      score(method_spec("bevsee-noselfsup", tuned), same_for_all(tuned), &regs);
       std::vector<SelfSupervisionFrame> ss;
       for (size_t f = 0; f < frames.size(); ++f) ss.push_back({features[f], regs[f]});
       double loss = 0;
       const VecX w = train_selfsup_weights(ss, {}, &loss);
       std::cerr << "  self-supervised weights: pseudo-similarity L2 loss " << loss << "\n";
-      auto [ssp, ss_f1] = grid(AppearanceMode::kSelfSupervised, w);
+      TunedParams models;
+      models.selfsup_weights = w;
+      auto [ssp, ss_f1] = grid(AppearanceMode::kSelfSupervised, same_for_all(models));
       tuned.selfsup_min_similarity = ssp.min_similarity;
       tuned.selfsup_max_angle_deg = ssp.max_angle_deg;
       tuned.selfsup_weights = w;
       prov["selfsup_train_f1"] = ss_f1;
       prov["selfsup_loss"] = loss;
+    }
+    if (a->reid) {
+      // Supervised by the sidecar's identities of the train split, as a re-id network is
+      // by its training set's; the methods see only the fitted metric.
+      std::vector<LabelledFrame> labelled;
+      std::vector<size_t> labelled_frame;  // index into frames
+      for (size_t f = 0; f < frames.size(); ++f) {
+        const FrameDetectionIds* fid = ids.find_frame(frames[f].frame);
+        if (!fid)
+          throw InputError("id sidecar", "frame " + std::to_string(frames[f].frame),
+                           "frame missing");
+        LabelledFrame lf;
+        for (const ViewFeatures& v : features[f]) {
+          if (v.appearance.empty()) continue;
+          LabelledView lv;
+          lv.features = v.appearance;
+          for (size_t i = 0; i < v.appearance.size(); ++i)
+            lv.ids.push_back(fid->id_of(v.view, static_cast<int>(i)));
+          lf.push_back(std::move(lv));
+        }
+        if (lf.size() >= 2) labelled.push_back(std::move(lf)), labelled_frame.push_back(f);
+      }
+      // Thresholds are chosen with out-of-fold similarities (5 folds by frame index), as
+      // the metric fitted on all train frames would look better on them than on test.
+      constexpr int kFolds = 5;
+      std::vector<TunedParams> fold_models(kFolds);
+      for (int k = 0; k < kFolds; ++k) {
+        std::vector<LabelledFrame> others;
+        for (size_t f = 0; f < labelled.size(); ++f)
+          if (static_cast<int>(labelled_frame[f] % kFolds) != k) others.push_back(labelled[f]);
+        fold_models[k].reid_metric = fit_appearance_metric(others, {});
+      }
+      FrameModels out_of_fold(frames.size());
+      for (size_t f = 0; f < frames.size(); ++f) out_of_fold[f] = &fold_models[f % kFolds];
+      AppearanceMetricReport rep;
+      TunedParams models;
+      models.reid_metric = fit_appearance_metric(labelled, {}, &rep);
+      std::cerr << "  re-id metric (XQDA): " << rep.train_frames << " frames, "
+                << rep.positive_pairs << " same / " << rep.negative_pairs
+                << " different pairs; chose " << rep.chosen_dims << " dims, ridge "
+                << rep.chosen_ridge << " on the last 20% of the frames: rank-1 "
+                << rep.validation_rank1 << " (histogram " << rep.validation_rank1_histogram
+                << "), AUC " << rep.validation_auc << " (histogram " << rep.validation_auc_histogram
+                << ")\n";
+      // A frame without two views with appearance needs no metric; any fold's will do.
+      auto [rp, reid_f1] = grid(AppearanceMode::kLearnedMetric, out_of_fold);
+      tuned.reid_min_similarity = rp.min_similarity;
+      tuned.reid_max_angle_deg = rp.max_angle_deg;
+      tuned.reid_metric = models.reid_metric;
+      // csrd-reid's own gates, on the same out-of-fold similarities (the angle gate is
+      // the one just chosen).
+      double rigid_f1 = -1;
+      {
+        double& best = rigid_f1;
+        for (double gate : {0.0, 0.05, 0.1, 0.2, 0.3})
+          for (int k = 0; k <= 12; ++k) {
+            TunedParams t = tuned;
+            t.reid_rigid_min_similarity = 0.05 * k;
+            t.reid_rigid_consensus_min_similarity = gate;
+            const double f1 = score(method_spec("csrd-reid", t), out_of_fold, nullptr);
+            if (f1 > best + 1e-12)
+              best = f1, tuned.reid_rigid_min_similarity = t.reid_rigid_min_similarity,
+              tuned.reid_rigid_consensus_min_similarity = gate;
+          }
+        std::cerr << "  csrd-reid: best train F1 " << best << " at min_similarity "
+                  << tuned.reid_rigid_min_similarity << ", consensus gate "
+                  << tuned.reid_rigid_consensus_min_similarity << "\n";
+      }
+      Json r;
+      r["method"] = "XQDA over the HSV part histograms, supervised by the train split's ids";
+      r["train_frames"] = rep.train_frames;
+      r["positive_pairs"] = rep.positive_pairs;
+      r["negative_pairs"] = rep.negative_pairs;
+      r["selection"] = "subspace dims x ridge by rank-1 on the last 20% of the train frames";
+      r["chosen_dims"] = rep.chosen_dims;
+      r["chosen_ridge"] = rep.chosen_ridge;
+      r["validation_rank1"] = round_to(rep.validation_rank1, 1e-4);
+      r["validation_rank1_histogram"] = round_to(rep.validation_rank1_histogram, 1e-4);
+      r["validation_auc"] = round_to(rep.validation_auc, 1e-4);
+      r["validation_auc_histogram"] = round_to(rep.validation_auc_histogram, 1e-4);
+      r["threshold_selection"] = "out-of-fold similarities, 5 folds by frame index";
+      r["train_f1_out_of_fold"] = reid_f1;
+      r["rigid_train_f1_out_of_fold"] = rigid_f1;
+      prov["reid"] = r;
     }
     const std::filesystem::path out =
         a->out.empty() ? default_tuned_params_path(preset) : std::filesystem::path(a->out);

@@ -36,6 +36,17 @@ TunedParams read_tuned_params(const std::filesystem::path& path) {
       if (t.selfsup_weights(k) < 0) w.at(static_cast<size_t>(k)).fail("weights must be >= 0");
     }
   }
+  if (v.has("reid")) {
+    const JsonView r = v.at("reid");
+    t.reid_min_similarity = r.at("min_similarity").as_number();
+    t.reid_max_angle_deg = r.at("max_angle_deg").as_number();
+    t.reid_rigid_min_similarity = r.has("rigid_min_similarity")
+                                      ? r.at("rigid_min_similarity").as_number()
+                                      : t.reid_min_similarity;
+    if (r.has("rigid_consensus_min_similarity"))
+      t.reid_rigid_consensus_min_similarity = r.at("rigid_consensus_min_similarity").as_number();
+    t.reid_metric = AppearanceMetric::from_json(r.at("metric"));
+  }
   return t;
 }
 
@@ -53,6 +64,15 @@ void write_tuned_params(const std::filesystem::path& path, const TunedParams& t,
     for (int k = 0; k < t.selfsup_weights.size(); ++k)
       w.push_back(round_to(t.selfsup_weights(k), 1e-6));
     j["selfsup_weights"] = w;
+  }
+  if (!t.reid_metric.empty()) {
+    Json r;
+    r["min_similarity"] = t.reid_min_similarity;
+    r["max_angle_deg"] = t.reid_max_angle_deg;
+    r["rigid_min_similarity"] = t.reid_rigid_min_similarity;
+    r["rigid_consensus_min_similarity"] = t.reid_rigid_consensus_min_similarity;
+    r["metric"] = t.reid_metric.to_json();
+    j["reid"] = r;
   }
   j["provenance"] = provenance;
   write_json_atomic(path, j);
@@ -72,8 +92,9 @@ std::string model_preset(const std::string& dataset_preset) {
 
 const std::vector<std::string>& method_names() {
   static const std::vector<std::string> names = {
-      "bevsee",           "bevsee-max", "bevsee-random",  "bevsee-pairwise", "bevsee-noconstraints",
-      "bevsee-noselfsup", "oracle-ids", "csrd-consensus", "csrd-rigid",      "csrd-rigid-tree"};
+      "bevsee",           "bevsee-max",  "bevsee-random", "bevsee-pairwise", "bevsee-noconstraints",
+      "bevsee-noselfsup", "bevsee-reid", "oracle-ids",    "csrd-consensus",  "csrd-rigid",
+      "csrd-rigid-tree",  "csrd-reid"};
   return names;
 }
 
@@ -112,6 +133,13 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
     m.params.min_similarity = tuned.min_similarity;
     m.params.max_angle_deg = tuned.max_angle_deg;
     m.description = "association baseline: untrained HSV histogram similarity";
+  } else if (name == "bevsee-reid") {
+    m.appearance = AppearanceMode::kLearnedMetric;
+    m.params.min_similarity = tuned.reid_min_similarity;
+    m.params.max_angle_deg = tuned.reid_max_angle_deg;
+    m.description =
+        "paper method with a re-id metric learned on the train split (XQDA over the histograms) "
+        "in place of self-supervision, as the paper's re-id network is supervised";
   } else if (name == "oracle-ids") {
     m.appearance = AppearanceMode::kOracleIds;
     m.params.min_similarity = 0.5;
@@ -121,23 +149,35 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
   } else if (name == "csrd-consensus") {
     m.params.estimator = PoseEstimator::kConsensus;
     m.description = "csrd: consensus over all pairs + least-squares rigid refinement";
-  } else if (name == "csrd-rigid" || name == "csrd-rigid-tree") {
+  } else if (name == "csrd-rigid" || name == "csrd-rigid-tree" || name == "csrd-reid") {
     m.params.estimator = PoseEstimator::kRigidConsensus;
     // Chosen on the train split (Cam.Pos@1 over radii 0.7 ... 3 m; csrd2 crowd, 150 frames).
     m.params.consensus_radius_m = 2.5;
-    m.params.pose_tree = name == "csrd-rigid-tree";
+    m.params.pose_tree = name != "csrd-rigid";
     m.description =
         m.params.pose_tree
             ? "csrd: csrd-rigid over every view pair, poses chained along a maximum spanning tree "
               "of the pairs' inlier scores (same as csrd-rigid for two views)"
             : "csrd: consensus over single pairs and two-pair rigid fits (rotation from positions) "
               "+ least-squares refinement";
+    if (name == "csrd-reid") {
+      m.appearance = AppearanceMode::kLearnedMetric;
+      m.params.min_similarity = tuned.reid_rigid_min_similarity;
+      m.params.consensus_min_similarity = tuned.reid_rigid_consensus_min_similarity;
+      m.params.max_angle_deg = tuned.reid_max_angle_deg;
+      m.description = "csrd: csrd-rigid-tree with the re-id metric learned on the train split";
+    }
   } else {
     std::string list;
     for (const auto& n : method_names()) list += (list.empty() ? "" : ", ") + n;
     throw InputError("command line", "--method",
                      "unknown method '" + name + "' (known: " + list + ")");
   }
+  if (m.appearance == AppearanceMode::kLearnedMetric && tuned.reid_metric.empty())
+    throw InputError("command line", "--method",
+                     name +
+                         " needs the learned re-id metric (csrd tune --reid writes it into the "
+                         "registration parameters)");
   return m;
 }
 
@@ -167,8 +207,13 @@ std::vector<ViewFeatures> extract_features(const FrameInputs& in, const LocoNet&
 }
 
 FrameObservation make_observation(int frame, const std::vector<ViewFeatures>& views,
-                                  AppearanceMode mode, const VecX& selfsup_weights,
+                                  AppearanceMode mode, const TunedParams& tuned,
                                   const FrameDetectionIds* oracle_ids) {
+  CSRD_CHECK(mode != AppearanceMode::kLearnedMetric || !tuned.reid_metric.empty(),
+             "kLearnedMetric needs a metric");
+  CSRD_CHECK(
+      mode != AppearanceMode::kSelfSupervised || tuned.selfsup_weights.size() == kAppearanceDims,
+      "kSelfSupervised needs weights");
   FrameObservation obs;
   obs.frame = frame;
   // The reference view is view 1 when present, else the lowest-numbered view.
@@ -177,23 +222,39 @@ FrameObservation make_observation(int frame, const std::vector<ViewFeatures>& vi
   std::stable_sort(order.begin(), order.end(),
                    [](const ViewFeatures* a, const ViewFeatures* b) { return a->view < b->view; });
   for (const auto* v : order) obs.views.push_back({v->view, v->points});
+  // The learned metric compares embeddings, computed once per detection.
+  std::vector<std::vector<VecX>> embedded(order.size());
+  if (mode == AppearanceMode::kLearnedMetric)
+    for (size_t v = 0; v < order.size(); ++v)
+      for (const VecX& f : order[v]->appearance) embedded[v].push_back(tuned.reid_metric.embed(f));
   for (size_t a = 0; a < order.size(); ++a)
     for (size_t b = a + 1; b < order.size(); ++b) {
       const int na = static_cast<int>(order[a]->points.size());
       const int nb = static_cast<int>(order[b]->points.size());
       MatX s = MatX::Constant(na, nb, 0.5);  // no appearance: every pair equally similar
+      const bool have_appearance = !order[a]->appearance.empty() && !order[b]->appearance.empty();
       for (int i = 0; i < na; ++i)
         for (int j = 0; j < nb; ++j) {
-          if (mode == AppearanceMode::kOracleIds) {
-            const int ia = oracle_ids->id_of(order[a]->view, i);
-            const int ib = oracle_ids->id_of(order[b]->view, j);
-            s(i, j) = (ia != 0 && ia == ib) ? 1.0 : 0.0;
-          } else if (mode != AppearanceMode::kNone && !order[a]->appearance.empty() &&
-                     !order[b]->appearance.empty()) {
-            s(i, j) = mode == AppearanceMode::kSelfSupervised
-                          ? weighted_appearance_similarity(order[a]->appearance[i],
-                                                           order[b]->appearance[j], selfsup_weights)
-                          : appearance_similarity(order[a]->appearance[i], order[b]->appearance[j]);
+          const VecX* fa = have_appearance ? &order[a]->appearance[i] : nullptr;
+          const VecX* fb = have_appearance ? &order[b]->appearance[j] : nullptr;
+          switch (mode) {
+            case AppearanceMode::kOracleIds: {
+              const int ia = oracle_ids->id_of(order[a]->view, i);
+              const int ib = oracle_ids->id_of(order[b]->view, j);
+              s(i, j) = (ia != 0 && ia == ib) ? 1.0 : 0.0;
+              break;
+            }
+            case AppearanceMode::kHistogram:
+              if (fa) s(i, j) = appearance_similarity(*fa, *fb);
+              break;
+            case AppearanceMode::kSelfSupervised:
+              if (fa) s(i, j) = weighted_appearance_similarity(*fa, *fb, tuned.selfsup_weights);
+              break;
+            case AppearanceMode::kLearnedMetric:
+              if (fa) s(i, j) = tuned.reid_metric.similarity(embedded[a][i], embedded[b][j]);
+              break;
+            case AppearanceMode::kNone:
+              break;
           }
         }
       obs.similarity[{static_cast<int>(a), static_cast<int>(b)}] = std::move(s);
@@ -287,7 +348,7 @@ std::vector<Predictions> run_methods(const std::vector<MethodSpec>& methods,
       if (oracle && !ids)
         throw InputError("id sidecar", "frame " + std::to_string(in.frame), "frame missing");
       const FrameObservation obs =
-          make_observation(in.frame, views, methods[m].appearance, tuned.selfsup_weights, ids);
+          make_observation(in.frame, views, methods[m].appearance, tuned, ids);
       out[m].frames[f] =
           to_frame_prediction(in.frame, views, register_frame(obs, methods[m].params));
     }

@@ -13,12 +13,14 @@
 #include "core/detections.h"
 #include "core/predictions.h"
 #include "pipeline/appearance.h"
+#include "pipeline/appearance_metric.h"
 #include "pipeline/loconet.h"
 #include "pipeline/registration.h"
 
 namespace csrd {
 
-enum class AppearanceMode { kHistogram, kSelfSupervised, kNone, kOracleIds };
+// kLearnedMetric: the re-id metric fitted on the train split (appearance_metric.h).
+enum class AppearanceMode { kHistogram, kSelfSupervised, kLearnedMetric, kNone, kOracleIds };
 
 struct MethodSpec {
   std::string name;
@@ -37,6 +39,12 @@ struct TunedParams {
   double selfsup_max_angle_deg = 180.0;
   double consensus_min_similarity = 0.0;
   VecX selfsup_weights;  // per-bin weights of the self-supervised metric; empty = none
+  // ... and with the learned re-id metric (bevsee-reid, csrd-reid); empty metric = none.
+  double reid_min_similarity = 0.5;
+  double reid_max_angle_deg = 180.0;
+  double reid_rigid_min_similarity = 0.5;            // csrd-reid's matching gate ...
+  double reid_rigid_consensus_min_similarity = 0.0;  // ... and its hypothesis/inlier gate
+  AppearanceMetric reid_metric;
 };
 TunedParams read_tuned_params(const std::filesystem::path& path);
 void write_tuned_params(const std::filesystem::path& path, const TunedParams& tuned,
@@ -69,8 +77,10 @@ struct ViewFeatures {
 };
 std::vector<ViewFeatures> extract_features(const FrameInputs& in, const LocoNet& loconet);
 
+// The similarity matrices of `mode`; `tuned` supplies the self-supervised weights or the
+// learned metric.
 FrameObservation make_observation(int frame, const std::vector<ViewFeatures>& views,
-                                  AppearanceMode mode, const VecX& selfsup_weights,
+                                  AppearanceMode mode, const TunedParams& tuned,
                                   const FrameDetectionIds* oracle_ids);
 
 FramePrediction to_frame_prediction(int frame, const std::vector<ViewFeatures>& views,

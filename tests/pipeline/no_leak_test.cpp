@@ -119,6 +119,13 @@ Fixture make_fixture() {
   TunedParams t;
   t.min_similarity = 0.3;
   t.selfsup_weights = VecX::LinSpaced(kAppearanceDims, 0.5, 1.5);
+  // Any fixed metric will do: the test is about what the methods read, not its quality.
+  t.reid_metric.part_mean = VecX::Constant(kAppearanceDims, 0.1);
+  t.reid_metric.projection = MatX::Identity(kAppearanceDims, 8);
+  t.reid_metric.weights = VecX::LinSpaced(8, 1.0, 8.0);
+  t.reid_metric.bias = 1.0;
+  t.reid_metric.scale = 2.0;
+  t.reid_min_similarity = 0.2;
   write_tuned_params(f.root / "params.json", t, Json::object());
   return f;
 }
