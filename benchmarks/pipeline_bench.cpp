@@ -87,6 +87,28 @@ void BM_Similarity(benchmark::State& state) {
 }
 BENCHMARK(BM_Similarity)->Name("pipeline/similarity")->Unit(benchmark::kMicrosecond)->UseRealTime();
 
+// The same matrices with the learned re-id metric (embedding every detection, then the
+// diagonal distance and the logistic map per pair).
+void BM_ReidSimilarity(benchmark::State& state) {
+  const SpeedData& d = speed_data();
+  if (d.tuned.reid_metric.empty()) {
+    state.SkipWithError("the shipped registration parameters have no re-id metric");
+    return;
+  }
+  size_t k = 0;
+  for (auto _ : state) {
+    const size_t f = k++ % d.inputs.size();
+    const FrameObservation obs = make_observation(d.inputs[f].frame, d.features[f],
+                                                  AppearanceMode::kLearnedMetric, d.tuned, nullptr);
+    benchmark::DoNotOptimize(obs.similarity.size());
+  }
+  frame_rates(state, k, 0);
+}
+BENCHMARK(BM_ReidSimilarity)
+    ->Name("pipeline/reid_similarity")
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
+
 // SAM: top-k pairs, one pose candidate per pair and the centroid selection, for every
 // non-reference view of a frame against the reference view.
 void BM_Sam(benchmark::State& state) {
@@ -159,6 +181,29 @@ void BM_BevseeFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_BevseeFrame)
     ->Name("pipeline/bevsee_frame")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// csrd-reid, the best bundled method, the same way.
+void BM_CsrdReidFrame(benchmark::State& state) {
+  const SpeedData& d = speed_data();
+  if (d.tuned.reid_metric.empty()) {
+    state.SkipWithError("the shipped registration parameters have no re-id metric");
+    return;
+  }
+  const MethodSpec method = method_spec("csrd-reid", d.tuned);
+  size_t k = 0, dets = 0;
+  for (auto _ : state) {
+    const FrameInputs& in = d.inputs[k++ % d.inputs.size()];
+    const Predictions p =
+        run_method(method, {in}, d.loconet, d.manifest.dataset_id, d.tuned, nullptr);
+    benchmark::DoNotOptimize(p.frames.data());
+    dets += detection_count(in);
+  }
+  frame_rates(state, k, dets);
+}
+BENCHMARK(BM_CsrdReidFrame)
+    ->Name("pipeline/csrd_reid_frame")
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

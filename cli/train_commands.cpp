@@ -274,9 +274,17 @@ void add_tune(CLI::App& app) {
               best = f1, tuned.reid_rigid_min_similarity = t.reid_rigid_min_similarity,
               tuned.reid_rigid_consensus_min_similarity = gate;
           }
+        // Then the matching order, with the gates fixed (the poses do not depend on it).
+        for (double weight : {0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0}) {
+          TunedParams t = tuned;
+          t.reid_rigid_match_similarity_weight_m = weight;
+          const double f1 = score(method_spec("csrd-reid", t), out_of_fold, nullptr);
+          if (f1 > best + 1e-12) best = f1, tuned.reid_rigid_match_similarity_weight_m = weight;
+        }
         std::cerr << "  csrd-reid: best train F1 " << best << " at min_similarity "
                   << tuned.reid_rigid_min_similarity << ", consensus gate "
-                  << tuned.reid_rigid_consensus_min_similarity << "\n";
+                  << tuned.reid_rigid_consensus_min_similarity << ", matching weight "
+                  << tuned.reid_rigid_match_similarity_weight_m << " m\n";
       }
       Json r;
       r["method"] = "XQDA over the HSV part histograms, supervised by the train split's ids";

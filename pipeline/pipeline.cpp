@@ -45,6 +45,8 @@ TunedParams read_tuned_params(const std::filesystem::path& path) {
                                       : t.reid_min_similarity;
     if (r.has("rigid_consensus_min_similarity"))
       t.reid_rigid_consensus_min_similarity = r.at("rigid_consensus_min_similarity").as_number();
+    if (r.has("rigid_match_similarity_weight_m"))
+      t.reid_rigid_match_similarity_weight_m = r.at("rigid_match_similarity_weight_m").as_number();
     t.reid_metric = AppearanceMetric::from_json(r.at("metric"));
   }
   return t;
@@ -71,6 +73,7 @@ void write_tuned_params(const std::filesystem::path& path, const TunedParams& t,
     r["max_angle_deg"] = t.reid_max_angle_deg;
     r["rigid_min_similarity"] = t.reid_rigid_min_similarity;
     r["rigid_consensus_min_similarity"] = t.reid_rigid_consensus_min_similarity;
+    r["rigid_match_similarity_weight_m"] = t.reid_rigid_match_similarity_weight_m;
     r["metric"] = t.reid_metric.to_json();
     j["reid"] = r;
   }
@@ -165,7 +168,10 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
       m.params.min_similarity = tuned.reid_rigid_min_similarity;
       m.params.consensus_min_similarity = tuned.reid_rigid_consensus_min_similarity;
       m.params.max_angle_deg = tuned.reid_max_angle_deg;
-      m.description = "csrd: csrd-rigid-tree with the re-id metric learned on the train split";
+      m.params.match_similarity_weight_m = tuned.reid_rigid_match_similarity_weight_m;
+      m.description =
+          "csrd: csrd-rigid-tree with the re-id metric learned on the train split; two-view "
+          "matching ordered by distance minus a tuned weight times the similarity";
     }
   } else {
     std::string list;

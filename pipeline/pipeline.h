@@ -42,8 +42,9 @@ struct TunedParams {
   // ... and with the learned re-id metric (bevsee-reid, csrd-reid); empty metric = none.
   double reid_min_similarity = 0.5;
   double reid_max_angle_deg = 180.0;
-  double reid_rigid_min_similarity = 0.5;            // csrd-reid's matching gate ...
-  double reid_rigid_consensus_min_similarity = 0.0;  // ... and its hypothesis/inlier gate
+  double reid_rigid_min_similarity = 0.5;             // csrd-reid's matching gate ...
+  double reid_rigid_consensus_min_similarity = 0.0;   // ... its hypothesis/inlier gate
+  double reid_rigid_match_similarity_weight_m = 0.0;  // ... and its matching order
   AppearanceMetric reid_metric;
 };
 TunedParams read_tuned_params(const std::filesystem::path& path);

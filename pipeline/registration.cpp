@@ -342,7 +342,8 @@ FrameRegistration register_frame(const FrameObservation& obs, const Registration
           obs.sim(nodes[a].view_index, nodes[a].detection, nodes[b].view_index, nodes[b].detection);
       double d;
       if (gates_pass(nodes[a], nodes[b], s, prm, &d))
-        edges.push_back({static_cast<int>(a), static_cast<int>(b), d});
+        edges.push_back(
+            {static_cast<int>(a), static_cast<int>(b), d - prm.match_similarity_weight_m * s});
     }
   std::vector<std::vector<int>> clusters;
   const bool star = nv == 2 || prm.matching == MultiViewMatching::kPairwise;

@@ -62,6 +62,9 @@ struct RegistrationParams {
   double rigid_distance_tolerance_m = 1.0;
   double rigid_min_separation_m = 1.0;
   double rigid_angle_deg = 90.0;
+  // Two-view matching order: ascending distance minus this many meters per unit of
+  // similarity (0 = by distance alone, as the paper).
+  double match_similarity_weight_m = 0.0;
 };
 
 struct RegisteredSubject {

@@ -191,6 +191,37 @@ TEST(Registration, PoseTreeChainsViewsThatMissTheReference) {
   EXPECT_GT(std::hypot(star.cameras.at(3).x - truth3.x, star.cameras.at(3).y - truth3.y), 1.0);
 }
 
+// Two people 0.6 m apart, each seen 0.45 m off in the second view towards the other: by
+// distance alone the greedy matching swaps them; weighting the (correct) appearance
+// similarity in the order un-swaps them. A third, very similar person far away fixes
+// the camera (SAM top-1: the identity pose).
+TEST(Registration, MatchingOrderCanWeighTheSimilarity) {
+  FrameObservation obs;
+  obs.views = {{1, {{5.0, 0.0, 0.0}, {5.0, 0.6, 0.0}, {10.0, 5.0, 30.0}}},
+               {2, {{5.0, 0.45, 0.0}, {5.0, 0.15, 0.0}, {10.0, 5.0, 30.0}}}};
+  MatX sim(3, 3);
+  sim << 0.9, 0.1, 0.1,  //
+      0.1, 0.9, 0.1,     //
+      0.1, 0.1, 0.99;
+  obs.similarity[{0, 1}] = sim;
+  RegistrationParams p;
+  p.min_similarity = 0.0;
+  p.top_k = 1;
+  auto matched_pairs = [&](double weight) {
+    p.match_similarity_weight_m = weight;
+    const FrameRegistration r = register_frame(obs, p);
+    EXPECT_NEAR(r.cameras.at(2).x, 0.0, 1e-12);
+    EXPECT_NEAR(r.cameras.at(2).yaw_deg, 0.0, 1e-12);
+    std::set<std::pair<int, int>> out;
+    for (const auto& s : r.subjects)
+      if (s.members.size() == 2) out.insert({s.members[0].index, s.members[1].index});
+    return out;
+  };
+  using Pairs = std::set<std::pair<int, int>>;
+  EXPECT_EQ(matched_pairs(0.0), (Pairs{{0, 1}, {1, 0}, {2, 2}}));
+  EXPECT_EQ(matched_pairs(1.0), (Pairs{{0, 0}, {1, 1}, {2, 2}}));
+}
+
 TEST(Registration, SplitClusterLeavesOneMemberPerView) {
   FrameObservation obs;
   obs.views = {{1, {{0, 0, 0}, {0, 0, 0}}}, {2, {{0, 0, 0}, {0, 0, 0}}}, {3, {{0, 0, 0}}}};
