@@ -18,6 +18,8 @@ TunedParams read_tuned_params(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path)) return t;
   const Json j = read_json_file(path);
   const JsonView v(j, path.string());
+  if (v.at("format").as_string() != "csrd-registration-params 1")
+    v.at("format").fail("expected \"csrd-registration-params 1\"");
   t.min_similarity = v.at("min_similarity").as_number();
   t.max_angle_deg = v.at("max_angle_deg").as_number();
   if (v.has("selfsup_min_similarity")) {

@@ -113,6 +113,8 @@ void run_parser(const std::string& kind, const fs::path& path) {
     read_leaderboard(path);
   } else if (kind == "detections_import") {
     import_detections(path, tiny().annotations);
+  } else if (kind == "registration_params") {
+    read_tuned_params(path);
   } else if (kind == "gltf") {
     HumanModel::load_gltf(path);
   } else if (kind == "image") {
@@ -182,6 +184,9 @@ TEST(BadInputCorpus, TheValidBaseFilesAreAccepted) {
   EXPECT_NO_THROW(read_detections(kCorpus / "valid" / "detections.jsonl"));
   EXPECT_NO_THROW(read_frame_annotation(kCorpus / "valid" / "frame_annotation.json"));
   EXPECT_NO_THROW(run_parser("image", kCorpus / "valid" / "image_64x48.png"));
+  const TunedParams t = read_tuned_params(kCorpus / "valid" / "registration_params.json");
+  EXPECT_EQ(t.reid_metric.dims(), 2);
+  EXPECT_EQ(t.reid_rigid_match_similarity_weight_m, 8.0);
 }
 
 // Huge inputs, made sparse at test time (no disk use): refused by size before reading.

@@ -298,6 +298,33 @@ w("image/transposed_48x64.png", png(48, 64), "image", "image is 48x64 px", "")
 w("image/truncated.png", png(64, 48)[:60], "image", "cannot read image", "")
 w("image/not_an_image.png", "hello\n", "image", "cannot read image", "")
 
+# ---- registration parameters (csrd register --params, written by csrd tune) -------
+D = 4 * (12 * 3 + 6)  # kAppearanceDims
+good_rp = {"format": "csrd-registration-params 1", "min_similarity": 0.6, "max_angle_deg": 60.0,
+           "selfsup_min_similarity": 0.05, "selfsup_max_angle_deg": 60.0, "consensus_min_similarity": 0.0,
+           "selfsup_weights": [1.0] * D,
+           "reid": {"min_similarity": 0.3, "max_angle_deg": 60.0, "rigid_min_similarity": 0.05,
+                    "rigid_consensus_min_similarity": 0.1, "rigid_match_similarity_weight_m": 8.0,
+                    "metric": {"method": "xqda", "feature_dims": D, "subspace_dims": 2, "bias": 2.0, "scale": 0.1,
+                               "part_mean": [0.1] * D, "weights": [1.0, 0.5],
+                               "projection": [[0.01, -0.02]] * D}}}
+open(root + "/valid/registration_params.json", "w").write(j(good_rp))
+def rmod(fn):
+    b = copy.deepcopy(good_rp); fn(b); return b
+def rp(name, obj, expect, field=None, **kw):
+    text = obj if isinstance(obj, str) else j(obj)
+    w("registration_params/" + name + ".json", text, "registration_params", expect, field, **kw)
+rp("wrong_format", rmod(lambda b: b.update(format="csrd-registration-params 9")), "expected \"csrd-registration-params 1\"", "/format")
+rp("truncated", j(good_rp)[:80], "invalid JSON")
+rp("selfsup_weights_short", rmod(lambda b: b.update(selfsup_weights=[1.0] * 10)), "expected %d weights" % D, "/selfsup_weights")
+rp("selfsup_weight_negative", rmod(lambda b: b["selfsup_weights"].__setitem__(3, -1.0)), "weights must be >= 0", "/selfsup_weights/3")
+rp("reid_missing_gate", rmod(lambda b: b["reid"].pop("min_similarity")), "required field is missing", "/reid/min_similarity")
+rp("metric_other_features", rmod(lambda b: b["reid"]["metric"].update(feature_dims=100)), "expected %d" % D, "/reid/metric/feature_dims")
+rp("metric_unknown_method", rmod(lambda b: b["reid"]["metric"].update(method="kissme")), "expected \"xqda\"", "/reid/metric/method")
+rp("metric_weight_negative", rmod(lambda b: b["reid"]["metric"]["weights"].__setitem__(1, -0.5)), "weights must be >= 0", "/reid/metric/weights")
+rp("metric_projection_row_short", rmod(lambda b: b["reid"]["metric"]["projection"].__setitem__(7, [0.1])), "expected an array of 2 elements", "/reid/metric/projection/7")
+rp("metric_subspace_too_big", rmod(lambda b: b["reid"]["metric"].update(subspace_dims=1000)), "expected 1 ... feature_dims", "/reid/metric/subspace_dims")
+
 with open(os.path.join(root, "expected.json"), "w") as f:
     f.write(json.dumps(expected, indent=1, sort_keys=True) + "\n")
 print(len(expected), "cases")
