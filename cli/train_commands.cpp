@@ -199,17 +199,32 @@ void add_tune(CLI::App& app) {
       score(method_spec("bevsee-noselfsup", tuned), same_for_all(tuned), &regs);
       std::vector<SelfSupervisionFrame> ss;
       for (size_t f = 0; f < frames.size(); ++f) ss.push_back({features[f], regs[f]});
-      double loss = 0;
-      const VecX w = train_selfsup_weights(ss, {}, &loss);
-      std::cerr << "  self-supervised weights: pseudo-similarity L2 loss " << loss << "\n";
-      TunedParams models;
-      models.selfsup_weights = w;
-      auto [ssp, ss_f1] = grid(AppearanceMode::kSelfSupervised, same_for_all(models));
-      tuned.selfsup_min_similarity = ssp.min_similarity;
-      tuned.selfsup_max_angle_deg = ssp.max_angle_deg;
-      tuned.selfsup_weights = w;
-      prov["selfsup_train_f1"] = ss_f1;
-      prov["selfsup_loss"] = loss;
+      // The number of epochs is a hyper-parameter chosen on the train split like the
+      // gates: trained to convergence the per-bin weights collapse onto a few bins and
+      // lose to the untrained histograms; stopped early they beat them.
+      double best_f1 = -1, best_loss = 0;
+      int best_epochs = 0;
+      for (int epochs : {5, 10, 20, 50, 100, 200}) {
+        SelfSupervisionOptions options;
+        options.epochs = epochs;
+        double loss = 0;
+        TunedParams models;
+        models.selfsup_weights = train_selfsup_weights(ss, options, &loss);
+        std::cerr << "  self-supervised weights, " << epochs
+                  << " epochs: pseudo-similarity L2 loss " << loss << "\n";
+        auto [ssp, ss_f1] = grid(AppearanceMode::kSelfSupervised, same_for_all(models));
+        if (ss_f1 > best_f1 + 1e-12) {
+          best_f1 = ss_f1, best_loss = loss, best_epochs = epochs;
+          tuned.selfsup_min_similarity = ssp.min_similarity;
+          tuned.selfsup_max_angle_deg = ssp.max_angle_deg;
+          tuned.selfsup_weights = models.selfsup_weights;
+        }
+      }
+      std::cerr << "  self-supervised weights: " << best_epochs << " epochs chosen\n";
+      prov["selfsup_epochs"] = best_epochs;
+      prov["selfsup_epochs_selection"] = "train F1 over 5, 10, 20, 50, 100, 200 epochs";
+      prov["selfsup_train_f1"] = best_f1;
+      prov["selfsup_loss"] = best_loss;
     }
     if (a->reid) {
       // Supervised by the sidecar's identities of the train split, as a re-id network is

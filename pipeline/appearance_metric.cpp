@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numeric>
 
 #include <Eigen/Eigenvalues>
 
@@ -43,17 +42,18 @@ PairMoments pair_moments(const std::vector<LabelledFrame>& frames, size_t begin,
   m.between = MatX::Zero(kAppearanceDims, kAppearanceDims);
   for (size_t f = begin; f < end; ++f) {
     const LabelledFrame& frame = frames[f];
+    std::vector<std::vector<VecX>> filled(frame.size());
+    for (size_t v = 0; v < frame.size(); ++v)
+      for (const VecX& x : frame[v].features) filled[v].push_back(imputed(x, part_mean));
     for (size_t a = 0; a < frame.size(); ++a)
       for (size_t b = a + 1; b < frame.size(); ++b)
-        for (size_t i = 0; i < frame[a].features.size(); ++i) {
-          const VecX fa = imputed(frame[a].features[i], part_mean);
-          for (size_t j = 0; j < frame[b].features.size(); ++j) {
-            const VecX d = fa - imputed(frame[b].features[j], part_mean);
+        for (size_t i = 0; i < filled[a].size(); ++i)
+          for (size_t j = 0; j < filled[b].size(); ++j) {
+            const VecX d = filled[a][i] - filled[b][j];
             const bool same = frame[a].ids[i] != 0 && frame[a].ids[i] == frame[b].ids[j];
             (same ? m.within : m.between).selfadjointView<Eigen::Lower>().rankUpdate(d);
             ++(same ? m.positives : m.negatives);
           }
-        }
   }
   m.within = m.within.selfadjointView<Eigen::Lower>();
   m.between = m.between.selfadjointView<Eigen::Lower>();

@@ -2,7 +2,7 @@
 # The main job: build csrd (installing what it needs), then one `csrd bench` run: generate
 # a small CSRD-II-style dataset with images (30 test frames, 1024x768), simulate a pose
 # detector on it, register it with every bundled method (the paper's BEVSee, its
-# ablations, csrd-consensus, the oracle), score them and print the leaderboard beside the
+# ablations, bevsee-reid, csrd's own methods, the oracle), score them and print the leaderboard beside the
 # paper's numbers. The report folder holds report.html, leaderboard.md/.csv, metrics and
 # figures. Re-running reuses the cached stages (~/.cache/csrd or $CSRD_CACHE_DIR).
 set -euo pipefail
