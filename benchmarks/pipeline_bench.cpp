@@ -165,33 +165,10 @@ BENCHMARK(BM_SelfSupervision)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-// The whole method on one frame: images read from disk, LocoNet, appearance,
-// similarity, registration, prediction record.
-void BM_BevseeFrame(benchmark::State& state) {
+// A whole method on one frame: images read from disk, LocoNet, appearance, similarity,
+// registration, prediction record.
+void whole_method_frames(benchmark::State& state, const MethodSpec& method) {
   const SpeedData& d = speed_data();
-  size_t k = 0, dets = 0;
-  for (auto _ : state) {
-    const FrameInputs& in = d.inputs[k++ % d.inputs.size()];
-    const Predictions p =
-        run_method(d.bevsee, {in}, d.loconet, d.manifest.dataset_id, d.tuned, nullptr);
-    benchmark::DoNotOptimize(p.frames.data());
-    dets += detection_count(in);
-  }
-  frame_rates(state, k, dets);
-}
-BENCHMARK(BM_BevseeFrame)
-    ->Name("pipeline/bevsee_frame")
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-
-// csrd-reid, the best bundled method, the same way.
-void BM_CsrdReidFrame(benchmark::State& state) {
-  const SpeedData& d = speed_data();
-  if (d.tuned.reid_metric.empty()) {
-    state.SkipWithError("the shipped registration parameters have no re-id metric");
-    return;
-  }
-  const MethodSpec method = method_spec("csrd-reid", d.tuned);
   size_t k = 0, dets = 0;
   for (auto _ : state) {
     const FrameInputs& in = d.inputs[k++ % d.inputs.size()];
@@ -201,6 +178,21 @@ void BM_CsrdReidFrame(benchmark::State& state) {
     dets += detection_count(in);
   }
   frame_rates(state, k, dets);
+}
+
+void BM_BevseeFrame(benchmark::State& state) { whole_method_frames(state, speed_data().bevsee); }
+BENCHMARK(BM_BevseeFrame)
+    ->Name("pipeline/bevsee_frame")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// csrd-reid, the best bundled method.
+void BM_CsrdReidFrame(benchmark::State& state) {
+  if (speed_data().tuned.reid_metric.empty()) {
+    state.SkipWithError("the shipped registration parameters have no re-id metric");
+    return;
+  }
+  whole_method_frames(state, method_spec("csrd-reid", speed_data().tuned));
 }
 BENCHMARK(BM_CsrdReidFrame)
     ->Name("pipeline/csrd_reid_frame")

@@ -126,6 +126,18 @@ void fit_calibration(const std::vector<LabelledFrame>& frames, AppearanceMetric&
   metric.scale = theta(1) / unit;
 }
 
+// Retrieval by the metric's distance (its calibration is monotone, so rank-1 and AUC need
+// only the distance), embedding each detection once.
+RetrievalScore distance_retrieval_score(const std::vector<LabelledFrame>& frames,
+                                        const AppearanceMetric& metric) {
+  std::vector<LabelledFrame> embedded = frames;
+  for (LabelledFrame& frame : embedded)
+    for (LabelledView& view : frame)
+      for (VecX& f : view.features) f = metric.embed(f);
+  return retrieval_score(embedded,
+                         [&](const VecX& a, const VecX& b) { return -metric.distance(a, b); });
+}
+
 }  // namespace
 
 VecX AppearanceMetric::embed(const VecX& feature) const {
@@ -270,10 +282,7 @@ AppearanceMetric fit_appearance_metric(const std::vector<LabelledFrame>& frames,
       for (double ridge : options.ridges) {
         AppearanceMetric candidate = metric;
         solve_xqda(fit, dims, ridge, candidate);
-        // The calibration is monotone, so rank-1 needs only the distance.
-        const RetrievalScore s = retrieval_score(validation, [&](const VecX& a, const VecX& b) {
-          return -candidate.distance(candidate.embed(a), candidate.embed(b));
-        });
+        const RetrievalScore s = distance_retrieval_score(validation, candidate);
         if (s.rank1 > best + 1e-12)
           best = s.rank1, rep.chosen_dims = dims, rep.chosen_ridge = ridge;
       }
@@ -294,9 +303,7 @@ AppearanceMetric fit_appearance_metric(const std::vector<LabelledFrame>& frames,
       AppearanceMetric held = metric;
       solve_xqda(pair_moments(frames, 0, n_fit, metric.part_mean), rep.chosen_dims,
                  rep.chosen_ridge, held);
-      const RetrievalScore s = retrieval_score(validation, [&](const VecX& a, const VecX& b) {
-        return -held.distance(held.embed(a), held.embed(b));
-      });
+      const RetrievalScore s = distance_retrieval_score(validation, held);
       const RetrievalScore h = retrieval_score(validation, appearance_similarity);
       rep.validation_rank1 = s.rank1;
       rep.validation_auc = s.auc;
