@@ -5,12 +5,14 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "cli/command_registry.h"
 #include "core/dataset_manifest.h"
 #include "core/detections.h"
 #include "core/error.h"
 #include "core/geometry.h"
+#include "generator/scene_config.h"
 #include "pipeline/appearance_metric.h"
 #include "pipeline/loconet.h"
 #include "pipeline/pipeline.h"
@@ -122,6 +124,7 @@ struct TuneArgs {
   std::string dataset, detections, loconet, out;
   bool selfsup = true;
   bool reid = true;
+  std::string multiview_dataset, multiview_detections;
 };
 
 void add_tune(CLI::App& app) {
@@ -137,9 +140,29 @@ void add_tune(CLI::App& app) {
   cmd->add_flag("--selfsup,!--no-selfsup", a->selfsup, "Train the self-supervised weights");
   cmd->add_flag("--reid,!--no-reid", a->reid,
                 "Fit the re-id metric (supervised by the train split's id sidecar)");
+  cmd->add_option("--multiview-dataset", a->multiview_dataset,
+                  "With --reid: a dataset of more than two views, generated with a seed other "
+                  "than its preset's (never the test data), to choose csrd-reid's multi-view "
+                  "matching gate on");
+  cmd->add_option("--multiview-detections", a->multiview_detections,
+                  "Its detections (sidecar beside; default <dataset>/detections.jsonl)");
   cmd->callback([a] {
     const DatasetManifest manifest = read_dataset_manifest(a->dataset);
     const std::string preset = manifest.preset.empty() ? "csrd2" : manifest.preset;
+    // The multi-view tuning set is checked before the long work: never the test data.
+    std::optional<DatasetManifest> mv_manifest;
+    if (!a->multiview_dataset.empty()) {
+      if (!a->reid) throw InputError("command line", "--multiview-dataset", "needs --reid");
+      mv_manifest = read_dataset_manifest(a->multiview_dataset);
+      const DatasetManifest& mv = *mv_manifest;
+      const SceneConfig preset_config = resolve_config({mv.preset, "", {}, {}, {}});
+      if (mv.seed == preset_config.seed)
+        throw InputError(a->multiview_dataset, "seed",
+                         "is the " + mv.preset + " preset's own seed (" + std::to_string(mv.seed) +
+                             "), i.e. its test data; generate the tuning set with another --seed");
+      if (mv.num_views <= 2)
+        throw InputError(a->multiview_dataset, "num_views", "expected more than two views");
+    }
     const LocoNet loconet = LocoNet::load(a->loconet.empty() ? default_loconet_path(preset)
                                                              : std::filesystem::path(a->loconet));
     const DetectionSet dets = read_detections(a->detections);
@@ -316,6 +339,44 @@ void add_tune(CLI::App& app) {
       r["threshold_selection"] = "out-of-fold similarities, 5 folds by frame index";
       r["train_f1_out_of_fold"] = reid_f1;
       r["rigid_train_f1_out_of_fold"] = rigid_f1;
+      if (!a->multiview_dataset.empty()) {
+        // csrd2's train split has two views only; the > 2-view gate needs its own frames.
+        const DatasetManifest& mv = *mv_manifest;
+        const std::filesystem::path mv_dets_path =
+            a->multiview_detections.empty()
+                ? std::filesystem::path(a->multiview_dataset) / "detections.jsonl"
+                : std::filesystem::path(a->multiview_detections);
+        const DetectionSet mv_dets = read_detections(mv_dets_path);
+        const DetectionIdSet mv_ids = read_detection_ids(default_detection_ids_path(mv_dets_path));
+        const auto mv_frames = frame_inputs(a->multiview_dataset, mv, mv_dets, "", true);
+        if (mv_frames.empty())
+          throw InputError(a->multiview_dataset, "frames", "no frames with detections");
+        std::vector<std::vector<ViewFeatures>> mv_features;
+        for (const auto& f : mv_frames) mv_features.push_back(extract_features(f, loconet));
+        double best = -1;
+        for (int k = 1; k <= 16; ++k) {
+          TunedParams t = tuned;
+          t.reid_rigid_multiview_min_similarity = 0.05 * k;
+          const MethodSpec m = method_spec("csrd-reid", t);
+          Predictions p;
+          for (size_t f = 0; f < mv_frames.size(); ++f) {
+            const auto obs =
+                make_observation(mv_frames[f].frame, mv_features[f], m.appearance, t, nullptr);
+            p.frames.push_back(to_frame_prediction(mv_frames[f].frame, mv_features[f],
+                                                   register_frame(obs, m.params)));
+          }
+          const double f1 = association_score(p, mv_ids).f1;
+          if (f1 > best + 1e-12)
+            best = f1,
+            tuned.reid_rigid_multiview_min_similarity = t.reid_rigid_multiview_min_similarity;
+        }
+        std::cerr << "  csrd-reid, " << mv_frames.size() << " frames of " << mv.dataset_id
+                  << ": best F1 " << best << " at multi-view gate "
+                  << tuned.reid_rigid_multiview_min_similarity << "\n";
+        r["multiview_dataset"] = mv.dataset_id;
+        r["multiview_frames"] = static_cast<int>(mv_frames.size());
+        r["multiview_f1"] = best;
+      }
       prov["reid"] = r;
     }
     const std::filesystem::path out =

@@ -49,6 +49,8 @@ TunedParams read_tuned_params(const std::filesystem::path& path) {
       t.reid_rigid_consensus_min_similarity = r.at("rigid_consensus_min_similarity").as_number();
     if (r.has("rigid_match_similarity_weight_m"))
       t.reid_rigid_match_similarity_weight_m = r.at("rigid_match_similarity_weight_m").as_number();
+    if (r.has("rigid_multiview_min_similarity"))
+      t.reid_rigid_multiview_min_similarity = r.at("rigid_multiview_min_similarity").as_number();
     t.reid_metric = AppearanceMetric::from_json(r.at("metric"));
   }
   return t;
@@ -76,6 +78,7 @@ void write_tuned_params(const std::filesystem::path& path, const TunedParams& t,
     r["rigid_min_similarity"] = t.reid_rigid_min_similarity;
     r["rigid_consensus_min_similarity"] = t.reid_rigid_consensus_min_similarity;
     r["rigid_match_similarity_weight_m"] = t.reid_rigid_match_similarity_weight_m;
+    r["rigid_multiview_min_similarity"] = t.reid_rigid_multiview_min_similarity;
     r["metric"] = t.reid_metric.to_json();
     j["reid"] = r;
   }
@@ -171,6 +174,7 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
       m.params.consensus_min_similarity = tuned.reid_rigid_consensus_min_similarity;
       m.params.max_angle_deg = tuned.reid_max_angle_deg;
       m.params.match_similarity_weight_m = tuned.reid_rigid_match_similarity_weight_m;
+      m.params.multiview_min_similarity = tuned.reid_rigid_multiview_min_similarity;
       m.description =
           "csrd: csrd-rigid-tree with the re-id metric learned on the train split; two-view "
           "matching ordered by distance minus a tuned weight times the similarity";

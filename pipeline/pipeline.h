@@ -44,7 +44,8 @@ struct TunedParams {
   double reid_max_angle_deg = 180.0;
   double reid_rigid_min_similarity = 0.5;             // csrd-reid's matching gate ...
   double reid_rigid_consensus_min_similarity = 0.0;   // ... its hypothesis/inlier gate
-  double reid_rigid_match_similarity_weight_m = 0.0;  // ... and its matching order
+  double reid_rigid_match_similarity_weight_m = 0.0;  // ... its matching order
+  double reid_rigid_multiview_min_similarity = -1.0;  // ... and its > 2-view gate (< 0: none)
   AppearanceMetric reid_metric;
 };
 TunedParams read_tuned_params(const std::filesystem::path& path);

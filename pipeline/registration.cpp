@@ -303,10 +303,13 @@ std::vector<std::vector<std::pair<int, int>>> split_cluster(
   return out;
 }
 
-FrameRegistration register_frame(const FrameObservation& obs, const RegistrationParams& prm) {
+FrameRegistration register_frame(const FrameObservation& obs, const RegistrationParams& params) {
   FrameRegistration reg;
   const int nv = static_cast<int>(obs.views.size());
   if (nv == 0) return reg;
+  RegistrationParams prm = params;
+  if (nv > 2 && params.multiview_min_similarity >= 0)
+    prm.min_similarity = params.multiview_min_similarity;
   // 1. Cameras: every view against the reference (index 0), or along the pose tree.
   const bool tree = prm.pose_tree && prm.estimator != PoseEstimator::kSam && nv > 2;
   std::vector<std::optional<RelativePose>> pose =

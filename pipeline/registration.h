@@ -65,6 +65,9 @@ struct RegistrationParams {
   // Two-view matching order: ascending distance minus this many meters per unit of
   // similarity (0 = by distance alone, as the paper).
   double match_similarity_weight_m = 0.0;
+  // Subject matching gate with more than two views (union-find + split), where a low gate
+  // lets one cluster swallow several people; < 0 = min_similarity.
+  double multiview_min_similarity = -1.0;
 };
 
 struct RegisteredSubject {

@@ -222,6 +222,31 @@ TEST(Registration, MatchingOrderCanWeighTheSimilarity) {
   EXPECT_EQ(matched_pairs(1.0), (Pairs{{0, 0}, {1, 1}, {2, 2}}));
 }
 
+// The multi-view gate replaces min_similarity only when there are more than two views.
+TEST(Registration, MultiviewGateAppliesOnlyBeyondTwoViews) {
+  const FrameObservation two = synthetic_frame({6.0, 4.0, -150.0}, 0.0, 0.0, 3);
+  RegistrationParams p;
+  p.min_similarity = 0.5;
+  auto matched = [](const FrameRegistration& r) {
+    int n = 0;
+    for (const auto& s : r.subjects) n += s.members.size() > 1;
+    return n;
+  };
+  const int base_two = matched(register_frame(two, p));
+  EXPECT_EQ(base_two, 8);
+  // Three views: the second view's observation repeated as a third (identical points).
+  FrameObservation three = two;
+  three.views.push_back({3, two.views[1].points});
+  three.similarity[{0, 2}] = two.sim(0, 1);
+  three.similarity[{1, 2}] = MatX::Constant(8, 8, 0.2);
+  three.similarity[{1, 2}].diagonal().setConstant(0.8);
+  const int base_three = matched(register_frame(three, p));
+  EXPECT_EQ(base_three, 8);
+  p.multiview_min_similarity = 0.99;  // above every similarity
+  EXPECT_EQ(matched(register_frame(two, p)), base_two);
+  EXPECT_EQ(matched(register_frame(three, p)), 0);
+}
+
 TEST(Registration, SplitClusterLeavesOneMemberPerView) {
   FrameObservation obs;
   obs.views = {{1, {{0, 0, 0}, {0, 0, 0}}}, {2, {{0, 0, 0}, {0, 0, 0}}}, {3, {{0, 0, 0}}}};
