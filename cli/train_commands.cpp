@@ -120,6 +120,24 @@ void add_train(CLI::App& app) {
   });
 }
 
+// Association F1 (from the sidecar) of a method on frames whose features are computed;
+// models[f] supplies frame f's appearance models. Registrations go to `regs` when given.
+double association_f1(const std::vector<FrameInputs>& frames,
+                      const std::vector<std::vector<ViewFeatures>>& features,
+                      const DetectionIdSet& ids, const MethodSpec& m,
+                      const std::vector<const TunedParams*>& models,
+                      std::vector<FrameRegistration>* regs) {
+  Predictions p;
+  for (size_t f = 0; f < frames.size(); ++f) {
+    const auto obs =
+        make_observation(frames[f].frame, features[f], m.appearance, *models[f], nullptr);
+    FrameRegistration r = register_frame(obs, m.params);
+    p.frames.push_back(to_frame_prediction(frames[f].frame, features[f], r));
+    if (regs) regs->push_back(std::move(r));
+  }
+  return association_score(p, ids).f1;
+}
+
 struct TuneArgs {
   std::string dataset, detections, loconet, out;
   bool selfsup = true;
@@ -178,15 +196,7 @@ void add_tune(CLI::App& app) {
     auto same_for_all = [&](const TunedParams& t) { return FrameModels(frames.size(), &t); };
     auto score = [&](const MethodSpec& m, const FrameModels& models,
                      std::vector<FrameRegistration>* regs) {
-      Predictions p;
-      for (size_t f = 0; f < frames.size(); ++f) {
-        const auto obs =
-            make_observation(frames[f].frame, features[f], m.appearance, *models[f], nullptr);
-        FrameRegistration r = register_frame(obs, m.params);
-        p.frames.push_back(to_frame_prediction(frames[f].frame, features[f], r));
-        if (regs) regs->push_back(std::move(r));
-      }
-      return association_score(p, ids).f1;
+      return association_f1(frames, features, ids, m, models, regs);
     };
     TunedParams tuned;
     auto grid = [&](AppearanceMode mode, const FrameModels& models) {
@@ -357,15 +367,9 @@ void add_tune(CLI::App& app) {
         for (int k = 1; k <= 16; ++k) {
           TunedParams t = tuned;
           t.reid_rigid_multiview_min_similarity = 0.05 * k;
-          const MethodSpec m = method_spec("csrd-reid", t);
-          Predictions p;
-          for (size_t f = 0; f < mv_frames.size(); ++f) {
-            const auto obs =
-                make_observation(mv_frames[f].frame, mv_features[f], m.appearance, t, nullptr);
-            p.frames.push_back(to_frame_prediction(mv_frames[f].frame, mv_features[f],
-                                                   register_frame(obs, m.params)));
-          }
-          const double f1 = association_score(p, mv_ids).f1;
+          const double f1 =
+              association_f1(mv_frames, mv_features, mv_ids, method_spec("csrd-reid", t),
+                             FrameModels(mv_frames.size(), &t), nullptr);
           if (f1 > best + 1e-12)
             best = f1,
             tuned.reid_rigid_multiview_min_similarity = t.reid_rigid_multiview_min_similarity;
