@@ -14,6 +14,7 @@
 #include "core/geometry.h"
 #include "generator/scene_config.h"
 #include "pipeline/appearance_metric.h"
+#include "pipeline/camera_loss_training.h"
 #include "pipeline/loconet.h"
 #include "pipeline/pipeline.h"
 #include "pipeline/self_supervision.h"
@@ -31,6 +32,10 @@ struct TrainArgs {
   uint64_t seed = 1;
   std::string frame = "ray";
   bool mirror = true;
+  std::string init;  // start from these weights instead of pre-training
+  int camera_epochs = 0;
+  double camera_lr = 1e-4, camera_yaw_weight = 1.0, camera_supervised_weight = 0.0;
+  int camera_batch = 128;
 };
 
 void add_train(CLI::App& app) {
@@ -57,10 +62,27 @@ void add_train(CLI::App& app) {
   cmd->add_option("--val-every", a->val_every,
                   "Hold out frames with frame % N == 0 for the report (0 = none)")
       ->capture_default_str();
+  cmd->add_option("--init", a->init, "Start from these weights (skips the supervised pre-training)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--camera-loss-epochs", a->camera_epochs,
+                  "Then fine-tune with the paper's camera loss (Eq. 4) for N epochs over the "
+                  "same-subject cross-view pairs (0 = off)")
+      ->capture_default_str();
+  cmd->add_option("--camera-loss-lr", a->camera_lr, "Fine-tuning learning rate (cosine decay)")
+      ->capture_default_str();
+  cmd->add_option("--camera-loss-batch", a->camera_batch, "Fine-tuning batch, in pairs")
+      ->capture_default_str();
+  cmd->add_option("--camera-yaw-weight", a->camera_yaw_weight,
+                  "Weight of the camera loss's yaw term (0 = the paper's 'w/o GT δθ')")
+      ->capture_default_str();
+  cmd->add_option("--camera-supervised-weight", a->camera_supervised_weight,
+                  "Weight of the per-subject pre-training loss kept during fine-tuning")
+      ->capture_default_str();
   cmd->callback([a] {
     if (a->datasets.size() != a->detections.size())
       throw InputError("command line", "--detections", "one --detections per --dataset");
     std::vector<LocoNetSample> train, val;
+    std::vector<CameraLossPair> train_pairs, val_pairs;  // same-subject cross-view pairs
     std::string preset;
     Json sources = Json::array();
     for (size_t d = 0; d < a->datasets.size(); ++d) {
@@ -68,8 +90,20 @@ void add_train(CLI::App& app) {
       if (preset.empty()) preset = manifest.preset;
       const DetectionSet dets = read_detections(a->detections[d]);
       const DetectionIdSet ids = read_detection_ids(default_detection_ids_path(a->detections[d]));
+      std::vector<TrainingSample> dataset_train, dataset_val;
       for (auto& t : loconet_training_samples(a->datasets[d], manifest, dets, ids, a->split))
-        (a->val_every > 0 && t.frame % a->val_every == 0 ? val : train).push_back(t.sample);
+        (a->val_every > 0 && t.frame % a->val_every == 0 ? dataset_val : dataset_train)
+            .push_back(std::move(t));
+      // Pairs index into the concatenated sample lists.
+      auto append = [](const std::vector<TrainingSample>& from, std::vector<LocoNetSample>& to,
+                       std::vector<CameraLossPair>& to_pairs) {
+        const int offset = static_cast<int>(to.size());
+        for (const CameraLossPair& p : camera_loss_pairs(from))
+          to_pairs.push_back({p.ref + offset, p.unr + offset});
+        for (const TrainingSample& t : from) to.push_back(t.sample);
+      };
+      append(dataset_train, train, train_pairs);
+      append(dataset_val, val, val_pairs);
       sources.push_back({{"dataset", manifest.dataset_id}, {"detections", a->detections[d]}});
     }
     if (train.size() < 2) throw InputError("command line", "--dataset", "no training samples");
@@ -81,42 +115,98 @@ void add_train(CLI::App& app) {
     o.seed = a->seed;
     o.frame = a->frame == "ego" ? LocoNetFrame::kEgo : LocoNetFrame::kRay;
     o.mirror = a->mirror;
-    std::cerr << "csrd train: " << train.size() << " samples, " << val.size() << " held out\n";
-    const auto t0 = std::chrono::steady_clock::now();
-    LocoNet net = train_loconet(train, o, [&](int epoch, double loss) {
-      if (epoch % 10 == 9 || epoch == o.epochs - 1)
-        std::cerr << "  epoch " << epoch + 1 << " loss " << loss << "\n";
-    });
-    const double secs =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const LocoNetEval ev = evaluate_loconet(net, val.empty() ? train : val);
+    std::cerr << "csrd train: " << train.size() << " samples, " << val.size() << " held out; "
+              << train_pairs.size() << " cross-view pairs, " << val_pairs.size() << " held out\n";
+    const std::vector<LocoNetSample>& report = val.empty() ? train : val;
+    const std::vector<CameraLossPair>& report_pairs = val.empty() ? train_pairs : val_pairs;
+    auto print_eval = [&](const char* what, const LocoNet& net) {
+      const LocoNetEval ev = evaluate_loconet(net, report);
+      const CameraPairEval pe = evaluate_camera_pairs(net, report, report_pairs);
+      std::cout << std::fixed << std::setprecision(3) << what << " held-out (" << ev.count
+                << "): pos mean " << ev.pos_mean_m << " m, median " << ev.pos_median_m
+                << " m; yaw mean " << ev.yaw_mean_deg << " deg, median " << ev.yaw_median_deg
+                << " deg; single-pair camera (" << pe.count << "): pos mean " << pe.pos_mean_m
+                << " m, median " << pe.pos_median_m << " m; yaw mean " << pe.yaw_mean_deg
+                << " deg, median " << pe.yaw_median_deg << " deg\n";
+      Json held;
+      held["count"] = ev.count;
+      held["pos_mean_m"] = round_to(ev.pos_mean_m, 1e-4);
+      held["pos_median_m"] = round_to(ev.pos_median_m, 1e-4);
+      held["yaw_mean_deg"] = round_to(ev.yaw_mean_deg, 1e-3);
+      held["yaw_median_deg"] = round_to(ev.yaw_median_deg, 1e-3);
+      held["pair_count"] = pe.count;
+      held["pair_pos_mean_m"] = round_to(pe.pos_mean_m, 1e-4);
+      held["pair_pos_median_m"] = round_to(pe.pos_median_m, 1e-4);
+      held["pair_yaw_mean_deg"] = round_to(pe.yaw_mean_deg, 1e-3);
+      held["pair_yaw_median_deg"] = round_to(pe.yaw_median_deg, 1e-3);
+      return held;
+    };
+    auto seconds_since = [](std::chrono::steady_clock::time_point t0) {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    };
+    LocoNet net;
     Json info;
-    info["sources"] = sources;
-    info["split"] = a->split;
-    info["samples"] = train.size();
-    info["epochs"] = o.epochs;
-    info["batch"] = o.batch;
-    info["lr"] = o.lr;
-    info["seed"] = o.seed;
-    info["frame"] = a->frame;
-    info["mirror"] = o.mirror;
-    info["train_seconds"] = round_to(secs, 0.1);
-    Json held;
-    held["count"] = ev.count;
-    held["pos_mean_m"] = round_to(ev.pos_mean_m, 1e-4);
-    held["pos_median_m"] = round_to(ev.pos_median_m, 1e-4);
-    held["yaw_mean_deg"] = round_to(ev.yaw_mean_deg, 1e-3);
-    held["yaw_median_deg"] = round_to(ev.yaw_median_deg, 1e-3);
-    info["heldout"] = held;
+    if (a->init.empty()) {
+      const auto t0 = std::chrono::steady_clock::now();
+      net = train_loconet(train, o, [&](int epoch, double loss) {
+        if (epoch % 10 == 9 || epoch == o.epochs - 1)
+          std::cerr << "  epoch " << epoch + 1 << " loss " << loss << "\n";
+      });
+      info["sources"] = sources;
+      info["split"] = a->split;
+      info["samples"] = train.size();
+      info["epochs"] = o.epochs;
+      info["batch"] = o.batch;
+      info["lr"] = o.lr;
+      info["seed"] = o.seed;
+      info["frame"] = a->frame;
+      info["mirror"] = o.mirror;
+      info["train_seconds"] = round_to(seconds_since(t0), 0.1);
+      info["heldout"] = print_eval("pre-trained", net);
+    } else {
+      net = LocoNet::load(a->init);
+      info = net.info_const();  // the pre-training's provenance, kept
+      print_eval("initial", net);
+    }
+    if (a->camera_epochs > 0) {
+      if (train_pairs.size() < 2)
+        throw InputError("command line", "--camera-loss-epochs",
+                         "the train frames have fewer than 2 same-subject cross-view pairs");
+      CameraLossOptions c;
+      c.epochs = a->camera_epochs;
+      c.batch_pairs = a->camera_batch;
+      c.lr = a->camera_lr;
+      c.yaw_weight = a->camera_yaw_weight;
+      c.supervised_weight = a->camera_supervised_weight;
+      c.mirror = a->mirror;
+      c.seed = a->seed;
+      const auto t0 = std::chrono::steady_clock::now();
+      net = finetune_loconet_camera_loss(net, train, train_pairs, c, [&](int epoch, double loss) {
+        std::cerr << "  camera-loss epoch " << epoch + 1 << " loss " << loss << "\n";
+      });
+      Json ft;
+      ft["sources"] = sources;
+      ft["split"] = a->split;
+      ft["pairs"] = train_pairs.size();
+      ft["epochs"] = c.epochs;
+      ft["batch_pairs"] = c.batch_pairs;
+      ft["lr"] = c.lr;
+      ft["yaw_weight"] = c.yaw_weight;
+      ft["supervised_weight"] = c.supervised_weight;
+      ft["mirror"] = c.mirror;
+      ft["seed"] = c.seed;
+      ft["train_seconds"] = round_to(seconds_since(t0), 0.1);
+      ft["heldout"] = print_eval("camera-loss", net);
+      info["camera_loss_finetune"] = ft;
+    } else if (!a->init.empty()) {
+      throw InputError("command line", "--init", "nothing to do: give --camera-loss-epochs N");
+    }
     net.info() = info;
     const std::filesystem::path out = a->out.empty()
                                           ? default_loconet_path(preset.empty() ? "csrd2" : preset)
                                           : std::filesystem::path(a->out);
     net.save(out);
-    std::cout << std::fixed << std::setprecision(3) << "held-out (" << ev.count << "): pos mean "
-              << ev.pos_mean_m << " m, median " << ev.pos_median_m << " m; yaw mean "
-              << ev.yaw_mean_deg << " deg, median " << ev.yaw_median_deg << " deg; " << secs
-              << " s -> " << out.string() << "\n";
+    std::cout << "-> " << out.string() << "\n";
   });
 }
 

@@ -102,7 +102,7 @@ const std::vector<std::string>& method_names() {
   static const std::vector<std::string> names = {
       "bevsee",           "bevsee-max",  "bevsee-random", "bevsee-pairwise", "bevsee-noconstraints",
       "bevsee-noselfsup", "bevsee-reid", "oracle-ids",    "csrd-consensus",  "csrd-rigid",
-      "csrd-rigid-tree",  "csrd-reid"};
+      "csrd-rigid-tree",  "csrd-reid",   "csrd-greedy",   "csrd-joint"};
   return names;
 }
 
@@ -157,7 +157,8 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
   } else if (name == "csrd-consensus") {
     m.params.estimator = PoseEstimator::kConsensus;
     m.description = "csrd: consensus over all pairs + least-squares rigid refinement";
-  } else if (name == "csrd-rigid" || name == "csrd-rigid-tree" || name == "csrd-reid") {
+  } else if (name == "csrd-rigid" || name == "csrd-rigid-tree" || name == "csrd-reid" ||
+             name == "csrd-greedy" || name == "csrd-joint") {
     m.params.estimator = PoseEstimator::kRigidConsensus;
     // Chosen on the train split (Cam.Pos@1 over radii 0.7 ... 3 m; csrd2 crowd, 150 frames).
     m.params.consensus_radius_m = 2.5;
@@ -168,7 +169,7 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
               "of the pairs' inlier scores (same as csrd-rigid for two views)"
             : "csrd: consensus over single pairs and two-pair rigid fits (rotation from positions) "
               "+ least-squares refinement";
-    if (name == "csrd-reid") {
+    if (name == "csrd-reid" || name == "csrd-greedy" || name == "csrd-joint") {
       m.appearance = AppearanceMode::kLearnedMetric;
       m.params.min_similarity = tuned.reid_rigid_min_similarity;
       m.params.consensus_min_similarity = tuned.reid_rigid_consensus_min_similarity;
@@ -178,6 +179,26 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
       m.description =
           "csrd: csrd-rigid-tree with the re-id metric learned on the train split; two-view "
           "matching ordered by distance minus a tuned weight times the similarity";
+    }
+    if (name == "csrd-greedy" || name == "csrd-joint") {
+      m.params.matching = MultiViewMatching::kGreedyMerge;
+      m.params.multiview_min_similarity = -1;
+      // Chosen on a five-view set of another seed (csrd5 --seed 77, frames 0-119) over
+      // 2, 3, 4 m and unbounded: 4 m is the smallest with the best F1 and Match.MODA.
+      m.params.merge_max_spread_m = 4.0;
+      m.description =
+          "csrd: csrd-reid with many views matched by greedy constrained merging (no two "
+          "members from one view, every member pair within the distance gate) instead of "
+          "union-find + split (same as csrd-reid for two views)";
+    }
+    if (name == "csrd-joint") {
+      // Chosen on the seed-77 five-view set over 1, 2, 3 rounds by Cam.Pos.Avg (1.154,
+      // 1.144, 1.133 m against 1.340 m for csrd-greedy).
+      m.params.joint_refinement_rounds = 3;
+      m.description =
+          "csrd: csrd-greedy, then every view's pose refined jointly against the subjects it "
+          "shares with all other views, and the subjects matched again (same as csrd-reid for "
+          "two views)";
     }
   } else {
     std::string list;

@@ -303,29 +303,17 @@ std::vector<std::vector<std::pair<int, int>>> split_cluster(
   return out;
 }
 
-FrameRegistration register_frame(const FrameObservation& obs, const RegistrationParams& params) {
-  FrameRegistration reg;
+namespace {
+
+// Steps 2-3 of register_frame: every detection of a registered view as a node in the
+// reference frame, then the clusters of nodes that are one subject.
+std::vector<std::vector<int>> match_subjects(const FrameObservation& obs,
+                                             const std::vector<std::optional<RelativePose>>& pose,
+                                             const RegistrationParams& prm,
+                                             std::vector<Node>& nodes) {
   const int nv = static_cast<int>(obs.views.size());
-  if (nv == 0) return reg;
-  RegistrationParams prm = params;
-  if (nv > 2 && params.multiview_min_similarity >= 0)
-    prm.min_similarity = params.multiview_min_similarity;
-  // 1. Cameras: every view against the reference (index 0), or along the pose tree.
-  const bool tree = prm.pose_tree && prm.estimator != PoseEstimator::kSam && nv > 2;
-  std::vector<std::optional<RelativePose>> pose =
-      tree ? pose_tree(obs, prm) : std::vector<std::optional<RelativePose>>(nv);
-  pose[0] = RelativePose{};
-  for (int v = 1; v < nv && !tree; ++v) {
-    Rng rng = Rng::stream({prm.seed, static_cast<uint64_t>(obs.frame), static_cast<uint64_t>(v)});
-    const auto& ref = obs.views[0].points;
-    const auto& unr = obs.views[v].points;
-    pose[v] = prm.estimator != PoseEstimator::kSam ? consensus_pose(ref, unr, obs.sim(0, v), prm)
-                                                   : sam_pose(ref, unr, obs.sim(0, v), prm, rng);
-  }
-  for (int v = 1; v < nv; ++v)
-    if (pose[v]) reg.cameras[obs.views[v].view] = *pose[v];
   // 2. Nodes in the reference frame (views that could not be registered are left out).
-  std::vector<Node> nodes;
+  nodes.clear();
   for (int v = 0; v < nv; ++v) {
     if (!pose[v]) continue;
     for (size_t i = 0; i < obs.views[v].points.size(); ++i)
@@ -350,7 +338,34 @@ FrameRegistration register_frame(const FrameObservation& obs, const Registration
     }
   std::vector<std::vector<int>> clusters;
   const bool star = nv == 2 || prm.matching == MultiViewMatching::kPairwise;
-  if (star) {
+  if (!star && prm.matching == MultiViewMatching::kGreedyMerge) {
+    std::stable_sort(edges.begin(), edges.end(),
+                     [](const Edge& x, const Edge& y) { return x.dist < y.dist; });
+    std::vector<std::vector<int>> members(nodes.size());
+    for (size_t k = 0; k < nodes.size(); ++k) members[k] = {static_cast<int>(k)};
+    UnionFind uf(static_cast<int>(nodes.size()));
+    const double spread_m =
+        prm.merge_max_spread_m > 0 ? prm.merge_max_spread_m : prm.max_distance_m;
+    auto compatible = [&](const std::vector<int>& x, const std::vector<int>& y) {
+      for (int a : x)
+        for (int b : y) {
+          if (nodes[a].view_index == nodes[b].view_index) return false;
+          if (std::hypot(nodes[a].p.x - nodes[b].p.x, nodes[a].p.y - nodes[b].p.y) > spread_m)
+            return false;
+        }
+      return true;
+    };
+    for (const auto& e : edges) {
+      const int ra = uf.find(e.a), rb = uf.find(e.b);
+      if (ra == rb || !compatible(members[ra], members[rb])) continue;
+      uf.unite(ra, rb);
+      const int root = uf.find(ra), other = root == ra ? rb : ra;
+      members[root].insert(members[root].end(), members[other].begin(), members[other].end());
+      members[other].clear();
+    }
+    for (size_t k = 0; k < nodes.size(); ++k)
+      if (!members[k].empty()) clusters.push_back(members[k]);
+  } else if (star) {
     // Greedy by ascending distance, one-to-one per view pair.
     std::stable_sort(edges.begin(), edges.end(),
                      [](const Edge& x, const Edge& y) { return x.dist < y.dist; });
@@ -389,6 +404,132 @@ FrameRegistration register_frame(const FrameObservation& obs, const Registration
       }
     }
   }
+  return clusters;
+}
+
+// Joint refinement: Gauss-Newton over every non-reference view's pose and every
+// multi-member subject's (x, y, yaw) at once, the residuals those of each member against
+// its subject (positions / σp, yaws / σθ, the consensus weights). The reference view
+// fixes the gauge. Members farther than the consensus radius from their subject's mean
+// at the start are outliers (a wrong association) and left out; a view with fewer than
+// two inlier members keeps its pose.
+std::vector<std::optional<RelativePose>> refine_poses_jointly(
+    const FrameObservation& obs, const std::vector<std::optional<RelativePose>>& pose,
+    const std::vector<Node>& nodes, const std::vector<std::vector<int>>& clusters,
+    const RegistrationParams& prm) {
+  const int nv = static_cast<int>(obs.views.size());
+  struct Residual {
+    int view, subject;
+    BevPoint in_view;  // the member's LocoNet point in its own ego frame
+  };
+  std::vector<Residual> res;
+  std::vector<BevPoint> subject;  // initial estimates in the reference frame
+  for (const auto& c : clusters) {
+    if (c.size() < 2) continue;
+    double x = 0, y = 0;
+    std::vector<double> yaws;
+    for (int k : c) x += nodes[k].p.x, y += nodes[k].p.y, yaws.push_back(nodes[k].p.yaw_deg);
+    const BevPoint mean{x / c.size(), y / c.size(), circular_mean_deg(yaws)};
+    std::vector<Residual> in;
+    for (int k : c)
+      if (std::hypot(nodes[k].p.x - mean.x, nodes[k].p.y - mean.y) <= prm.consensus_radius_m)
+        in.push_back({nodes[k].view_index, static_cast<int>(subject.size()),
+                      obs.views[nodes[k].view_index].points[nodes[k].detection]});
+    if (in.size() < 2) continue;
+    subject.push_back(mean);
+    res.insert(res.end(), in.begin(), in.end());
+  }
+  // Unknowns: 3 per free view, then 3 per subject.
+  std::vector<int> count(nv, 0), var(nv, -1);
+  for (const auto& r : res) ++count[r.view];
+  int n = 0;
+  for (int v = 1; v < nv; ++v)
+    if (pose[v] && count[v] >= 2) var[v] = n, n += 3;
+  const int subject_base = n;
+  n += 3 * static_cast<int>(subject.size());
+  if (subject_base == 0) return pose;
+  std::vector<std::optional<RelativePose>> out = pose;
+  std::vector<Eigen::Vector3d> sv;  // subject (x, y, yaw rad)
+  for (const auto& p : subject) sv.push_back({p.x, p.y, deg_to_rad(p.yaw_deg)});
+  std::vector<Eigen::Vector3d> pv(nv, Eigen::Vector3d::Zero());  // view (yaw rad, x, y)
+  for (int v = 1; v < nv; ++v)
+    if (pose[v]) pv[v] = {deg_to_rad(pose[v]->yaw_deg), pose[v]->x, pose[v]->y};
+  const double wp = 1.0 / prm.consensus_sigma_pos_m;
+  const double wa = 1.0 / deg_to_rad(prm.consensus_sigma_yaw_deg);
+  for (int it = 0; it < 20; ++it) {
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+    for (const auto& r : res) {
+      const Eigen::Vector3d& p = pv[r.view];
+      const double c = std::cos(p(0)), s = std::sin(p(0));
+      const BevPoint& b = r.in_view;
+      const int jv = var[r.view], js = subject_base + 3 * r.subject;
+      // Residuals: R b + t - s_xy (2), wrap(β + θ - ψ) (1); J wrt (θ, tx, ty) and s.
+      const double rx = c * b.x - s * b.y + p(1) - sv[r.subject](0);
+      const double ry = s * b.x + c * b.y + p(2) - sv[r.subject](1);
+      const double ra = std::remainder(deg_to_rad(b.yaw_deg) + p(0) - sv[r.subject](2), 2 * kPi);
+      const double rows[3][7] = {// dθ, dtx, dty, dsx, dsy, dψ, value
+                                 {-s * b.x - c * b.y, 1, 0, -1, 0, 0, rx},
+                                 {c * b.x - s * b.y, 0, 1, 0, -1, 0, ry},
+                                 {1, 0, 0, 0, 0, -1, ra}};
+      const double w[3] = {wp * wp, wp * wp, wa * wa};
+      for (int q = 0; q < 3; ++q) {
+        int idx[6];
+        double jac[6];
+        int m = 0;
+        if (jv >= 0)
+          for (int k = 0; k < 3; ++k) idx[m] = jv + k, jac[m++] = rows[q][k];
+        for (int k = 0; k < 3; ++k) idx[m] = js + k, jac[m++] = rows[q][3 + k];
+        for (int a = 0; a < m; ++a) {
+          g(idx[a]) += w[q] * jac[a] * rows[q][6];
+          for (int bb = 0; bb < m; ++bb) H(idx[a], idx[bb]) += w[q] * jac[a] * jac[bb];
+        }
+      }
+    }
+    H.diagonal().array() += 1e-9;  // a subject seen only by fixed views is still determined
+    const Eigen::VectorXd step = -H.ldlt().solve(g);
+    if (!step.allFinite()) return pose;
+    for (int v = 1; v < nv; ++v)
+      if (var[v] >= 0) pv[v] += step.segment<3>(var[v]);
+    for (size_t k = 0; k < sv.size(); ++k) sv[k] += step.segment<3>(subject_base + 3 * k);
+    if (step.norm() < 1e-9) break;
+  }
+  for (int v = 1; v < nv; ++v)
+    if (var[v] >= 0) out[v] = RelativePose{pv[v](1), pv[v](2), wrap_deg(rad_to_deg(pv[v](0)))};
+  return out;
+}
+
+}  // namespace
+
+FrameRegistration register_frame(const FrameObservation& obs, const RegistrationParams& params) {
+  FrameRegistration reg;
+  const int nv = static_cast<int>(obs.views.size());
+  if (nv == 0) return reg;
+  RegistrationParams prm = params;
+  if (nv > 2 && params.multiview_min_similarity >= 0)
+    prm.min_similarity = params.multiview_min_similarity;
+  // 1. Cameras: every view against the reference (index 0), or along the pose tree.
+  const bool tree = prm.pose_tree && prm.estimator != PoseEstimator::kSam && nv > 2;
+  std::vector<std::optional<RelativePose>> pose =
+      tree ? pose_tree(obs, prm) : std::vector<std::optional<RelativePose>>(nv);
+  pose[0] = RelativePose{};
+  for (int v = 1; v < nv && !tree; ++v) {
+    Rng rng = Rng::stream({prm.seed, static_cast<uint64_t>(obs.frame), static_cast<uint64_t>(v)});
+    const auto& ref = obs.views[0].points;
+    const auto& unr = obs.views[v].points;
+    pose[v] = prm.estimator != PoseEstimator::kSam ? consensus_pose(ref, unr, obs.sim(0, v), prm)
+                                                   : sam_pose(ref, unr, obs.sim(0, v), prm, rng);
+  }
+  // 2-3. Subjects: nodes in the reference frame, clusters; optionally refine all poses
+  // jointly against the clusters and match again.
+  std::vector<Node> nodes;
+  std::vector<std::vector<int>> clusters = match_subjects(obs, pose, prm, nodes);
+  for (int round = 0; nv > 2 && round < prm.joint_refinement_rounds; ++round) {
+    pose = refine_poses_jointly(obs, pose, nodes, clusters, prm);
+    clusters = match_subjects(obs, pose, prm, nodes);
+  }
+  for (int v = 1; v < nv; ++v)
+    if (pose[v]) reg.cameras[obs.views[v].view] = *pose[v];
   // 4. Fusion; subjects ordered by their representative.
   for (const auto& c : clusters) reg.subjects.push_back(fuse(c, nodes, obs));
   std::sort(reg.subjects.begin(), reg.subjects.end(),

@@ -35,7 +35,12 @@ struct FrameObservation {
 // consensus over every single-pair candidate. kRigidConsensus: also two-pair rigid fits,
 // whose rotation comes from the two positions and not from the (noisier) face yaws.
 enum class PoseEstimator { kSam, kConsensus, kRigidConsensus };
-enum class MultiViewMatching { kConstrained, kNoConstraints, kPairwise };
+// kConstrained: union-find over the gated pairs, then the hierarchical split (the paper).
+// kGreedyMerge (csrd): the two-view greedy one-to-one matching generalised to many views:
+// pairs in matching order, two clusters merged only when they share no view and every
+// cross pair of members lies within the distance gate, so a chain of look-alikes cannot
+// pull several people into one cluster and no split is needed.
+enum class MultiViewMatching { kConstrained, kNoConstraints, kPairwise, kGreedyMerge };
 
 struct RegistrationParams {
   PoseEstimator estimator = PoseEstimator::kSam;
@@ -68,6 +73,12 @@ struct RegistrationParams {
   // Subject matching gate with more than two views (union-find + split), where a low gate
   // lets one cluster swallow several people; < 0 = min_similarity.
   double multiview_min_similarity = -1.0;
+  // kGreedyMerge: every two members of a cluster within this distance (<= 0: the
+  // matching distance gate max_distance_m).
+  double merge_max_spread_m = 0.0;
+  // More than two views: rounds of joint pose refinement (every view against the
+  // subjects it shares with all others, then matching again); 0 = off.
+  int joint_refinement_rounds = 0;
 };
 
 struct RegisteredSubject {

@@ -297,6 +297,128 @@ TEST(Registration, MultiViewConstraintsKeepOnePerViewAndNoConstraintsDoesNot) {
   }
 }
 
+// A chain X - Y - Z of detections in three views, each link 1.5 m or less but X and Z
+// 2.9 m apart: union-find joins all three into one subject (one member per view, so the
+// split keeps it); the greedy merge stops where a member pair would leave the gate.
+TEST(Registration, GreedyMergeKeepsEveryMemberPairInsideTheGate) {
+  FrameObservation obs;
+  obs.frame = 1;
+  // An anchor person seen identically by every view fixes identity poses (SAM, top-1).
+  const BevPoint anchor{0, 5, 0};
+  obs.views = {{1, {anchor, {5.0, 0, 0}}}, {2, {anchor, {6.5, 0, 0}}}, {3, {anchor, {7.9, 0, 0}}}};
+  MatX s(2, 2);
+  s << 0.99, 0.1, 0.1, 0.9;
+  obs.similarity[{0, 1}] = s;
+  obs.similarity[{0, 2}] = s;
+  obs.similarity[{1, 2}] = s;
+  RegistrationParams p;
+  p.min_similarity = 0.5;
+  p.top_k = 1;
+  p.estimator = PoseEstimator::kSam;
+  auto sizes = [](const FrameRegistration& r) {
+    std::multiset<size_t> n;
+    for (const auto& sub : r.subjects) n.insert(sub.members.size());
+    return n;
+  };
+  p.matching = MultiViewMatching::kConstrained;
+  const FrameRegistration chained = register_frame(obs, p);
+  ASSERT_EQ(chained.cameras.size(), 2u);
+  EXPECT_NEAR(chained.cameras.at(2).x, 0.0, 1e-9);
+  EXPECT_EQ(sizes(chained), (std::multiset<size_t>{3, 3}));
+  p.matching = MultiViewMatching::kGreedyMerge;
+  const FrameRegistration greedy = register_frame(obs, p);
+  EXPECT_EQ(sizes(greedy), (std::multiset<size_t>{1, 2, 3}));
+  for (const auto& sub : greedy.subjects) {
+    if (sub.members.size() != 2) continue;
+    // Y - Z (1.4 m) is the closer link, so it is the one kept.
+    EXPECT_EQ(sub.members[0], (DetectionRef{2, 1}));
+    EXPECT_EQ(sub.members[1], (DetectionRef{3, 1}));
+  }
+  p.merge_max_spread_m = 3.0;  // a wider spread lets X join
+  EXPECT_EQ(sizes(register_frame(obs, p)), (std::multiset<size_t>{3, 3}));
+  p.merge_max_spread_m = 0.0;
+  // With two views it is the two-view greedy one-to-one matching.
+  FrameObservation two = obs;
+  two.views.pop_back();
+  two.similarity.erase({0, 2});
+  two.similarity.erase({1, 2});
+  const FrameRegistration a = register_frame(two, p);
+  p.matching = MultiViewMatching::kConstrained;
+  const FrameRegistration b = register_frame(two, p);
+  ASSERT_EQ(a.subjects.size(), b.subjects.size());
+  for (size_t k = 0; k < a.subjects.size(); ++k)
+    EXPECT_EQ(a.subjects[k].members, b.subjects[k].members);
+}
+
+// `views` views (view 1 the reference) of `people` people, each view seeing a random
+// half of them; similarity 0.9 for the same person, 0.2 otherwise.
+FrameObservation multi_view_frame(int views, int people, double noise_m, double noise_deg,
+                                  uint64_t seed, std::vector<RelativePose>* truth) {
+  Rng rng(seed);
+  std::vector<BevPoint> world;  // the reference ego frame
+  for (int i = 0; i < people; ++i)
+    world.push_back({rng.uniform(2, 12), rng.uniform(-5, 5), rng.uniform(-180, 180)});
+  FrameObservation obs;
+  std::vector<std::vector<int>> seen(views);
+  truth->assign(views, RelativePose{});
+  for (int v = 0; v < views; ++v) {
+    if (v > 0) (*truth)[v] = {rng.uniform(-4, 14), rng.uniform(-8, 8), rng.uniform(-180, 180)};
+    const RelativePose to_view = inverse((*truth)[v]);
+    ViewObservation vo{v + 1, {}};
+    for (int i = 0; i < people; ++i) {
+      if (rng.uniform() > 0.5) continue;
+      const BevPoint p = transform_point(to_view, world[i]);
+      vo.points.push_back({p.x + rng.normal(0, noise_m), p.y + rng.normal(0, noise_m),
+                           wrap_deg(p.yaw_deg + rng.normal(0, noise_deg))});
+      seen[v].push_back(i);
+    }
+    obs.views.push_back(vo);
+  }
+  for (int a = 0; a < views; ++a)
+    for (int b = a + 1; b < views; ++b) {
+      MatX sim(seen[a].size(), seen[b].size());
+      for (size_t i = 0; i < seen[a].size(); ++i)
+        for (size_t j = 0; j < seen[b].size(); ++j)
+          sim(i, j) = seen[a][i] == seen[b][j] ? 0.9 : 0.2;
+      obs.similarity[{a, b}] = sim;
+    }
+  return obs;
+}
+
+TEST(Registration, JointRefinementImprovesNoisyMultiViewPoses) {
+  RegistrationParams p;
+  p.estimator = PoseEstimator::kRigidConsensus;
+  p.pose_tree = true;
+  p.consensus_radius_m = 2.5;
+  p.matching = MultiViewMatching::kGreedyMerge;
+  p.min_similarity = 0.5;
+  auto camera_error = [&](const FrameObservation& obs, const std::vector<RelativePose>& truth,
+                          int rounds) {
+    p.joint_refinement_rounds = rounds;
+    const FrameRegistration r = register_frame(obs, p);
+    double e = 0;
+    for (size_t v = 1; v < truth.size(); ++v) {
+      const RelativePose& c = r.cameras.at(static_cast<int>(v) + 1);
+      e += std::hypot(c.x - truth[v].x, c.y - truth[v].y);
+    }
+    return e;
+  };
+  std::vector<RelativePose> truth;
+  // Exact observations: the refinement keeps the exact poses.
+  const FrameObservation exact = multi_view_frame(4, 12, 0.0, 0.0, 5, &truth);
+  EXPECT_NEAR(camera_error(exact, truth, 3), 0.0, 1e-6);
+  double before = 0, after = 0;
+  for (uint64_t seed = 0; seed < 15; ++seed) {
+    const FrameObservation obs = multi_view_frame(5, 14, 0.4, 12.0, 100 + seed, &truth);
+    before += camera_error(obs, truth, 0);
+    after += camera_error(obs, truth, 3);
+  }
+  EXPECT_LT(after, 0.7 * before) << before << " -> " << after;
+  // Two views: no joint refinement (the consensus already refined the one pose).
+  const FrameObservation two = multi_view_frame(2, 10, 0.4, 12.0, 7, &truth);
+  EXPECT_EQ(camera_error(two, truth, 0), camera_error(two, truth, 3));
+}
+
 TEST(Appearance, SimilarColoursScoreHigherThanDifferentOnes) {
   BgrImage img;
   img.width = 60;
