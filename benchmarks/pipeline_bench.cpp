@@ -186,16 +186,21 @@ BENCHMARK(BM_BevseeFrame)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-// csrd-reid, the best bundled method.
-void BM_CsrdReidFrame(benchmark::State& state) {
+// csrd's best methods: csrd-reid (two views) and csrd-joint (more views: greedy merging and
+// the joint refinement on top of csrd-reid).
+void BM_CsrdMethodFrame(benchmark::State& state, const char* name) {
   if (speed_data().tuned.reid_metric.empty()) {
     state.SkipWithError("the shipped registration parameters have no re-id metric");
     return;
   }
-  whole_method_frames(state, method_spec("csrd-reid", speed_data().tuned));
+  whole_method_frames(state, method_spec(name, speed_data().tuned));
 }
-BENCHMARK(BM_CsrdReidFrame)
+BENCHMARK_CAPTURE(BM_CsrdMethodFrame, reid, "csrd-reid")
     ->Name("pipeline/csrd_reid_frame")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_CsrdMethodFrame, joint, "csrd-joint")
+    ->Name("pipeline/csrd_joint_frame")
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
