@@ -195,10 +195,13 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
       // Chosen on the seed-77 five-view set over 1, 2, 3 rounds by Cam.Pos.Avg (1.154,
       // 1.144, 1.133 m against 1.340 m for csrd-greedy).
       m.params.joint_refinement_rounds = 3;
+      // Mean fusion against the paper's centroid member on the seed-77 set: Sub.Pos.Avg
+      // 0.802 -> 0.770 m, Sub.Ori.Avg 18.8 -> 16.5 deg, Sub.Ori@10 50.7 -> 58.5.
+      m.params.fusion = SubjectFusion::kMean;
       m.description =
           "csrd: csrd-greedy, then every view's pose refined jointly against the subjects it "
-          "shares with all other views, and the subjects matched again (same as csrd-reid for "
-          "two views)";
+          "shares with all other views, the subjects matched again and fused by their mean "
+          "(same as csrd-reid for two views)";
     }
   } else {
     std::string list;

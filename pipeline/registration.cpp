@@ -44,7 +44,7 @@ double circular_mean_deg(const std::vector<double>& yaws) {
 }
 
 RegisteredSubject fuse(const std::vector<int>& member_nodes, const std::vector<Node>& nodes,
-                       const FrameObservation& obs) {
+                       const FrameObservation& obs, bool mean_of_many) {
   std::vector<int> m = member_nodes;
   // Reference view first, then by view and index: the first is the representative.
   std::sort(m.begin(), m.end(), [&](int a, int b) {
@@ -55,10 +55,13 @@ RegisteredSubject fuse(const std::vector<int>& member_nodes, const std::vector<N
   for (int k : m) s.members.push_back({obs.views[nodes[k].view_index].view, nodes[k].detection});
   if (m.size() == 1) {
     s.point = nodes[m[0]].p;
-  } else if (m.size() == 2) {
-    s.point.x = 0.5 * (nodes[m[0]].p.x + nodes[m[1]].p.x);
-    s.point.y = 0.5 * (nodes[m[0]].p.y + nodes[m[1]].p.y);
-    s.point.yaw_deg = circular_mean_deg({nodes[m[0]].p.yaw_deg, nodes[m[1]].p.yaw_deg});
+  } else if (m.size() == 2 || mean_of_many) {
+    double x = 0, y = 0;
+    std::vector<double> yaws;
+    for (int k : m) x += nodes[k].p.x, y += nodes[k].p.y, yaws.push_back(nodes[k].p.yaw_deg);
+    s.point.x = x / m.size();
+    s.point.y = y / m.size();
+    s.point.yaw_deg = circular_mean_deg(yaws);
   } else {
     // Paper Eq. 5: the member nearest the centroid stands for the cluster.
     double cx = 0, cy = 0;
@@ -531,7 +534,8 @@ FrameRegistration register_frame(const FrameObservation& obs, const Registration
   for (int v = 1; v < nv; ++v)
     if (pose[v]) reg.cameras[obs.views[v].view] = *pose[v];
   // 4. Fusion; subjects ordered by their representative.
-  for (const auto& c : clusters) reg.subjects.push_back(fuse(c, nodes, obs));
+  for (const auto& c : clusters)
+    reg.subjects.push_back(fuse(c, nodes, obs, prm.fusion == SubjectFusion::kMean));
   std::sort(reg.subjects.begin(), reg.subjects.end(),
             [](const RegisteredSubject& a, const RegisteredSubject& b) {
               return a.members.front() < b.members.front();

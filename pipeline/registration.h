@@ -41,6 +41,9 @@ enum class PoseEstimator { kSam, kConsensus, kRigidConsensus };
 // cross pair of members lies within the distance gate, so a chain of look-alikes cannot
 // pull several people into one cluster and no split is needed.
 enum class MultiViewMatching { kConstrained, kNoConstraints, kPairwise, kGreedyMerge };
+// Fusion of a cluster with more than two members: the member nearest the centroid (paper
+// Eq. 5) or the mean position and circular mean yaw of all members (two members: the mean).
+enum class SubjectFusion { kCentroidMember, kMean };
 
 struct RegistrationParams {
   PoseEstimator estimator = PoseEstimator::kSam;
@@ -79,6 +82,7 @@ struct RegistrationParams {
   // More than two views: rounds of joint pose refinement (every view against the
   // subjects it shares with all others, then matching again); 0 = off.
   int joint_refinement_rounds = 0;
+  SubjectFusion fusion = SubjectFusion::kCentroidMember;
 };
 
 struct RegisteredSubject {

@@ -419,6 +419,44 @@ TEST(Registration, JointRefinementImprovesNoisyMultiViewPoses) {
   EXPECT_EQ(camera_error(two, truth, 0), camera_error(two, truth, 3));
 }
 
+// Three views of one person (plus an anchor fixing identity poses): the paper's fusion
+// takes the member nearest the centroid, kMean the mean position and circular mean yaw.
+TEST(Registration, MeanFusionAveragesEveryMember) {
+  FrameObservation obs;
+  obs.frame = 1;
+  const BevPoint anchor{0, 5, 0};
+  obs.views = {
+      {1, {anchor, {5.0, 0.0, 10}}}, {2, {anchor, {5.3, 0.0, 20}}}, {3, {anchor, {5.0, 0.6, -30}}}};
+  MatX s(2, 2);
+  s << 0.99, 0.1, 0.1, 0.9;
+  obs.similarity[{0, 1}] = s;
+  obs.similarity[{0, 2}] = s;
+  obs.similarity[{1, 2}] = s;
+  RegistrationParams p;
+  p.min_similarity = 0.5;
+  p.top_k = 1;
+  p.estimator = PoseEstimator::kSam;
+  p.matching = MultiViewMatching::kGreedyMerge;
+  auto person = [](const FrameRegistration& r) {
+    for (const auto& sub : r.subjects)
+      if (sub.members.size() == 3 && sub.members[0].index == 1) return sub.point;
+    return BevPoint{-1, -1, -1};
+  };
+  const BevPoint member = person(register_frame(obs, p));
+  EXPECT_NEAR(member.x, 5.0, 1e-9);  // (5, 0) is nearest the centroid (5.1, 0.2)
+  EXPECT_NEAR(member.y, 0.0, 1e-9);
+  EXPECT_NEAR(member.yaw_deg, 10.0, 1e-9);
+  p.fusion = SubjectFusion::kMean;
+  const BevPoint mean = person(register_frame(obs, p));
+  EXPECT_NEAR(mean.x, 5.1, 1e-9);
+  EXPECT_NEAR(mean.y, 0.2, 1e-9);
+  const double expected_yaw = rad_to_deg(
+      std::atan2(std::sin(deg_to_rad(10)) + std::sin(deg_to_rad(20)) + std::sin(deg_to_rad(-30)),
+                 std::cos(deg_to_rad(10)) + std::cos(deg_to_rad(20)) + std::cos(deg_to_rad(-30))));
+  EXPECT_NEAR(mean.yaw_deg, expected_yaw, 1e-9);
+  EXPECT_GT(std::abs(expected_yaw - 10.0), 5.0);
+}
+
 TEST(Appearance, SimilarColoursScoreHigherThanDifferentOnes) {
   BgrImage img;
   img.width = 60;
