@@ -102,7 +102,7 @@ const std::vector<std::string>& method_names() {
   static const std::vector<std::string> names = {
       "bevsee",           "bevsee-max",  "bevsee-random", "bevsee-pairwise", "bevsee-noconstraints",
       "bevsee-noselfsup", "bevsee-reid", "oracle-ids",    "csrd-consensus",  "csrd-rigid",
-      "csrd-rigid-tree",  "csrd-reid",   "csrd-greedy",   "csrd-joint"};
+      "csrd-rigid-tree",  "csrd-reid",   "csrd-greedy",   "csrd-joint",      "csrd-wearer"};
   return names;
 }
 
@@ -158,7 +158,7 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
     m.params.estimator = PoseEstimator::kConsensus;
     m.description = "csrd: consensus over all pairs + least-squares rigid refinement";
   } else if (name == "csrd-rigid" || name == "csrd-rigid-tree" || name == "csrd-reid" ||
-             name == "csrd-greedy" || name == "csrd-joint") {
+             name == "csrd-greedy" || name == "csrd-joint" || name == "csrd-wearer") {
     m.params.estimator = PoseEstimator::kRigidConsensus;
     // Chosen on the train split (Cam.Pos@1 over radii 0.7 ... 3 m; csrd2 crowd, 150 frames).
     m.params.consensus_radius_m = 2.5;
@@ -169,7 +169,8 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
               "of the pairs' inlier scores (same as csrd-rigid for two views)"
             : "csrd: consensus over single pairs and two-pair rigid fits (rotation from positions) "
               "+ least-squares refinement";
-    if (name == "csrd-reid" || name == "csrd-greedy" || name == "csrd-joint") {
+    if (name == "csrd-reid" || name == "csrd-greedy" || name == "csrd-joint" ||
+        name == "csrd-wearer") {
       m.appearance = AppearanceMode::kLearnedMetric;
       m.params.min_similarity = tuned.reid_rigid_min_similarity;
       m.params.consensus_min_similarity = tuned.reid_rigid_consensus_min_similarity;
@@ -180,7 +181,7 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
           "csrd: csrd-rigid-tree with the re-id metric learned on the train split; two-view "
           "matching ordered by distance minus a tuned weight times the similarity";
     }
-    if (name == "csrd-greedy" || name == "csrd-joint") {
+    if (name == "csrd-greedy" || name == "csrd-joint" || name == "csrd-wearer") {
       m.params.matching = MultiViewMatching::kGreedyMerge;
       m.params.multiview_min_similarity = -1;
       // Chosen on a five-view set of another seed (csrd5 --seed 77, frames 0-119) over
@@ -191,7 +192,7 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
           "members from one view, every member pair within the distance gate) instead of "
           "union-find + split (same as csrd-reid for two views)";
     }
-    if (name == "csrd-joint") {
+    if (name == "csrd-joint" || name == "csrd-wearer") {
       // Chosen on the seed-77 five-view set over 1, 2, 3 rounds by Cam.Pos.Avg (1.154,
       // 1.144, 1.133 m against 1.340 m for csrd-greedy).
       m.params.joint_refinement_rounds = 3;
@@ -202,6 +203,19 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
           "csrd: csrd-greedy, then every view's pose refined jointly against the subjects it "
           "shares with all other views, the subjects matched again and fused by their mean "
           "(same as csrd-reid for two views)";
+    }
+    if (name == "csrd-wearer") {
+      // Cameras are worn by people: wearer hypotheses, inliers and refinement terms in every
+      // pairwise consensus. Radius and weight chosen on csrd2's train split (600 crowd
+      // frames) over 1 / 1.5 / 2 m x 0.7 / 1 / 1.3 by Cam.Pos.Avg: 1.5 m and 1 (2.11 m,
+      // Cam.Pos@1 61.7, against 2.47 m and 51.7 for csrd-reid).
+      m.params.wearer_hypotheses = true;
+      m.params.wearer_radius_m = 1.5;
+      m.params.wearer_weight = 1.0;
+      m.description =
+          "csrd: csrd-joint, and every pairwise consensus also tries 'this detection wears the "
+          "other camera' (alone and for both cameras at once), counts a detection at each "
+          "camera centre as an inlier and fits it to that centre in the refinement";
     }
   } else {
     std::string list;

@@ -179,6 +179,35 @@ std::optional<RelativePose> consensus_pose(const std::vector<BevPoint>& ref,
         greedy_matches(ref, moved, sim, r, prm.consensus_angle_deg, prm.consensus_min_similarity);
     double score = 0;
     for (const auto& x : m) score += (1.0 - 0.5 * x.dist / r) * (0.5 + sim(x.ref, x.unr));
+    if (prm.wearer_hypotheses) {
+      // A reference detection at the unregistered camera, an unregistered detection at the
+      // reference camera: each counts as one more inlier (the nearest within the radius),
+      // and the refinement fits it to the camera centre (index size() = the origin).
+      const double rw = prm.wearer_radius_m, ww = prm.wearer_weight;
+      const int nr = static_cast<int>(ref.size()), nu = static_cast<int>(unr.size());
+      // A wearer is not seen by its own camera, so a detection matched across the two
+      // views cannot be one.
+      std::vector<char> ref_matched(nr, 0), unr_matched(nu, 0);
+      for (const auto& x : m) ref_matched[x.ref] = unr_matched[x.unr] = 1;
+      int ia = -1, ib = -1;
+      double best_a = rw, best_b = rw;
+      for (int i = 0; i < nr; ++i) {
+        const double d = std::hypot(ref[i].x - t.x, ref[i].y - t.y);
+        if (!ref_matched[i] && d < best_a) best_a = d, ia = i;
+      }
+      for (int j = 0; j < nu; ++j) {
+        const double d = std::hypot(moved[j].x, moved[j].y);
+        if (!unr_matched[j] && d < best_b) best_b = d, ib = j;
+      }
+      if (ia >= 0) {
+        score += ww * (1.0 - 0.5 * best_a / rw);
+        m.push_back({ia, nu, best_a});
+      }
+      if (ib >= 0) {
+        score += ww * (1.0 - 0.5 * best_b / rw);
+        m.push_back({nr, ib, best_b});
+      }
+    }
     if (matches) *matches = std::move(m);
     return score;
   };
@@ -196,6 +225,23 @@ std::optional<RelativePose> consensus_pose(const std::vector<BevPoint>& ref,
     if (s > best_score) best_score = s, best = t;
   };
   for (const Pair& p : pairs) consider(pose_from_pair(ref[p.i], unr[p.j]));
+  if (prm.wearer_hypotheses) {
+    // Cameras are worn by people, who show up in the other views: detection i of the
+    // reference may be the unregistered camera's wearer (the camera at i, facing i's face
+    // yaw), detection j of the unregistered view the reference camera's wearer; both at once
+    // give a rigid fit of the two camera centres whose rotation comes from the positions.
+    const BevPoint origin{0, 0, 0};
+    for (const BevPoint& a : ref) consider({a.x, a.y, a.yaw_deg});
+    for (const BevPoint& b : unr) consider(inverse({b.x, b.y, b.yaw_deg}));
+    for (const BevPoint& a : ref)
+      for (const BevPoint& b : unr) {
+        const double da = std::hypot(a.x, a.y), db = std::hypot(b.x, b.y);
+        if (std::min(da, db) < prm.rigid_min_separation_m ||
+            std::abs(da - db) > prm.rigid_distance_tolerance_m)
+          continue;
+        consider(two_point_pose(a, origin, origin, b));
+      }
+  }
   if (prm.estimator == PoseEstimator::kRigidConsensus) {
     for (size_t p = 0; p < pairs.size(); ++p)
       for (size_t q = p + 1; q < pairs.size(); ++q) {
@@ -216,11 +262,15 @@ std::optional<RelativePose> consensus_pose(const std::vector<BevPoint>& ref,
   }
   if (best_score < 0) return std::nullopt;
   // Refine on the inliers, re-match, refine again.
+  // Wearer matches index one past the end: the other view's camera centre.
+  std::vector<BevPoint> ref_ext = ref, unr_ext = unr;
+  ref_ext.push_back({0, 0, 0});
+  unr_ext.push_back({0, 0, 0});
   for (int round = 0; round < 3; ++round) {
     std::vector<Match> m;
     score_of(best, &m);
     if (m.empty()) break;
-    best = refine_pose(best, ref, unr, m, prm);
+    best = refine_pose(best, ref_ext, unr_ext, m, prm);
   }
   if (score_out) *score_out = score_of(best, nullptr);
   return best;

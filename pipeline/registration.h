@@ -70,6 +70,14 @@ struct RegistrationParams {
   double rigid_distance_tolerance_m = 1.0;
   double rigid_min_separation_m = 1.0;
   double rigid_angle_deg = 90.0;
+  // Consensus estimators: also the hypotheses that a detection is the other view's camera
+  // wearer (alone, and paired with the other view's detection of this view's wearer).
+  // A hypothesis also scores the detection nearest each camera centre within the radius
+  // as an inlier of this weight (> ~1.2 lets two random people near the two centres
+  // outvote one real match).
+  bool wearer_hypotheses = false;
+  double wearer_radius_m = 1.5;
+  double wearer_weight = 1.0;
   // Two-view matching order: ascending distance minus this many meters per unit of
   // similarity (0 = by distance alone, as the paper).
   double match_similarity_weight_m = 0.0;

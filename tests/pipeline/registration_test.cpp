@@ -457,6 +457,43 @@ TEST(Registration, MeanFusionAveragesEveryMember) {
   EXPECT_GT(std::abs(expected_yaw - 10.0), 5.0);
 }
 
+// Two views that share one person, with face yaws 25 degrees off: a single pair cannot fix
+// the rotation, but each camera's wearer is seen by the other camera, and the two camera
+// centres give it from positions.
+TEST(Registration, WearerHypothesesRegisterViewsThatShareOnePerson) {
+  double err_without = 0, err_with = 0;
+  for (uint64_t seed = 0; seed < 12; ++seed) {
+    Rng rng(300 + seed);
+    const RelativePose truth{rng.uniform(5, 9), rng.uniform(-2, 2), rng.uniform(120, 170)};
+    const RelativePose to_unr = inverse(truth);
+    auto noisy = [&](BevPoint p) {
+      return BevPoint{p.x + rng.normal(0, 0.1), p.y + rng.normal(0, 0.1),
+                      wrap_deg(p.yaw_deg + rng.normal(0, 25))};
+    };
+    const BevPoint person{rng.uniform(3, 5), rng.uniform(-1, 1), rng.uniform(-180, 180)};
+    std::vector<BevPoint> ref = {noisy(person), noisy({truth.x, truth.y, truth.yaw_deg})};
+    std::vector<BevPoint> unr = {noisy(transform_point(to_unr, person)),
+                                 noisy({to_unr.x, to_unr.y, to_unr.yaw_deg})};
+    for (int k = 0; k < 2; ++k) {  // people only one view sees
+      ref.push_back({rng.uniform(2, 12), rng.uniform(-5, 5), rng.uniform(-180, 180)});
+      unr.push_back({rng.uniform(2, 12), rng.uniform(-5, 5), rng.uniform(-180, 180)});
+    }
+    MatX sim = MatX::Constant(4, 4, 0.2);
+    sim(0, 0) = 0.9;
+    RegistrationParams p;
+    p.estimator = PoseEstimator::kRigidConsensus;
+    p.consensus_radius_m = 2.5;
+    auto err = [&](const std::optional<RelativePose>& t) {
+      return t ? std::hypot(t->x - truth.x, t->y - truth.y) : 100.0;
+    };
+    err_without += err(consensus_pose(ref, unr, sim, p));
+    p.wearer_hypotheses = true;
+    err_with += err(consensus_pose(ref, unr, sim, p));
+  }
+  EXPECT_LT(err_with, 0.4 * err_without) << err_without << " -> " << err_with;
+  EXPECT_LT(err_with / 12, 0.5);
+}
+
 TEST(Appearance, SimilarColoursScoreHigherThanDifferentOnes) {
   BgrImage img;
   img.width = 60;
