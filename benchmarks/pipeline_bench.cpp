@@ -186,8 +186,8 @@ BENCHMARK(BM_BevseeFrame)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-// csrd's best methods: csrd-reid (two views) and csrd-joint (more views: greedy merging and
-// the joint refinement on top of csrd-reid).
+// csrd's methods: csrd-reid, csrd-joint (more views: greedy merging and the joint
+// refinement on top of csrd-reid) and csrd-wearer (camera-wearer cues on top of that).
 void BM_CsrdMethodFrame(benchmark::State& state, const char* name) {
   if (speed_data().tuned.reid_metric.empty()) {
     state.SkipWithError("the shipped registration parameters have no re-id metric");
@@ -201,6 +201,10 @@ BENCHMARK_CAPTURE(BM_CsrdMethodFrame, reid, "csrd-reid")
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_CsrdMethodFrame, joint, "csrd-joint")
     ->Name("pipeline/csrd_joint_frame")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_CsrdMethodFrame, wearer, "csrd-wearer")
+    ->Name("pipeline/csrd_wearer_frame")
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
