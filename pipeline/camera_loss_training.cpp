@@ -139,9 +139,7 @@ LocoNet finetune_loconet_camera_loss(const LocoNet& init, const std::vector<Loco
   for (const CameraLossPair& p : pairs)
     truths.push_back(pose_from_pair(samples[p.ref].target, samples[p.unr].target));
   std::vector<BevPoint> targets;  // in the network's output frame, for the supervised term
-  for (const LocoNetSample& s : samples)
-    targets.push_back(frame == LocoNetFrame::kRay ? to_ray_frame(s.target, ray_bearing_deg(s.input))
-                                                  : s.target);
+  for (const LocoNetSample& s : samples) targets.push_back(target_in_output_frame(s, frame));
 
   LocoNet net = init;
   Rng shuffle_rng = Rng::stream({o.seed, 0x43414d53ull});
@@ -169,7 +167,7 @@ LocoNet finetune_loconet_camera_loss(const LocoNet& init, const std::vector<Loco
         t.push_back(targets[p.unr]);
       }
       const double frac = static_cast<double>(step) / std::max(1, total_steps);
-      adam.set_lr(o.lr_final + 0.5 * (o.lr - o.lr_final) * (1 + std::cos(kPi * frac)));
+      adam.set_lr(cosine_decay_lr(o.lr, o.lr_final, frac));
       net.net().zero_grad();
       const MatX out = net.net().forward(in, true, dropout_rng);
       MatX grad = MatX::Zero(out.rows(), out.cols());

@@ -58,6 +58,11 @@ BevPoint to_ray_frame(const BevPoint& p, double bearing_deg) {
   return from_ray_frame(p, -bearing_deg);
 }
 
+BevPoint target_in_output_frame(const LocoNetSample& sample, LocoNetFrame frame) {
+  return frame == LocoNetFrame::kRay ? to_ray_frame(sample.target, ray_bearing_deg(sample.input))
+                                     : sample.target;
+}
+
 LocoNetSample mirrored(const LocoNetSample& sample) {
   LocoNetSample m;
   m.input = VecX::Zero(kLocoNetInputs);
@@ -274,10 +279,7 @@ LocoNet train_loconet(const std::vector<LocoNetSample>& given, const LocoNetTrai
     for (const LocoNetSample& s : given) samples.push_back(mirrored(s));
   // Targets in the network's output frame, once.
   std::vector<BevPoint> targets;
-  for (const LocoNetSample& s : samples)
-    targets.push_back(o.frame == LocoNetFrame::kRay
-                          ? to_ray_frame(s.target, ray_bearing_deg(s.input))
-                          : s.target);
+  for (const LocoNetSample& s : samples) targets.push_back(target_in_output_frame(s, o.frame));
   LocoNet net(o.net, hash_keys({o.seed, 0x494e4954ull}), o.frame);
   Rng shuffle_rng = Rng::stream({o.seed, 0x53485546ull});
   Rng dropout_rng = Rng::stream({o.seed, 0x44524f50ull});
@@ -304,7 +306,7 @@ LocoNet train_loconet(const std::vector<LocoNetSample>& given, const LocoNetTrai
       }
       target = loconet_target(t);
       const double progress_frac = static_cast<double>(step) / std::max(1, total_steps);
-      adam.set_lr(o.lr_final + 0.5 * (o.lr - o.lr_final) * (1 + std::cos(kPi * progress_frac)));
+      adam.set_lr(cosine_decay_lr(o.lr, o.lr_final, progress_frac));
       net.net().zero_grad();
       const MatX out = net.net().forward(in, true, dropout_rng);
       MatX grad;

@@ -93,6 +93,9 @@ struct LocoNetSample {
 // another valid sample.
 LocoNetSample mirrored(const LocoNetSample& sample);
 
+// The sample's target in the network's output frame (ego, or turned by the ray bearing).
+BevPoint target_in_output_frame(const LocoNetSample& sample, LocoNetFrame frame);
+
 struct LocoNetTrainOptions {
   MlpConfig net;
   int epochs = 60;

@@ -6,11 +6,13 @@
 // Activations are column-major (features x batch): one column per sample.
 #pragma once
 
+#include <cmath>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "core/geometry.h"
 #include "core/rng.h"
 
 namespace csrd {
@@ -99,6 +101,11 @@ class ResidualMlp {
   std::vector<MatX> stage_inputs_;
   Linear out_;
 };
+
+// Cosine decay from `lr` at progress 0 to `lr_final` at progress 1.
+inline double cosine_decay_lr(double lr, double lr_final, double progress) {
+  return lr_final + 0.5 * (lr - lr_final) * (1 + std::cos(kPi * progress));
+}
 
 // Adam (Kingma & Ba) with optional decoupled weight decay.
 class Adam {

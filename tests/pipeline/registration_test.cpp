@@ -297,24 +297,35 @@ TEST(Registration, MultiViewConstraintsKeepOnePerViewAndNoConstraintsDoesNot) {
   }
 }
 
-// A chain X - Y - Z of detections in three views, each link 1.5 m or less but X and Z
-// 2.9 m apart: union-find joins all three into one subject (one member per view, so the
-// split keeps it); the greedy merge stops where a member pair would leave the gate.
-TEST(Registration, GreedyMergeKeepsEveryMemberPairInsideTheGate) {
+// Three views (1, 2, 3) each seeing an anchor person identically and one more detection;
+// with anchored_params (SAM on the top-1 pair) the anchor fixes identity poses.
+FrameObservation anchored_views(const std::vector<BevPoint>& second) {
   FrameObservation obs;
   obs.frame = 1;
-  // An anchor person seen identically by every view fixes identity poses (SAM, top-1).
   const BevPoint anchor{0, 5, 0};
-  obs.views = {{1, {anchor, {5.0, 0, 0}}}, {2, {anchor, {6.5, 0, 0}}}, {3, {anchor, {7.9, 0, 0}}}};
+  for (int v = 0; v < 3; ++v) obs.views.push_back({v + 1, {anchor, second[v]}});
   MatX s(2, 2);
   s << 0.99, 0.1, 0.1, 0.9;
   obs.similarity[{0, 1}] = s;
   obs.similarity[{0, 2}] = s;
   obs.similarity[{1, 2}] = s;
+  return obs;
+}
+
+RegistrationParams anchored_params() {
   RegistrationParams p;
   p.min_similarity = 0.5;
   p.top_k = 1;
   p.estimator = PoseEstimator::kSam;
+  return p;
+}
+
+// A chain X - Y - Z of detections in three views, each link 1.5 m or less but X and Z
+// 2.9 m apart: union-find joins all three into one subject (one member per view, so the
+// split keeps it); the greedy merge stops where a member pair would leave the gate.
+TEST(Registration, GreedyMergeKeepsEveryMemberPairInsideTheGate) {
+  FrameObservation obs = anchored_views({{5.0, 0, 0}, {6.5, 0, 0}, {7.9, 0, 0}});
+  RegistrationParams p = anchored_params();
   auto sizes = [](const FrameRegistration& r) {
     std::multiset<size_t> n;
     for (const auto& sub : r.subjects) n.insert(sub.members.size());
@@ -422,20 +433,8 @@ TEST(Registration, JointRefinementImprovesNoisyMultiViewPoses) {
 // Three views of one person (plus an anchor fixing identity poses): the paper's fusion
 // takes the member nearest the centroid, kMean the mean position and circular mean yaw.
 TEST(Registration, MeanFusionAveragesEveryMember) {
-  FrameObservation obs;
-  obs.frame = 1;
-  const BevPoint anchor{0, 5, 0};
-  obs.views = {
-      {1, {anchor, {5.0, 0.0, 10}}}, {2, {anchor, {5.3, 0.0, 20}}}, {3, {anchor, {5.0, 0.6, -30}}}};
-  MatX s(2, 2);
-  s << 0.99, 0.1, 0.1, 0.9;
-  obs.similarity[{0, 1}] = s;
-  obs.similarity[{0, 2}] = s;
-  obs.similarity[{1, 2}] = s;
-  RegistrationParams p;
-  p.min_similarity = 0.5;
-  p.top_k = 1;
-  p.estimator = PoseEstimator::kSam;
+  FrameObservation obs = anchored_views({{5.0, 0.0, 10}, {5.3, 0.0, 20}, {5.0, 0.6, -30}});
+  RegistrationParams p = anchored_params();
   p.matching = MultiViewMatching::kGreedyMerge;
   auto person = [](const FrameRegistration& r) {
     for (const auto& sub : r.subjects)
