@@ -187,7 +187,8 @@ BENCHMARK(BM_BevseeFrame)
     ->UseRealTime();
 
 // csrd's methods: csrd-reid, csrd-joint (more views: greedy merging and the joint
-// refinement on top of csrd-reid) and csrd-wearer (camera-wearer cues on top of that).
+// refinement on top of csrd-reid), csrd-wearer (camera-wearer cues on top of that) and
+// csrd-ray (ray-aware noise on top of that).
 void BM_CsrdMethodFrame(benchmark::State& state, const char* name) {
   if (speed_data().tuned.reid_metric.empty()) {
     state.SkipWithError("the shipped registration parameters have no re-id metric");
@@ -205,6 +206,10 @@ BENCHMARK_CAPTURE(BM_CsrdMethodFrame, joint, "csrd-joint")
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_CsrdMethodFrame, wearer, "csrd-wearer")
     ->Name("pipeline/csrd_wearer_frame")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_CsrdMethodFrame, ray, "csrd-ray")
+    ->Name("pipeline/csrd_ray_frame")
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -36,6 +36,7 @@ struct TrainArgs {
   int camera_epochs = 0;
   double camera_lr = 1e-4, camera_yaw_weight = 1.0, camera_supervised_weight = 0.0;
   int camera_batch = 128;
+  bool evaluate_only = false;
 };
 
 void add_train(CLI::App& app) {
@@ -78,7 +79,12 @@ void add_train(CLI::App& app) {
   cmd->add_option("--camera-supervised-weight", a->camera_supervised_weight,
                   "Weight of the per-subject pre-training loss kept during fine-tuning")
       ->capture_default_str();
+  cmd->add_flag("--evaluate-only", a->evaluate_only,
+                "With --init: print the weights' held-out errors (all samples when "
+                "--val-every 0) and write nothing");
   cmd->callback([a] {
+    if (a->evaluate_only && a->init.empty())
+      throw InputError("command line", "--evaluate-only", "needs --init WEIGHTS");
     if (a->datasets.size() != a->detections.size())
       throw InputError("command line", "--detections", "one --detections per --dataset");
     std::vector<LocoNetSample> train, val;
@@ -128,8 +134,22 @@ void add_train(CLI::App& app) {
                 << " deg; single-pair camera (" << pe.count << "): pos mean " << pe.pos_mean_m
                 << " m, median " << pe.pos_median_m << " m; yaw mean " << pe.yaw_mean_deg
                 << " deg, median " << pe.yaw_median_deg << " deg\n";
+      Json bands = Json::array();
+      for (const LocoNetRayErrorBand& b : ev.ray_bands) {
+        std::cout << "  distance " << b.min_distance_m << "-";
+        if (b.max_distance_m > 0) std::cout << b.max_distance_m;
+        std::cout << " m (" << b.count << "): along the ray sigma " << b.along_sigma_m
+                  << " m (mean " << b.along_mean_m << "), across sigma " << b.cross_sigma_m
+                  << " m (mean " << b.cross_mean_m << ")\n";
+        bands.push_back({{"min_distance_m", b.min_distance_m},
+                         {"max_distance_m", b.max_distance_m},
+                         {"count", b.count},
+                         {"along_sigma_m", round_to(b.along_sigma_m, 1e-4)},
+                         {"cross_sigma_m", round_to(b.cross_sigma_m, 1e-4)}});
+      }
       Json held;
       held["count"] = ev.count;
+      held["ray_bands"] = bands;
       held["pos_mean_m"] = round_to(ev.pos_mean_m, 1e-4);
       held["pos_median_m"] = round_to(ev.pos_median_m, 1e-4);
       held["yaw_mean_deg"] = round_to(ev.yaw_mean_deg, 1e-3);
@@ -167,6 +187,7 @@ void add_train(CLI::App& app) {
       net = LocoNet::load(a->init);
       info = net.info_const();  // the pre-training's provenance, kept
       print_eval("initial", net);
+      if (a->evaluate_only) return;
     }
     if (a->camera_epochs > 0) {
       if (train_pairs.size() < 2)

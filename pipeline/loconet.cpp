@@ -252,10 +252,21 @@ LocoNetEval evaluate_loconet(const LocoNet& net, const std::vector<LocoNetSample
   for (size_t i = 0; i < samples.size(); ++i) in.col(i) = samples[i].input;
   const MatX out = net.net_const().forward_eval(in);
   std::vector<double> pos, yaw;
+  const double band_edges[] = {0, 5, 10, 15, 20, 1e9};
+  constexpr int kBands = 5;
+  std::vector<double> along[kBands], cross[kBands];
   for (size_t i = 0; i < samples.size(); ++i) {
     const BevPoint p = net.decode(out.col(i), in.col(i));
-    pos.push_back(std::hypot(p.x - samples[i].target.x, p.y - samples[i].target.y));
-    yaw.push_back(angle_diff_deg(p.yaw_deg, samples[i].target.yaw_deg));
+    const BevPoint& t = samples[i].target;
+    pos.push_back(std::hypot(p.x - t.x, p.y - t.y));
+    yaw.push_back(angle_diff_deg(p.yaw_deg, t.yaw_deg));
+    const double d = std::hypot(t.x, t.y);
+    if (d < 1e-6) continue;
+    const double ux = t.x / d, uy = t.y / d;
+    const int band =
+        static_cast<int>(std::upper_bound(band_edges, band_edges + kBands, d) - band_edges - 1);
+    along[band].push_back((p.x - t.x) * ux + (p.y - t.y) * uy);
+    cross[band].push_back(-(p.x - t.x) * uy + (p.y - t.y) * ux);
   }
   auto mean = [](const std::vector<double>& v) {
     return std::accumulate(v.begin(), v.end(), 0.0) / v.size();
@@ -268,6 +279,25 @@ LocoNetEval evaluate_loconet(const LocoNet& net, const std::vector<LocoNetSample
   e.pos_median_m = median(pos);
   e.yaw_mean_deg = mean(yaw);
   e.yaw_median_deg = median(yaw);
+  auto robust_sigma = [&](const std::vector<double>& v) {
+    const double m = median(v);
+    std::vector<double> dev;
+    for (double x : v) dev.push_back(std::abs(x - m));
+    return 1.4826 * median(dev);
+  };
+  for (int b = 0; b < kBands; ++b) {
+    LocoNetRayErrorBand band;
+    band.min_distance_m = band_edges[b];
+    band.max_distance_m = b + 1 < kBands ? band_edges[b + 1] : 0;  // 0 = open
+    band.count = static_cast<int>(along[b].size());
+    if (band.count > 0) {
+      band.along_sigma_m = robust_sigma(along[b]);
+      band.cross_sigma_m = robust_sigma(cross[b]);
+      band.along_mean_m = mean(along[b]);
+      band.cross_mean_m = mean(cross[b]);
+    }
+    e.ray_bands.push_back(band);
+  }
   return e;
 }
 

@@ -108,9 +108,19 @@ struct LocoNetTrainOptions {
   bool mirror = true;  // add every sample's mirror image
 };
 
+// Position errors split along the true point's viewing ray (distance) and across it
+// (lateral), per distance band: the shape of the noise that RayNoiseModel describes.
+struct LocoNetRayErrorBand {
+  double min_distance_m = 0, max_distance_m = 0;
+  int count = 0;
+  // Robust standard deviations (1.4826 MAD) and means of the signed errors.
+  double along_sigma_m = 0, cross_sigma_m = 0, along_mean_m = 0, cross_mean_m = 0;
+};
+
 struct LocoNetEval {
   int count = 0;
   double pos_mean_m = 0, pos_median_m = 0, yaw_mean_deg = 0, yaw_median_deg = 0;
+  std::vector<LocoNetRayErrorBand> ray_bands;  // 0-5, 5-10, 10-15, 15-20, 20+ m
 };
 LocoNetEval evaluate_loconet(const LocoNet& net, const std::vector<LocoNetSample>& samples);
 

@@ -102,7 +102,8 @@ const std::vector<std::string>& method_names() {
   static const std::vector<std::string> names = {
       "bevsee",           "bevsee-max",  "bevsee-random", "bevsee-pairwise", "bevsee-noconstraints",
       "bevsee-noselfsup", "bevsee-reid", "oracle-ids",    "csrd-consensus",  "csrd-rigid",
-      "csrd-rigid-tree",  "csrd-reid",   "csrd-greedy",   "csrd-joint",      "csrd-wearer"};
+      "csrd-rigid-tree",  "csrd-reid",   "csrd-greedy",   "csrd-joint",      "csrd-wearer",
+      "csrd-ray"};
   return names;
 }
 
@@ -158,7 +159,8 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
     m.params.estimator = PoseEstimator::kConsensus;
     m.description = "csrd: consensus over all pairs + least-squares rigid refinement";
   } else if (name == "csrd-rigid" || name == "csrd-rigid-tree" || name == "csrd-reid" ||
-             name == "csrd-greedy" || name == "csrd-joint" || name == "csrd-wearer") {
+             name == "csrd-greedy" || name == "csrd-joint" || name == "csrd-wearer" ||
+             name == "csrd-ray") {
     m.params.estimator = PoseEstimator::kRigidConsensus;
     // Chosen on the train split (Cam.Pos@1 over radii 0.7 ... 3 m; csrd2 crowd, 150 frames).
     m.params.consensus_radius_m = 2.5;
@@ -169,8 +171,8 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
               "of the pairs' inlier scores (same as csrd-rigid for two views)"
             : "csrd: consensus over single pairs and two-pair rigid fits (rotation from positions) "
               "+ least-squares refinement";
-    if (name == "csrd-reid" || name == "csrd-greedy" || name == "csrd-joint" ||
-        name == "csrd-wearer") {
+    const bool wearer = name == "csrd-wearer" || name == "csrd-ray";
+    if (name == "csrd-reid" || name == "csrd-greedy" || name == "csrd-joint" || wearer) {
       m.appearance = AppearanceMode::kLearnedMetric;
       m.params.min_similarity = tuned.reid_rigid_min_similarity;
       m.params.consensus_min_similarity = tuned.reid_rigid_consensus_min_similarity;
@@ -181,7 +183,7 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
           "csrd: csrd-rigid-tree with the re-id metric learned on the train split; two-view "
           "matching ordered by distance minus a tuned weight times the similarity";
     }
-    if (name == "csrd-greedy" || name == "csrd-joint" || name == "csrd-wearer") {
+    if (name == "csrd-greedy" || name == "csrd-joint" || wearer) {
       m.params.matching = MultiViewMatching::kGreedyMerge;
       m.params.multiview_min_similarity = -1;
       // Chosen on a five-view set of another seed (csrd5 --seed 77, frames 0-119) over
@@ -192,7 +194,7 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
           "members from one view, every member pair within the distance gate) instead of "
           "union-find + split (same as csrd-reid for two views)";
     }
-    if (name == "csrd-joint" || name == "csrd-wearer") {
+    if (name == "csrd-joint" || wearer) {
       // Chosen on the seed-77 five-view set over 1, 2, 3 rounds by Cam.Pos.Avg (1.154,
       // 1.144, 1.133 m against 1.340 m for csrd-greedy).
       m.params.joint_refinement_rounds = 3;
@@ -204,7 +206,7 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
           "shares with all other views, the subjects matched again and fused by their mean "
           "(same as csrd-reid for two views)";
     }
-    if (name == "csrd-wearer") {
+    if (wearer) {
       // Cameras are worn by people: wearer hypotheses, inliers and refinement terms in every
       // pairwise consensus. Radius and weight chosen on csrd2's train split (600 crowd
       // frames) over 1 / 1.5 / 2 m x 0.7 / 1 / 1.3 by Cam.Pos.Avg: 1.5 m and 1 (2.11 m,
@@ -216,6 +218,29 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
           "csrd: csrd-joint, and every pairwise consensus also tries 'this detection wears the "
           "other camera' (alone and for both cameras at once), counts a detection at each "
           "camera centre as an inlier and fits it to that centre in the refinement";
+    }
+    if (name == "csrd-ray") {
+      m.params.ray_noise.enabled = true;
+      // The noise model's shape is LocoNet's measured error (`csrd train --evaluate-only` on
+      // an unseen annotation set, seed 9: along the ray 6 % of the distance, across it
+      // 0.05 m); floor, Mahalanobis scales and the cross term chosen on csrd2's train split
+      // (600 frames: floor 0.05-0.5 m x along 0.04-0.12 x cross 0-0.02, then the two scales
+      // over 0.3-1.6 m) together with the five-view seed-77 set (csrd5 --seed 77, frames
+      // 0-119): the matching scale by association F1 (0 / 0.5 / 0.7: 82.6 / 83.4 / 83.9 on
+      // train, 92.6 / 93.3 / 93.6 on seed 77), the others by Cam.Pos.Avg relative to
+      // csrd-wearer summed over the two sets. Consensus scale 0.7 and 1.0 tie there (1.600,
+      // 1.589); 0.7 is better on the train split (1.915 against 2.085 m; csrd-wearer 2.106),
+      // 1.0 on seed 77 (0.603 against 0.695 m; csrd-wearer 1.006).
+      m.params.ray_noise.floor_m = 0.2;
+      m.params.ray_noise.along_per_m = 0.06;
+      m.params.ray_noise.cross_per_m = 0.01;
+      m.params.ray_noise.match_scale_m = 0.7;
+      m.params.ray_noise.consensus_scale_m = 0.7;
+      m.description =
+          "csrd: csrd-wearer with ray-aware noise: pose refinements weighted by each point's "
+          "covariance (large along its viewing ray, small across it), consensus inliers and "
+          "subject matching by Mahalanobis distance, subjects fused by the information-weighted "
+          "mean (two views: near the rays' intersection)";
     }
   } else {
     std::string list;

@@ -13,7 +13,24 @@ double FrameObservation::sim(int a, int i, int b, int j) const {
   return similarity.at({b, a})(j, i);
 }
 
+Eigen::Matrix2d ray_noise_covariance(const BevPoint& p, const RayNoiseModel& m) {
+  Eigen::Matrix2d c = m.floor_m * m.floor_m * Eigen::Matrix2d::Identity();
+  const double d = std::hypot(p.x, p.y);
+  if (d > 1e-9) {
+    const Eigen::Vector2d u(p.x / d, p.y / d), v(-u.y(), u.x());
+    const double sa = m.along_per_m * d, sc = m.cross_per_m * d;
+    c += sa * sa * u * u.transpose() + sc * sc * v * v.transpose();
+  }
+  return c;
+}
+
 namespace {
+
+Eigen::Matrix2d rotation2(double th) {
+  Eigen::Matrix2d r;
+  r << std::cos(th), -std::sin(th), std::sin(th), std::cos(th);
+  return r;
+}
 
 struct UnionFind {
   std::vector<int> parent;
@@ -27,12 +44,17 @@ struct UnionFind {
 
 struct Node {
   int view_index, detection;
-  BevPoint p;  // in the reference frame
+  BevPoint p;                                         // in the reference frame
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Identity();  // of p, with RayNoiseModel enabled
 };
 
 bool gates_pass(const Node& a, const Node& b, double s, const RegistrationParams& prm,
                 double* dist) {
   *dist = std::hypot(a.p.x - b.p.x, a.p.y - b.p.y);
+  if (prm.ray_noise.enabled && prm.ray_noise.match_scale_m > 0) {
+    const Eigen::Vector2d r(a.p.x - b.p.x, a.p.y - b.p.y);
+    *dist = prm.ray_noise.match_scale_m * std::sqrt(r.dot((a.cov + b.cov).ldlt().solve(r)));
+  }
   return *dist <= prm.max_distance_m && s >= prm.min_similarity &&
          angle_diff_deg(a.p.yaw_deg, b.p.yaw_deg) <= prm.max_angle_deg;
 }
@@ -44,7 +66,7 @@ double circular_mean_deg(const std::vector<double>& yaws) {
 }
 
 RegisteredSubject fuse(const std::vector<int>& member_nodes, const std::vector<Node>& nodes,
-                       const FrameObservation& obs, bool mean_of_many) {
+                       const FrameObservation& obs, bool mean_of_many, bool weighted) {
   std::vector<int> m = member_nodes;
   // Reference view first, then by view and index: the first is the representative.
   std::sort(m.begin(), m.end(), [&](int a, int b) {
@@ -62,6 +84,18 @@ RegisteredSubject fuse(const std::vector<int>& member_nodes, const std::vector<N
     s.point.x = x / m.size();
     s.point.y = y / m.size();
     s.point.yaw_deg = circular_mean_deg(yaws);
+    if (weighted) {
+      // Information-weighted mean: with two views, near the intersection of the two rays.
+      Eigen::Matrix2d info = Eigen::Matrix2d::Zero();
+      Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
+      for (int k : m) {
+        const Eigen::Matrix2d w = nodes[k].cov.inverse();
+        info += w;
+        rhs += w * Eigen::Vector2d(nodes[k].p.x, nodes[k].p.y);
+      }
+      const Eigen::Vector2d xy = info.ldlt().solve(rhs);
+      if (xy.allFinite()) s.point.x = xy.x(), s.point.y = xy.y();
+    }
   } else {
     // Paper Eq. 5: the member nearest the centroid stands for the cluster.
     double cx = 0, cy = 0;
@@ -94,13 +128,25 @@ struct Match {
   int ref, unr;
   double dist;
 };
+// With covariances (and scale > 0) the distance is scale times the Mahalanobis distance.
+struct MatchCovariances {
+  const std::vector<Eigen::Matrix2d>* ref = nullptr;
+  const std::vector<Eigen::Matrix2d>* unr_in_ref = nullptr;
+  double scale_m = 0;
+};
 std::vector<Match> greedy_matches(const std::vector<BevPoint>& ref,
                                   const std::vector<BevPoint>& unr_in_ref, const MatX& sim,
-                                  double radius, double max_angle, double min_sim) {
+                                  double radius, double max_angle, double min_sim,
+                                  const MatchCovariances& cov = {}) {
   std::vector<Match> all;
   for (size_t i = 0; i < ref.size(); ++i)
     for (size_t j = 0; j < unr_in_ref.size(); ++j) {
-      const double d = std::hypot(ref[i].x - unr_in_ref[j].x, ref[i].y - unr_in_ref[j].y);
+      double d = std::hypot(ref[i].x - unr_in_ref[j].x, ref[i].y - unr_in_ref[j].y);
+      if (cov.scale_m > 0) {
+        const Eigen::Vector2d r(ref[i].x - unr_in_ref[j].x, ref[i].y - unr_in_ref[j].y);
+        const Eigen::Matrix2d c = (*cov.ref)[i] + (*cov.unr_in_ref)[j];
+        d = cov.scale_m * std::sqrt(r.dot(c.inverse() * r));
+      }
       if (d > radius || sim(i, j) < min_sim) continue;
       if (angle_diff_deg(ref[i].yaw_deg, unr_in_ref[j].yaw_deg) > max_angle) continue;
       all.push_back({static_cast<int>(i), static_cast<int>(j), d});
@@ -124,18 +170,31 @@ RelativePose refine_pose(RelativePose t, const std::vector<BevPoint>& ref,
   const double wp = 1.0 / prm.consensus_sigma_pos_m;
   const double wa = 1.0 / deg_to_rad(prm.consensus_sigma_yaw_deg);
   double th = deg_to_rad(t.yaw_deg);
+  const bool ray = prm.ray_noise.enabled;
   for (int it = 0; it < 10; ++it) {
     Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
     Eigen::Vector3d g = Eigen::Vector3d::Zero();
     const double c = std::cos(th), s = std::sin(th);
+    const Eigen::Matrix2d rot = rotation2(th);
     for (const auto& mm : m) {
       const BevPoint& a = ref[mm.ref];
       const BevPoint& b = unr[mm.unr];
       // r = a - (R b + t)
       const double rx = a.x - (c * b.x - s * b.y + t.x), ry = a.y - (s * b.x + c * b.y + t.y);
       Eigen::Vector3d jx(-(-s * b.x - c * b.y), -1, 0), jy(-(c * b.x - s * b.y), 0, -1);
-      H += wp * wp * (jx * jx.transpose() + jy * jy.transpose());
-      g += wp * wp * (jx * rx + jy * ry);
+      if (ray) {
+        // Weighted by the inverse of the residual's covariance (both points' ray noise).
+        const Eigen::Matrix2d w = (ray_noise_covariance(a, prm.ray_noise) +
+                                   rot * ray_noise_covariance(b, prm.ray_noise) * rot.transpose())
+                                      .inverse();
+        Eigen::Matrix<double, 2, 3> jac;
+        jac.row(0) = jx.transpose(), jac.row(1) = jy.transpose();
+        H += jac.transpose() * w * jac;
+        g += jac.transpose() * w * Eigen::Vector2d(rx, ry);
+      } else {
+        H += wp * wp * (jx * jx.transpose() + jy * jy.transpose());
+        g += wp * wp * (jx * rx + jy * ry);
+      }
       const double ra = deg_to_rad(wrap_deg(a.yaw_deg - b.yaw_deg - rad_to_deg(th)));
       Eigen::Vector3d ja(-1, 0, 0);
       H += wa * wa * ja * ja.transpose();
@@ -172,11 +231,23 @@ std::optional<RelativePose> consensus_pose(const std::vector<BevPoint>& ref,
   if (ref.empty() || unr.empty()) return std::nullopt;
   const double r = prm.consensus_radius_m;
   // Score of a hypothesis: matched inliers weighted by closeness and similarity.
+  std::vector<Eigen::Matrix2d> cov_ref, cov_unr, cov_moved;
+  MatchCovariances mc;
+  if (prm.ray_noise.enabled && prm.ray_noise.consensus_scale_m > 0) {
+    for (const auto& p : ref) cov_ref.push_back(ray_noise_covariance(p, prm.ray_noise));
+    for (const auto& p : unr) cov_unr.push_back(ray_noise_covariance(p, prm.ray_noise));
+    cov_moved.resize(unr.size());
+    mc = {&cov_ref, &cov_moved, prm.ray_noise.consensus_scale_m};
+  }
   auto score_of = [&](const RelativePose& t, std::vector<Match>* matches) {
     std::vector<BevPoint> moved;
     for (const auto& p : unr) moved.push_back(transform_point(t, p));
-    auto m =
-        greedy_matches(ref, moved, sim, r, prm.consensus_angle_deg, prm.consensus_min_similarity);
+    if (mc.scale_m > 0) {
+      const Eigen::Matrix2d rot = rotation2(deg_to_rad(t.yaw_deg));
+      for (size_t j = 0; j < unr.size(); ++j) cov_moved[j] = rot * cov_unr[j] * rot.transpose();
+    }
+    auto m = greedy_matches(ref, moved, sim, r, prm.consensus_angle_deg,
+                            prm.consensus_min_similarity, mc);
     double score = 0;
     for (const auto& x : m) score += (1.0 - 0.5 * x.dist / r) * (0.5 + sim(x.ref, x.unr));
     if (prm.wearer_hypotheses) {
@@ -369,8 +440,14 @@ std::vector<std::vector<int>> match_subjects(const FrameObservation& obs,
   nodes.clear();
   for (int v = 0; v < nv; ++v) {
     if (!pose[v]) continue;
-    for (size_t i = 0; i < obs.views[v].points.size(); ++i)
-      nodes.push_back({v, static_cast<int>(i), transform_point(*pose[v], obs.views[v].points[i])});
+    const Eigen::Matrix2d rot = rotation2(deg_to_rad(pose[v]->yaw_deg));
+    for (size_t i = 0; i < obs.views[v].points.size(); ++i) {
+      const BevPoint& b = obs.views[v].points[i];
+      Node node{v, static_cast<int>(i), transform_point(*pose[v], b)};
+      if (prm.ray_noise.enabled)
+        node.cov = rot * ray_noise_covariance(b, prm.ray_noise) * rot.transpose();
+      nodes.push_back(node);
+    }
   }
   // 3. Candidate pairs across views inside the gates.
   struct Edge {
@@ -525,18 +602,32 @@ std::vector<std::optional<RelativePose>> refine_poses_jointly(
                                  {-s * b.x - c * b.y, 1, 0, -1, 0, 0, rx},
                                  {c * b.x - s * b.y, 0, 1, 0, -1, 0, ry},
                                  {1, 0, 0, 0, 0, -1, ra}};
-      const double w[3] = {wp * wp, wp * wp, wa * wa};
-      for (int q = 0; q < 3; ++q) {
-        int idx[6];
-        double jac[6];
-        int m = 0;
-        if (jv >= 0)
-          for (int k = 0; k < 3; ++k) idx[m] = jv + k, jac[m++] = rows[q][k];
-        for (int k = 0; k < 3; ++k) idx[m] = js + k, jac[m++] = rows[q][3 + k];
-        for (int a = 0; a < m; ++a) {
-          g(idx[a]) += w[q] * jac[a] * rows[q][6];
-          for (int bb = 0; bb < m; ++bb) H(idx[a], idx[bb]) += w[q] * jac[a] * jac[bb];
+      // Weight of the three residuals: diagonal, or the member's ray noise rotated into
+      // the reference frame for the two position rows.
+      Eigen::Matrix3d w = Eigen::Vector3d(wp * wp, wp * wp, wa * wa).asDiagonal();
+      if (prm.ray_noise.enabled) {
+        const Eigen::Matrix2d rot = rotation2(p(0));
+        w.topLeftCorner<2, 2>() =
+            (rot * ray_noise_covariance(b, prm.ray_noise) * rot.transpose()).inverse();
+      }
+      int idx[6];
+      Eigen::Matrix<double, 3, 6> jac = Eigen::Matrix<double, 3, 6>::Zero();
+      int m = 0;
+      if (jv >= 0)
+        for (int k = 0; k < 3; ++k, ++m) {
+          idx[m] = jv + k;
+          for (int q = 0; q < 3; ++q) jac(q, m) = rows[q][k];
         }
+      for (int k = 0; k < 3; ++k, ++m) {
+        idx[m] = js + k;
+        for (int q = 0; q < 3; ++q) jac(q, m) = rows[q][3 + k];
+      }
+      const Eigen::Vector3d value(rows[0][6], rows[1][6], rows[2][6]);
+      const Eigen::Matrix<double, 6, 6> hj = jac.transpose() * w * jac;
+      const Eigen::Matrix<double, 6, 1> gj = jac.transpose() * w * value;
+      for (int a = 0; a < m; ++a) {
+        g(idx[a]) += gj(a);
+        for (int bb = 0; bb < m; ++bb) H(idx[a], idx[bb]) += hj(a, bb);
       }
     }
     H.diagonal().array() += 1e-9;  // a subject seen only by fixed views is still determined
@@ -585,7 +676,8 @@ FrameRegistration register_frame(const FrameObservation& obs, const Registration
     if (pose[v]) reg.cameras[obs.views[v].view] = *pose[v];
   // 4. Fusion; subjects ordered by their representative.
   for (const auto& c : clusters)
-    reg.subjects.push_back(fuse(c, nodes, obs, prm.fusion == SubjectFusion::kMean));
+    reg.subjects.push_back(
+        fuse(c, nodes, obs, prm.fusion == SubjectFusion::kMean, prm.ray_noise.enabled));
   std::sort(reg.subjects.begin(), reg.subjects.end(),
             [](const RegisteredSubject& a, const RegisteredSubject& b) {
               return a.members.front() < b.members.front();

@@ -45,6 +45,28 @@ enum class MultiViewMatching { kConstrained, kNoConstraints, kPairwise, kGreedyM
 // Eq. 5) or the mean position and circular mean yaw of all members (two members: the mean).
 enum class SubjectFusion { kCentroidMember, kMean };
 
+// Noise of a LocoNet point p in its view's ego frame: mostly along the viewing ray (the
+// distance follows from the body's apparent size, and heights differ), little across it
+// (the bearing comes from the pixels). Covariance
+//   C(p) = floor² I + (along_per_m |p|)² u uᵀ + (cross_per_m |p|)² v vᵀ,  u = p / |p|, v ⟂ u.
+// When enabled, the pose refinements weight each residual by the inverse of its members'
+// covariances (rotated into the common frame) instead of the isotropic
+// consensus_sigma_pos_m, and the mean fusion becomes the information-weighted mean, which
+// for two views intersects the two rays. With more views the bearings constrain the poses
+// too (three rays must meet), which the isotropic weights throw away.
+// Defaults: LocoNet's measured error (csrd train --evaluate-only) plus a floor.
+struct RayNoiseModel {
+  bool enabled = false;
+  double floor_m = 0.2;
+  double along_per_m = 0.06;
+  double cross_per_m = 0.01;
+  // > 0: subject matching measures the distance of two nodes as this many meters per unit
+  // of Mahalanobis distance under their two covariances (0 = Euclidean).
+  double match_scale_m = 0.0;
+  // The same for the inliers of the pairwise pose consensus (radius consensus_radius_m).
+  double consensus_scale_m = 0.0;
+};
+
 struct RegistrationParams {
   PoseEstimator estimator = PoseEstimator::kSam;
   CameraSelection selection = CameraSelection::kCentroid;
@@ -91,7 +113,11 @@ struct RegistrationParams {
   // subjects it shares with all others, then matching again); 0 = off.
   int joint_refinement_rounds = 0;
   SubjectFusion fusion = SubjectFusion::kCentroidMember;
+  RayNoiseModel ray_noise;
 };
+
+// C(p) of the model above, in p's own frame (isotropic floor² I at the origin).
+Eigen::Matrix2d ray_noise_covariance(const BevPoint& point_in_view, const RayNoiseModel& model);
 
 struct RegisteredSubject {
   BevPoint point;                     // reference frame

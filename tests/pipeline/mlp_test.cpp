@@ -161,6 +161,38 @@ TEST(LocoNet, TrainingIsDeterministicAndLearns) {
   EXPECT_NE(evaluate_loconet(train_loconet(samples, o), samples).pos_mean_m, ea.pos_mean_m);
 }
 
+// Targets placed 0.4 m short of each prediction along its ray, and 0.1 m to its left on
+// every other sample: the ray bands report exactly that split.
+TEST(LocoNet, RayErrorBandsSplitAlongAndAcrossTheRay) {
+  MlpConfig c;
+  c.hidden = 8;
+  const LocoNet net(c, 4);
+  std::vector<LocoNetSample> samples = toy_samples(200);
+  const MatX in = [&] {
+    MatX m(kLocoNetInputs, samples.size());
+    for (size_t i = 0; i < samples.size(); ++i) m.col(i) = samples[i].input;
+    return m;
+  }();
+  const MatX out = net.net_const().forward_eval(in);
+  for (size_t i = 0; i < samples.size(); ++i) {
+    BevPoint p = net.decode(out.col(i), in.col(i));
+    const double d = std::hypot(p.x, p.y);
+    ASSERT_GT(d, 0.5);
+    const double ux = p.x / d, uy = p.y / d, side = i % 2 ? 0.1 : 0.0;
+    samples[i].target = {p.x - 0.4 * ux - side * uy, p.y - 0.4 * uy + side * ux, p.yaw_deg};
+  }
+  const LocoNetEval e = evaluate_loconet(net, samples);
+  int counted = 0;
+  for (const LocoNetRayErrorBand& b : e.ray_bands) {
+    counted += b.count;
+    if (b.count == 0) continue;
+    EXPECT_NEAR(b.along_mean_m, 0.4, 0.02);  // the target's ray differs slightly from p's
+    EXPECT_LT(b.along_sigma_m, 0.02);
+    EXPECT_NEAR(b.cross_mean_m, -0.05, 0.02);
+  }
+  EXPECT_EQ(counted, 200);
+}
+
 TEST(LocoNet, WeightFileRoundTrip) {
   MlpConfig c;
   c.hidden = 8;

@@ -493,6 +493,140 @@ TEST(Registration, WearerHypothesesRegisterViewsThatShareOnePerson) {
   EXPECT_LT(err_with / 12, 0.5);
 }
 
+TEST(Registration, RayNoiseCovarianceIsLongAlongTheRay) {
+  RayNoiseModel m;
+  m.floor_m = 0.1, m.along_per_m = 0.06, m.cross_per_m = 0.01;
+  const BevPoint p{6.0, 8.0, 0.0};  // 10 m away, ray (0.6, 0.8)
+  const Eigen::Matrix2d c = ray_noise_covariance(p, m);
+  const Eigen::Vector2d u(0.6, 0.8), v(-0.8, 0.6);
+  EXPECT_NEAR(u.dot(c * u), 0.01 + 0.36, 1e-12);
+  EXPECT_NEAR(v.dot(c * v), 0.01 + 0.01, 1e-12);
+  EXPECT_NEAR(u.dot(c * v), 0.0, 1e-12);
+  EXPECT_TRUE(ray_noise_covariance({0, 0, 0}, m).isApprox(0.01 * Eigen::Matrix2d::Identity()));
+}
+
+// Distance noise proportional to the distance (6 % of it, as LocoNet's), exact bearings,
+// people from 2 to 18 m: weighting each residual by its ray covariance (the likelihood of
+// that noise) trusts the near people's positions more than the far ones', the isotropic
+// refinement weighs them alike.
+TEST(Registration, RayNoiseRefinementTrustsNearPeopleMore) {
+  double err_iso = 0, err_ray = 0;
+  const int frames = 40;
+  for (int f = 0; f < frames; ++f) {
+    Rng rng(500 + f);
+    const RelativePose truth{rng.uniform(8, 12), rng.uniform(-3, 3), rng.uniform(100, 160)};
+    const RelativePose to_unr = inverse(truth);
+    std::vector<BevPoint> ref, unr;
+    auto along_ray = [&](BevPoint p) {
+      const double f = 1 + rng.normal(0, 0.06);
+      return BevPoint{p.x * f, p.y * f, wrap_deg(p.yaw_deg + rng.normal(0, 10))};
+    };
+    for (int k = 0; k < 8; ++k) {
+      const BevPoint person{rng.uniform(2, 14), rng.uniform(-4, 4), rng.uniform(-180, 180)};
+      ref.push_back(along_ray(person));
+      unr.push_back(along_ray(transform_point(to_unr, person)));
+    }
+    MatX sim = MatX::Constant(8, 8, 0.1);
+    sim.diagonal().setConstant(0.9);
+    RegistrationParams p;
+    p.estimator = PoseEstimator::kRigidConsensus;
+    p.consensus_radius_m = 2.5;
+    auto err = [&](const std::optional<RelativePose>& t) {
+      return t ? std::hypot(t->x - truth.x, t->y - truth.y) : 100.0;
+    };
+    err_iso += err(consensus_pose(ref, unr, sim, p));
+    p.ray_noise.enabled = true;
+    p.ray_noise.floor_m = 0.05;
+    p.ray_noise.cross_per_m = 0.0;
+    err_ray += err(consensus_pose(ref, unr, sim, p));
+  }
+  EXPECT_LT(err_ray, 0.8 * err_iso) << err_iso / frames << " -> " << err_ray / frames;
+}
+
+// Two views at right angles see one person; each distance is 1 m off. The plain mean is
+// off in both axes, the information-weighted mean lands near the rays' intersection.
+TEST(Registration, RayNoiseFusionIntersectsTheRays) {
+  const BevPoint person{6.0, 0.0, 0.0};
+  const RelativePose cam{6.0, -6.0, 90.0};  // view 2 at (6, -6) looking along +y
+  const RelativePose to_unr = inverse(cam);
+  const BevPoint seen = transform_point(to_unr, person);  // 6 m straight ahead
+  // Anchors: people both views see exactly, which fix the pose.
+  FrameObservation obs;
+  obs.views = {{1, {{7.0, 0.0, 0.0}}}, {2, {{seen.x + 1.0, seen.y, seen.yaw_deg}}}};
+  for (int k = 0; k < 12; ++k) {
+    const BevPoint a{3.0 + 0.5 * k, k % 2 ? 3.0 : -3.0, 30.0 * k};
+    obs.views[0].points.push_back(a);
+    obs.views[1].points.push_back(transform_point(to_unr, a));
+  }
+  MatX sim = MatX::Constant(13, 13, 0.0);
+  sim.diagonal().setConstant(1.0);
+  sim(0, 0) = 0.6;  // matched (>= 0.5), but no inlier of the pose consensus (< 0.7)
+  obs.similarity[{0, 1}] = sim;
+  RegistrationParams p;
+  p.estimator = PoseEstimator::kRigidConsensus;
+  p.consensus_radius_m = 2.5;
+  p.min_similarity = 0.5;
+  p.consensus_min_similarity = 0.7;
+  p.ray_noise.enabled = true;
+  p.ray_noise.floor_m = 0.01;
+  p.ray_noise.cross_per_m = 0.0;
+  const FrameRegistration r = register_frame(obs, p);
+  const RegisteredSubject* fused = nullptr;
+  for (const auto& sub : r.subjects)
+    if (sub.members.size() == 2 && sub.members[0].index == 0) fused = &sub;
+  ASSERT_NE(fused, nullptr);
+  // Ray of view 1: the x axis through (7, 0); ray of view 2: x = 6. They cross at (6, 0).
+  EXPECT_NEAR(r.cameras.at(2).x, cam.x, 1e-6);
+  EXPECT_NEAR(fused->point.x, 6.0, 0.02);
+  EXPECT_NEAR(fused->point.y, 0.0, 0.02);
+  p.ray_noise.enabled = false;
+  const FrameRegistration plain = register_frame(obs, p);
+  for (const auto& sub : plain.subjects)
+    if (sub.members.size() == 2 && sub.members[0].index == 0) {
+      EXPECT_NEAR(sub.point.x, 6.5, 1e-6);  // the mean of (7, 0) and (6, 1)
+      EXPECT_NEAR(sub.point.y, 0.5, 1e-6);
+    }
+}
+
+// A far person whose two views disagree along the reference ray by 1.6 m, and a look-alike
+// 1.2 m across that ray: by Euclidean distance the look-alike is nearer, by the Mahalanobis
+// distance under the ray noise the true partner is.
+TEST(Registration, RayNoiseMatchingPrefersAlongTheRayDisagreement) {
+  const RelativePose cam{6.0, -6.0, 90.0};
+  const RelativePose to_unr = inverse(cam);
+  FrameObservation obs;
+  obs.views = {
+      {1, {{15.6, 0.0, 0.0}}},
+      {2, {transform_point(to_unr, {14.0, 0.0, 0.0}), transform_point(to_unr, {15.6, 1.2, 0.0})}}};
+  for (int k = 0; k < 12; ++k) {
+    const BevPoint a{3.0 + 0.5 * k, k % 2 ? 3.0 : -3.0, 30.0 * k};
+    obs.views[0].points.push_back(a);
+    obs.views[1].points.push_back(transform_point(to_unr, a));
+  }
+  MatX sim = MatX::Constant(13, 14, 0.0);
+  for (int k = 0; k < 12; ++k) sim(1 + k, 2 + k) = 1.0;
+  sim(0, 0) = sim(0, 1) = 0.6;  // matched, but no inliers of the pose consensus
+  obs.similarity[{0, 1}] = sim;
+  RegistrationParams p;
+  p.estimator = PoseEstimator::kRigidConsensus;
+  p.consensus_radius_m = 2.5;
+  p.min_similarity = 0.5;
+  p.consensus_min_similarity = 0.7;
+  p.ray_noise.enabled = true;
+  p.ray_noise.floor_m = 0.3;
+  p.ray_noise.along_per_m = 0.06;
+  p.ray_noise.cross_per_m = 0.0;
+  auto partner = [&]() {
+    for (const auto& sub : register_frame(obs, p).subjects)
+      if (sub.members.size() == 2 && sub.members[0].view == 1 && sub.members[0].index == 0)
+        return sub.members[1].index;
+    return -1;
+  };
+  EXPECT_EQ(partner(), 1);  // Euclidean: the look-alike
+  p.ray_noise.match_scale_m = 0.7;
+  EXPECT_EQ(partner(), 0);
+}
+
 TEST(Appearance, SimilarColoursScoreHigherThanDifferentOnes) {
   BgrImage img;
   img.width = 60;
