@@ -140,12 +140,15 @@ void add_train(CLI::App& app) {
         if (b.max_distance_m > 0) std::cout << b.max_distance_m;
         std::cout << " m (" << b.count << "): along the ray sigma " << b.along_sigma_m
                   << " m (mean " << b.along_mean_m << "), across sigma " << b.cross_sigma_m
-                  << " m (mean " << b.cross_mean_m << ")\n";
+                  << " m (mean " << b.cross_mean_m << "); yaw mean " << b.yaw_mean_deg
+                  << " deg, median " << b.yaw_median_deg << " deg\n";
         bands.push_back({{"min_distance_m", b.min_distance_m},
                          {"max_distance_m", b.max_distance_m},
                          {"count", b.count},
                          {"along_sigma_m", round_to(b.along_sigma_m, 1e-4)},
-                         {"cross_sigma_m", round_to(b.cross_sigma_m, 1e-4)}});
+                         {"cross_sigma_m", round_to(b.cross_sigma_m, 1e-4)},
+                         {"yaw_mean_deg", round_to(b.yaw_mean_deg, 1e-3)},
+                         {"yaw_median_deg", round_to(b.yaw_median_deg, 1e-3)}});
       }
       Json held;
       held["count"] = ev.count;

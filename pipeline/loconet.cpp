@@ -254,7 +254,7 @@ LocoNetEval evaluate_loconet(const LocoNet& net, const std::vector<LocoNetSample
   std::vector<double> pos, yaw;
   const double band_edges[] = {0, 5, 10, 15, 20, 1e9};
   constexpr int kBands = 5;
-  std::vector<double> along[kBands], cross[kBands];
+  std::vector<double> along[kBands], cross[kBands], band_yaw[kBands];
   for (size_t i = 0; i < samples.size(); ++i) {
     const BevPoint p = net.decode(out.col(i), in.col(i));
     const BevPoint& t = samples[i].target;
@@ -265,6 +265,7 @@ LocoNetEval evaluate_loconet(const LocoNet& net, const std::vector<LocoNetSample
     const double ux = t.x / d, uy = t.y / d;
     const int band =
         static_cast<int>(std::upper_bound(band_edges, band_edges + kBands, d) - band_edges - 1);
+    band_yaw[band].push_back(yaw.back());
     along[band].push_back((p.x - t.x) * ux + (p.y - t.y) * uy);
     cross[band].push_back(-(p.x - t.x) * uy + (p.y - t.y) * ux);
   }
@@ -295,6 +296,8 @@ LocoNetEval evaluate_loconet(const LocoNet& net, const std::vector<LocoNetSample
       band.cross_sigma_m = robust_sigma(cross[b]);
       band.along_mean_m = mean(along[b]);
       band.cross_mean_m = mean(cross[b]);
+      band.yaw_mean_deg = mean(band_yaw[b]);
+      band.yaw_median_deg = median(band_yaw[b]);
     }
     e.ray_bands.push_back(band);
   }

@@ -115,6 +115,7 @@ struct LocoNetRayErrorBand {
   int count = 0;
   // Robust standard deviations (1.4826 MAD) and means of the signed errors.
   double along_sigma_m = 0, cross_sigma_m = 0, along_mean_m = 0, cross_mean_m = 0;
+  double yaw_mean_deg = 0, yaw_median_deg = 0;
 };
 
 struct LocoNetEval {

@@ -189,6 +189,7 @@ TEST(LocoNet, RayErrorBandsSplitAlongAndAcrossTheRay) {
     EXPECT_NEAR(b.along_mean_m, 0.4, 0.02);  // the target's ray differs slightly from p's
     EXPECT_LT(b.along_sigma_m, 0.02);
     EXPECT_NEAR(b.cross_mean_m, -0.05, 0.02);
+    EXPECT_NEAR(b.yaw_mean_deg, 0.0, 1e-9);  // the targets keep the predicted yaw
   }
   EXPECT_EQ(counted, 200);
 }
