@@ -543,6 +543,38 @@ TEST(Registration, RayNoiseRefinementTrustsNearPeopleMore) {
   EXPECT_LT(err_ray, 0.8 * err_iso) << err_iso / frames << " -> " << err_ray / frames;
 }
 
+// Two views whose relative pose `cam` is fixed by 12 exactly seen anchors, after the given
+// extra detections (each in its own view's frame). Every extra pair has similarity 0.6:
+// matched by the 0.5 gate, but no inlier of the pose consensus (0.7), so the extras cannot
+// move the pose.
+FrameObservation ray_anchored_frame(const RelativePose& cam, std::vector<BevPoint> ref_extra,
+                                    std::vector<BevPoint> unr_extra) {
+  const RelativePose to_unr = inverse(cam);
+  const int nr = static_cast<int>(ref_extra.size()), nu = static_cast<int>(unr_extra.size());
+  FrameObservation obs;
+  obs.views = {{1, std::move(ref_extra)}, {2, std::move(unr_extra)}};
+  for (int k = 0; k < 12; ++k) {
+    const BevPoint a{3.0 + 0.5 * k, k % 2 ? 3.0 : -3.0, 30.0 * k};
+    obs.views[0].points.push_back(a);
+    obs.views[1].points.push_back(transform_point(to_unr, a));
+  }
+  MatX sim = MatX::Constant(nr + 12, nu + 12, 0.0);
+  sim.topLeftCorner(nr, nu).setConstant(0.6);
+  for (int k = 0; k < 12; ++k) sim(nr + k, nu + k) = 1.0;
+  obs.similarity[{0, 1}] = sim;
+  return obs;
+}
+
+RegistrationParams ray_anchored_params() {
+  RegistrationParams p;
+  p.estimator = PoseEstimator::kRigidConsensus;
+  p.consensus_radius_m = 2.5;
+  p.min_similarity = 0.5;
+  p.consensus_min_similarity = 0.7;
+  p.ray_noise.enabled = true;
+  return p;
+}
+
 // Two views at right angles see one person; each distance is 1 m off. The plain mean is
 // off in both axes, the information-weighted mean lands near the rays' intersection.
 TEST(Registration, RayNoiseFusionIntersectsTheRays) {
@@ -550,24 +582,9 @@ TEST(Registration, RayNoiseFusionIntersectsTheRays) {
   const RelativePose cam{6.0, -6.0, 90.0};  // view 2 at (6, -6) looking along +y
   const RelativePose to_unr = inverse(cam);
   const BevPoint seen = transform_point(to_unr, person);  // 6 m straight ahead
-  // Anchors: people both views see exactly, which fix the pose.
-  FrameObservation obs;
-  obs.views = {{1, {{7.0, 0.0, 0.0}}}, {2, {{seen.x + 1.0, seen.y, seen.yaw_deg}}}};
-  for (int k = 0; k < 12; ++k) {
-    const BevPoint a{3.0 + 0.5 * k, k % 2 ? 3.0 : -3.0, 30.0 * k};
-    obs.views[0].points.push_back(a);
-    obs.views[1].points.push_back(transform_point(to_unr, a));
-  }
-  MatX sim = MatX::Constant(13, 13, 0.0);
-  sim.diagonal().setConstant(1.0);
-  sim(0, 0) = 0.6;  // matched (>= 0.5), but no inlier of the pose consensus (< 0.7)
-  obs.similarity[{0, 1}] = sim;
-  RegistrationParams p;
-  p.estimator = PoseEstimator::kRigidConsensus;
-  p.consensus_radius_m = 2.5;
-  p.min_similarity = 0.5;
-  p.consensus_min_similarity = 0.7;
-  p.ray_noise.enabled = true;
+  const FrameObservation obs =
+      ray_anchored_frame(cam, {{7.0, 0.0, 0.0}}, {{seen.x + 1.0, seen.y, seen.yaw_deg}});
+  RegistrationParams p = ray_anchored_params();
   p.ray_noise.floor_m = 0.01;
   p.ray_noise.cross_per_m = 0.0;
   const FrameRegistration r = register_frame(obs, p);
@@ -594,25 +611,10 @@ TEST(Registration, RayNoiseFusionIntersectsTheRays) {
 TEST(Registration, RayNoiseMatchingPrefersAlongTheRayDisagreement) {
   const RelativePose cam{6.0, -6.0, 90.0};
   const RelativePose to_unr = inverse(cam);
-  FrameObservation obs;
-  obs.views = {
-      {1, {{15.6, 0.0, 0.0}}},
-      {2, {transform_point(to_unr, {14.0, 0.0, 0.0}), transform_point(to_unr, {15.6, 1.2, 0.0})}}};
-  for (int k = 0; k < 12; ++k) {
-    const BevPoint a{3.0 + 0.5 * k, k % 2 ? 3.0 : -3.0, 30.0 * k};
-    obs.views[0].points.push_back(a);
-    obs.views[1].points.push_back(transform_point(to_unr, a));
-  }
-  MatX sim = MatX::Constant(13, 14, 0.0);
-  for (int k = 0; k < 12; ++k) sim(1 + k, 2 + k) = 1.0;
-  sim(0, 0) = sim(0, 1) = 0.6;  // matched, but no inliers of the pose consensus
-  obs.similarity[{0, 1}] = sim;
-  RegistrationParams p;
-  p.estimator = PoseEstimator::kRigidConsensus;
-  p.consensus_radius_m = 2.5;
-  p.min_similarity = 0.5;
-  p.consensus_min_similarity = 0.7;
-  p.ray_noise.enabled = true;
+  const FrameObservation obs = ray_anchored_frame(
+      cam, {{15.6, 0.0, 0.0}},
+      {transform_point(to_unr, {14.0, 0.0, 0.0}), transform_point(to_unr, {15.6, 1.2, 0.0})});
+  RegistrationParams p = ray_anchored_params();
   p.ray_noise.floor_m = 0.3;
   p.ray_noise.along_per_m = 0.06;
   p.ray_noise.cross_per_m = 0.0;
