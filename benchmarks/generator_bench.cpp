@@ -13,10 +13,13 @@
 #include <atomic>
 #include <chrono>
 #include <limits>
+#include <map>
+#include <memory>
 
 #include "benchmarks/speed_data.h"
 #include "core/rng.h"
 #include "generator/dataset_writer.h"
+#include "generator/embree_scene.h"
 #include "generator/image_io.h"
 #include "generator/renderer.h"
 #include "generator/visible_boxes.h"
@@ -125,10 +128,71 @@ BENCHMARK(BM_RenderFpvIdsDepth)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+// The frame's triangles as plain Embree geometry: the static city instanced into a
+// top-level scene with the people, as FrameScene does, but with Embree's own hit
+// decisions (no grown triangles, no csrd filter functions).
+class PlainScene {
+ public:
+  explicit PlainScene(const FrameScene& frame) {
+    city_ = rtcNewScene(embree_device());
+    rtcSetSceneBuildQuality(city_, RTC_BUILD_QUALITY_HIGH);
+    const auto& meshes = frame.city().meshes();
+    for (size_t i = 0; i < meshes.size(); ++i) add(city_, meshes[i], static_cast<unsigned>(i));
+    rtcCommitScene(city_);
+    top_ = rtcNewScene(embree_device());
+    rtcSetSceneBuildQuality(top_, RTC_BUILD_QUALITY_MEDIUM);
+    RTCGeometry instance = rtcNewGeometry(embree_device(), RTC_GEOMETRY_TYPE_INSTANCE);
+    rtcSetGeometryInstancedScene(instance, city_);
+    const float identity[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
+    rtcSetGeometryTransform(instance, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, identity);
+    rtcCommitGeometry(instance);
+    rtcAttachGeometryByID(top_, instance, 0);
+    rtcReleaseGeometry(instance);
+    for (size_t k = 0; k < frame.people().size(); ++k)
+      add(top_, frame.people()[k].mesh, static_cast<unsigned>(k + 1));
+    rtcCommitScene(top_);
+    check_embree("building the plain benchmark scene");
+  }
+  ~PlainScene() {
+    rtcReleaseScene(top_);
+    rtcReleaseScene(city_);
+  }
+  PlainScene(const PlainScene&) = delete;
+  PlainScene& operator=(const PlainScene&) = delete;
+  RTCScene handle() const { return top_; }
+
+ private:
+  static void add(RTCScene scene, const TriangleMesh& mesh, unsigned id) {
+    RTCGeometry geom = rtcNewGeometry(embree_device(), RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                          RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+                                                          mesh.positions.size()));
+    for (size_t i = 0; i < mesh.positions.size(); ++i)
+      std::copy(mesh.positions[i].data(), mesh.positions[i].data() + 3, v + 3 * i);
+    auto* idx = static_cast<unsigned*>(
+        rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                3 * sizeof(unsigned), mesh.num_triangles()));
+    std::copy(mesh.indices.begin(), mesh.indices.end(), idx);
+    rtcCommitGeometry(geom);
+    rtcAttachGeometryByID(scene, geom, id);
+    rtcReleaseGeometry(geom);
+  }
+  RTCScene city_ = nullptr, top_ = nullptr;
+};
+
+// The plain scene of a frame, built once per frame scene.
+const PlainScene& plain_scene(const FrameScene& frame) {
+  static std::map<const FrameScene*, std::unique_ptr<PlainScene>> cache;
+  auto& slot = cache[&frame];
+  if (!slot) slot = std::make_unique<PlainScene>(frame);
+  return *slot;
+}
+
 // The reference: one coherent 16-ray packet per 4x4 pixel block through the pixel
-// centres, same tiles and threads as the renderer, nothing else; hits are counted so
-// nothing is optimised away. Returns the number of rays.
-double bare_primary_rays(const FrameScene& scene, const PinholeCamera& camera) {
+// centres, same tiles and threads as the renderer, nothing else, on the plain scene;
+// hits are counted so nothing is optimised away. Returns the number of rays.
+double bare_primary_rays(const FrameScene& frame, const PinholeCamera& camera) {
+  const PlainScene& scene = plain_scene(frame);
   const CameraRays cr(camera);
   const int W = camera.width, H = camera.height;
   std::atomic<uint64_t> hits{0};
@@ -175,6 +239,7 @@ double bare_primary_rays(const FrameScene& scene, const PinholeCamera& camera) {
 
 void BM_BareEmbreeFpv(benchmark::State& state) {
   const std::vector<View> views = fpv_views();
+  for (const View& v : views) plain_scene(*v.frame->scene);  // built outside the timing
   double images = 0, rays = 0;
   size_t k = 0;
   for (auto _ : state) {
@@ -194,6 +259,7 @@ BENCHMARK(BM_BareEmbreeFpv)
 // renders one view and runs the bare loop on it, so both see the same machine load.
 void BM_RayRateRatio(benchmark::State& state) {
   const std::vector<View> views = fpv_views();
+  for (const View& v : views) plain_scene(*v.frame->scene);
   const RenderSettings settings = render_settings();
   double render_rays = 0, bare_rays = 0, render_s = 0, bare_s = 0;
   size_t k = 0;

@@ -106,7 +106,12 @@ void add_regress(CLI::App& app) {
       "Exit codes: 0 = every checked metric is within its tolerance (or better); 1 = at least\n"
       "one metric is worse than the baseline by more than its tolerance, or went missing\n"
       "(the table names them); 2 = bad input (baseline file, arguments); 3 = internal error.\n\n"
-      "--update --reason \"...\" rewrites the baseline's metrics with the measured ones and\n"
+      "When a metric moved, the report first says which stage's bytes differ from the\n"
+      "baseline's fingerprints: the dataset (different data), the detections, or the\n"
+      "predictions of which methods (changed code), with both machines' CPU levels.\n\n"
+      "--update --reason \"...\" rewrites the baseline's metrics with the measured ones,\n"
+      "recomputes every method's tolerances (k x bootstrap standard deviation over the\n"
+      "frames, with a floor; the baseline's tolerance_rule), stores the fingerprints and\n"
       "appends {date, reason, dataset id, what changed} to its history; exit 0.\n\n"
       "Example: csrd regress --baseline baselines/csrd2-small.json --baseline "
       "baselines/csrd5-small.json");
@@ -132,12 +137,18 @@ void add_regress(CLI::App& app) {
       r.out = std::filesystem::path(a->out) / b.name;
       r.cache = a->cache;
       const BenchResult res = run_bench(r);
-      const MethodMetrics measured = measured_metrics(res);
-      const RegressionReport rep = compare_to_baseline(b, measured, res.dataset_id);
+      BaselineMeasurement m;
+      m.dataset_id = res.dataset_id;
+      m.metrics = measured_metrics(res);
+      m.fingerprints = bench_fingerprints(res);
+      const RegressionReport rep =
+          compare_to_baseline(b, m.metrics, m.dataset_id, &*m.fingerprints);
       std::cout << "== " << b.name << " (" << a->baselines[i] << ")\n"
                 << regression_table(rep, a->all) << "report: " << res.report_html.string() << "\n";
       if (a->update) {
-        update_baseline(b, measured, res.dataset_id, a->reason, today_utc());
+        // The spread is only needed for new tolerances (a bootstrap per method).
+        m.spreads = metric_spreads(res, b.tolerance_rule.value_or(ToleranceRule{}));
+        update_baseline(b, m, a->reason, today_utc());
         write_baseline(a->baselines[i], b);
         std::cout << "updated " << a->baselines[i] << "\n";
       } else {

@@ -4,6 +4,7 @@ add_library(csrd_core
   atomic_file.cpp
   camera.cpp
   coco.cpp
+  cpu_features.cpp
   dataset_manifest.cpp
   dataset_merge.cpp
   dataset_progress.cpp
@@ -22,3 +23,13 @@ target_link_libraries(csrd_core
   PRIVATE OpenSSL::Crypto)
 target_compile_definitions(csrd_core PUBLIC CSRD_VERSION="${PROJECT_VERSION}"
   CSRD_DEFAULT_DATA_DIR="${CSRD_DATA_DIR}")
+
+# portable_math.cpp replaces libm's CPU-dispatched functions (see the file). It is an
+# object every binary using csrd_core links directly, not an archive member the linker
+# may skip, so its definitions always win over libm's.
+find_library(SLEEF_LIBRARY sleef REQUIRED)
+find_path(SLEEF_INCLUDE_DIR sleef.h REQUIRED)
+add_library(csrd_portable_math OBJECT portable_math.cpp)
+target_include_directories(csrd_portable_math PRIVATE ${SLEEF_INCLUDE_DIR})
+target_sources(csrd_core INTERFACE $<TARGET_OBJECTS:csrd_portable_math>)
+target_link_libraries(csrd_core PUBLIC ${SLEEF_LIBRARY})

@@ -2,6 +2,7 @@
 # the evaluation of a submission, reports, leaderboards and plots.
 add_library(csrd_eval
   association_metrics.cpp
+  bootstrap.cpp
   camera_metrics.cpp
   ego_truth.cpp
   error_stats.cpp

@@ -15,6 +15,7 @@ add_library(csrd_generator
   renderer.cpp
   scene_config.cpp
   shading.cpp
+  triangle_hit.cpp
   visible_boxes.cpp
 )
 target_link_libraries(csrd_generator
@@ -23,4 +24,4 @@ target_link_libraries(csrd_generator
 # export_wildtrack writes OpenCV FileStorage XML; PUBLIC so tests can read it back.
 target_link_libraries(csrd_generator PUBLIC ${OpenCV_LIBS})
 
-set_source_files_properties(renderer.cpp shading.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+set_source_files_properties(renderer.cpp shading.cpp triangle_hit.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

@@ -5,6 +5,7 @@
 
 #include <embree3/rtcore.h>
 
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -37,6 +38,38 @@ struct PersonGeometry {
   int subject_id = 0;
   TriangleMesh mesh;  // world frame
 };
+
+// A hit as csrd decided it (triangle_hit.h).
+struct ExactHit {
+  bool hit = false;
+  double t = 0.0;
+  unsigned inst = RTC_INVALID_GEOMETRY_ID, geom = RTC_INVALID_GEOMETRY_ID, prim = 0;
+  float u = 0.0f, v = 0.0f;
+  Eigen::Vector3f geometric_normal = Eigen::Vector3f::UnitZ();  // unnormalised, world
+};
+
+// One Embree query of up to 16 rays (ray id = lane). Embree only proposes candidate
+// triangles: the geometries carry grown triangles and csrd's filter functions accept a
+// candidate only where intersect_triangle() hits within the lane's true [tnear, tfar],
+// keeping the nearest (ties broken by instance, geometry, primitive). Embree traces a
+// slightly wider range so that no candidate at either end is lost to its rounding.
+struct RayQuery {
+  RTCIntersectContext context;  // first member: the filters cast Embree's pointer back
+  float tnear[16], tfar[16];
+  ExactHit best[16];
+  bool collect = false;  // intersection filter: record the nearest hit, accept none
+  explicit RayQuery(bool coherent);
+  // Records lane i's range; returns the range to give Embree in *embree_tnear/tfar.
+  void set_range(int lane, float t_near, float t_far, float* embree_tnear, float* embree_tfar);
+};
+
+// Nearest hits (query.best) of the valid lanes of `rh`, whose ranges were set through
+// query.set_range. Embree stops offering candidates beyond its own t of the nearest
+// one, so surfaces within its rounding of each other (creases, parts that interpenetrate)
+// would be ordered by the kernel; a second pass offers every candidate in a narrow window
+// around each nearest hit, and csrd's t orders them.
+void intersect_exact16(RTCScene scene, const int* valid, RTCRayHit16& rh, RayQuery& query);
+void intersect_exact1(RTCScene scene, RTCRayHit& rh, RayQuery& query);
 
 struct SceneHit {
   bool hit = false;
@@ -78,7 +111,8 @@ class FrameScene {
   RTCScene scene_ = nullptr;
 };
 
-// Commits a triangle mesh as a new geometry of `scene` under `geom_id`.
+// Commits a triangle mesh as a new geometry of `scene` under `geom_id`. The mesh must
+// outlive the scene: the filter functions read its triangles.
 void attach_triangle_mesh(RTCScene scene, const TriangleMesh& mesh, unsigned geom_id,
                           unsigned mask);
 

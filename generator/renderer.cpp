@@ -61,8 +61,7 @@ struct Surface {
 };
 
 // Unit geometric normal facing the ray; degenerate triangles (zero area) face it head-on.
-[[gnu::always_inline]] inline Vec3f facing_normal(float nx, float ny, float nz, const Vec3f& dir) {
-  Vec3f n(nx, ny, nz);
+[[gnu::always_inline]] inline Vec3f facing_normal(Vec3f n, const Vec3f& dir) {
   const float len = n.norm();
   if (!(len > 1e-20f) || !std::isfinite(len)) return -dir;
   n /= len;
@@ -177,12 +176,6 @@ struct RayRec {
   int sample;  // index of the sample this ray belongs to
 };
 
-void init_context(RTCIntersectContext& context, bool coherent) {
-  rtcInitIntersectContext(&context);
-  context.flags =
-      coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-}
-
 // Occlusion rays queued straight into 16-ray packets (no per-ray record to transpose
 // later); ray i is lane i % 16 of packet i / 16, so batching is the order of push().
 class OcclusionQueue {
@@ -216,10 +209,9 @@ class OcclusionQueue {
   }
   // Traces every queued ray; afterwards blocked(i) tells whether ray i is occluded.
   void trace(RTCScene scene) {
-    RTCIntersectContext context;
     // Incoherent on purpose: rtcOccluded16 with the COHERENT flag through the city
     // instance never returns (Embree 3.13.5).
-    init_context(context, false);
+    RayQuery query(false);
     for (size_t base = 0; base < n_; base += 16) {
       RTCRay16& r = packets_[base / 16];
       alignas(64) int valid[16];
@@ -235,13 +227,13 @@ class OcclusionQueue {
           r.dir_z[i] = r.dir_z[0];
           r.tfar[i] = r.tfar[0];
         }
-        r.tnear[i] = 0.0f;
+        query.set_range(i, 0.0f, r.tfar[i], &r.tnear[i], &r.tfar[i]);
         r.time[i] = 0.0f;
         r.mask[i] = 0xFFFFFFFFu;
         r.id[i] = i;
         r.flags[i] = 0;
       }
-      rtcOccluded16(valid, scene, &context, &r);
+      rtcOccluded16(valid, scene, &query.context, &r);
     }
   }
   bool blocked(size_t i) const { return packets_[i / 16].tfar[i % 16] < 0.0f; }
@@ -253,8 +245,8 @@ class OcclusionQueue {
 };
 
 // Fills a 16-ray packet with camera rays through the given image points.
-void fill_camera_packet(RTCRayHit16& rh, int* valid, const CameraRays& rays, const float* u,
-                        const float* v, const bool* on, unsigned mask) {
+void fill_camera_packet(RTCRayHit16& rh, RayQuery& query, int* valid, const CameraRays& rays,
+                        const float* u, const float* v, const bool* on, unsigned mask) {
   for (int i = 0; i < 16; ++i) {
     valid[i] = on[i] ? -1 : 0;
     const Vec3f d = rays.direction(u[i], v[i]);
@@ -264,8 +256,7 @@ void fill_camera_packet(RTCRayHit16& rh, int* valid, const CameraRays& rays, con
     rh.ray.dir_x[i] = d.x();
     rh.ray.dir_y[i] = d.y();
     rh.ray.dir_z[i] = d.z();
-    rh.ray.tnear[i] = 0.0f;
-    rh.ray.tfar[i] = kInf;
+    query.set_range(i, 0.0f, kInf, &rh.ray.tnear[i], &rh.ray.tfar[i]);
     rh.ray.time[i] = 0.0f;
     rh.ray.mask[i] = mask;
     rh.ray.id[i] = i;
@@ -277,7 +268,7 @@ void fill_camera_packet(RTCRayHit16& rh, int* valid, const CameraRays& rays, con
 
 // Traces the centre rays of the 4x4 pixel block at (x0, y0).
 void trace_centre_block(RTCScene scene, const CameraRays& rays, int x0, int y0, int width,
-                        int height, unsigned mask, RTCRayHit16& rh, bool* on) {
+                        int height, unsigned mask, RTCRayHit16& rh, RayQuery& query, bool* on) {
   alignas(64) int valid[16];
   float u[16], v[16];
   for (int i = 0; i < 16; ++i) {
@@ -286,10 +277,8 @@ void trace_centre_block(RTCScene scene, const CameraRays& rays, int x0, int y0, 
     u[i] = static_cast<float>(x) + 0.5f;
     v[i] = static_cast<float>(y) + 0.5f;
   }
-  fill_camera_packet(rh, valid, rays, u, v, on, mask);
-  RTCIntersectContext context;
-  init_context(context, true);
-  rtcIntersect16(valid, scene, &context, &rh);
+  fill_camera_packet(rh, query, valid, rays, u, v, on, mask);
+  intersect_exact16(scene, valid, rh, query);
 }
 
 int num_tiles(int n) { return (n + kTile - 1) / kTile; }
@@ -342,13 +331,15 @@ void trace_centre_ids(const FrameScene& scene, const PinholeCamera& camera, int 
   for (int by = y0; by < y1; by += 4)
     for (int bx = x0; bx < x1; bx += 4) {
       RTCRayHit16 rh;
+      RayQuery query(true);
       bool on[16];
-      trace_centre_block(scene.handle(), rays, bx, by, x1, y1, mask, rh, on);
+      trace_centre_block(scene.handle(), rays, bx, by, x1, y1, mask, rh, query, on);
       for (int i = 0; i < 16; ++i) {
-        if (!on[i] || rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+        const ExactHit& hit = query.best[i];
+        if (!on[i] || !hit.hit) continue;
         const int x = bx + (i & 3) - x0, y = by + (i >> 2) - y0;
         ids[static_cast<size_t>(y) * w + x] =
-            static_cast<uint16_t>(scene.subject_of(rh.hit.instID[0][i], rh.hit.geomID[i]));
+            static_cast<uint16_t>(scene.subject_of(hit.inst, hit.geom));
       }
     }
   check_embree("tracing id rays");
@@ -399,27 +390,29 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
           for (int by = ty * kTile; by < std::min(H, (ty + 1) * kTile); by += 4)
             for (int bx = tx * kTile; bx < std::min(W, (tx + 1) * kTile); bx += 4) {
               RTCRayHit16 rh;
+              RayQuery query(true);
               bool on[16];
-              trace_centre_block(handle, rays, bx, by, W, H, 0xFFFFFFFFu, rh, on);
+              trace_centre_block(handle, rays, bx, by, W, H, 0xFFFFFFFFu, rh, query, on);
               for (int i = 0; i < 16; ++i) {
                 if (!on[i]) continue;
                 ++count;
                 const size_t pix = static_cast<size_t>(by + (i >> 2)) * W + bx + (i & 3);
-                if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) {
+                const ExactHit& hit = query.best[i];
+                if (!hit.hit) {
                   if (settings.shade) centre[pix] = CentreHit();
                   continue;
                 }
                 CentreHit scratch_hit;
                 CentreHit& c = settings.shade ? centre[pix] : scratch_hit;
                 const Vec3f d(rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]);
-                c.t = rh.ray.tfar[i];
-                c.inst = rh.hit.instID[0][i];
-                c.geom = rh.hit.geomID[i];
-                c.prim = rh.hit.primID[i];
-                c.u = rh.hit.u[i];
-                c.v = rh.hit.v[i];
+                c.inst = hit.inst;
+                c.geom = hit.geom;
+                c.prim = hit.prim;
+                c.t = static_cast<float>(hit.t);
+                c.u = hit.u;
+                c.v = hit.v;
                 c.p = rays.origin + c.t * d;
-                c.ng = facing_normal(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i], d);
+                c.ng = facing_normal(hit.geometric_normal, d);
                 uint16_t material = 0;
                 material_of(scene.mesh_of(c.inst, c.geom), c.prim, &material);
                 c.key = key_of(c.inst, c.geom, material);
@@ -532,10 +525,9 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
 
           const size_t first_edge_sky = skyr.size();  // rays queued below are edge samples
           // Edge samples: trace, then queue their shadow and sky rays.
-          RTCIntersectContext context;
-          init_context(context, false);
           for (size_t base = 0; base < primary.size(); base += 16) {
             RTCRayHit16 rh;
+            RayQuery query(false);
             alignas(64) int valid[16];
             for (int i = 0; i < 16; ++i) {
               const bool on = base + i < primary.size();
@@ -547,8 +539,7 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
               rh.ray.dir_x[i] = rr.d.x();
               rh.ray.dir_y[i] = rr.d.y();
               rh.ray.dir_z[i] = rr.d.z();
-              rh.ray.tnear[i] = 0.0f;
-              rh.ray.tfar[i] = kInf;
+              query.set_range(i, 0.0f, kInf, &rh.ray.tnear[i], &rh.ray.tfar[i]);
               rh.ray.time[i] = 0.0f;
               rh.ray.mask[i] = 0xFFFFFFFFu;
               rh.ray.id[i] = i;
@@ -556,22 +547,22 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
               rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
               rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
             }
-            rtcIntersect16(valid, handle, &context, &rh);
+            intersect_exact16(handle, valid, rh, query);
             for (int i = 0; i < 16 && base + i < primary.size(); ++i) {
               const RayRec& rr = primary[base + i];
               Sample& s = samples[rr.sample];
+              const ExactHit& hit = query.best[i];
               ++count;
-              if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) {
+              if (!hit.hit) {
                 s.colour = sky_radiance(sky, rr.d);
                 continue;
               }
               s.hit = true;
-              s.t = rh.ray.tfar[i];
+              s.t = static_cast<float>(hit.t);
               const Vec3f p = rr.o + s.t * rr.d;
-              const Vec3f ng = facing_normal(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i], rr.d);
-              const Surface surf =
-                  eval_surface(scene, rh.hit.instID[0][i], rh.hit.geomID[i], rh.hit.primID[i],
-                               rh.hit.u[i], rh.hit.v[i], p, ng, rr.d, s.t, pixel_angle);
+              const Vec3f ng = facing_normal(hit.geometric_normal, rr.d);
+              const Surface surf = eval_surface(scene, hit.inst, hit.geom, hit.prim, hit.u, hit.v,
+                                                p, ng, rr.d, s.t, pixel_angle);
               s.albedo = surf.albedo;
               s.ns = surf.ns;
               s.sun_cos = std::max(0.0f, surf.ns.dot(to_sun));

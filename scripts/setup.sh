@@ -10,7 +10,7 @@ packages=(
   libembree-dev libtinygltf-dev
   libopenimageio-dev openimageio-tools libopencv-dev
   libeigen3-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
-  libtbb-dev libssl-dev
+  libtbb-dev libssl-dev libsleef-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 missing=()

@@ -3,7 +3,9 @@
 add_library(csrd_suite
   bench.cpp
   bench_report.cpp
+  fingerprints.cpp
   regression.cpp
+  tolerance_rule.cpp
 )
 target_link_libraries(csrd_suite
   PUBLIC csrd_core csrd_eval

@@ -46,18 +46,10 @@ std::pair<std::string, fs::path> parse_named_file(const std::string& text,
   return {text.substr(0, eq), fs::path(text.substr(eq + 1))};
 }
 
-namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
 // Identity of the code that computes the cached stages: the running executable's bytes.
 // Any rebuild that changes the code invalidates detections and predictions (datasets are
 // keyed by their id, which carries the generator version, as the format promises).
-const std::string& build_identity() {
+const std::string& bench_build_identity() {
   static const std::string id = [] {
     std::error_code ec;
     const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
@@ -65,6 +57,14 @@ const std::string& build_identity() {
     return sha256_file_hex(exe).substr(0, 16);
   }();
   return id;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
 std::string key_of(const Json& j) { return sha256_hex(dump_json(j)).substr(0, 12); }
@@ -199,6 +199,7 @@ BenchResult run_bench(const BenchRequest& req) {
     throw InputError((result.dataset_dir / "dataset.json").string(), "has_images",
                      "the bench needs a dataset with images (the methods' appearance uses them)");
   result.dataset_id = manifest.dataset_id;
+  result.build = bench_build_identity();
   result.board = board_for(manifest);
   ds.seconds = seconds_since(t0);
   result.stages.push_back(ds);
@@ -211,7 +212,7 @@ BenchResult run_bench(const BenchRequest& req) {
                              {"params", detector_params_json(det_params)},
                              {"seed", manifest.seed},
                              {"split", req.split},
-                             {"build", build_identity()}};
+                             {"build", bench_build_identity()}};
   const std::string det_key = key_of(det_key_json);
   const fs::path det_dir =
       cache / "detections" / manifest.dataset_id / (req.detector + "-" + det_key);
@@ -270,7 +271,7 @@ BenchResult run_bench(const BenchRequest& req) {
                            {"split", req.split},
                            {"loconet", file_sha_or_missing(loconet_file)},
                            {"params", file_sha_or_missing(params_file)},
-                           {"build", build_identity()}};
+                           {"build", bench_build_identity()}};
     const fs::path dir =
         cache / "predictions" / manifest.dataset_id / (name + "-" + key_of(key_json));
     MethodOutcome mo;
@@ -393,7 +394,7 @@ BenchResult run_bench(const BenchRequest& req) {
   bj["format"] = "csrd-bench 1";
   bj["command"] = command;
   bj["csrd_version"] = CSRD_VERSION;
-  bj["build"] = build_identity();
+  bj["build"] = bench_build_identity();
   bj["dataset_id"] = result.dataset_id;
   bj["dataset_dir"] = result.dataset_dir.string();
   bj["detections"] = result.detections.string();

@@ -45,6 +45,10 @@ std::vector<std::string> default_bench_methods();
 // $CSRD_CACHE_DIR, else $XDG_CACHE_HOME/csrd, else ~/.cache/csrd, else ./.csrd-cache.
 std::filesystem::path default_bench_cache();
 
+// Identity of the running csrd executable (SHA-256 prefix of its bytes): any rebuild that
+// changes the code changes it. Part of the cache keys of detections and predictions.
+const std::string& bench_build_identity();
+
 // Parses "NAME=FILE" (throws InputError naming --pred).
 std::pair<std::string, std::filesystem::path> parse_named_file(const std::string& text,
                                                                const std::string& flag);
@@ -70,6 +74,7 @@ struct MethodOutcome {
 struct BenchResult {
   std::string dataset_id;
   std::filesystem::path dataset_dir, detections, detection_ids;
+  std::string build;  // bench_build_identity() of the csrd that ran it
   std::string board;  // leaderboard the measured rows were set beside
   std::vector<MethodOutcome> methods;
   std::vector<StageTiming> stages;

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "eval/bootstrap.h"
 #include "eval/metrics_report.h"
 
 namespace csrd {
@@ -13,11 +14,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kBaselineFormat = "csrd-regression-baseline";
-constexpr int kBaselineVersion = 1;
-
-bool ends_with(const std::string& s, const std::string& tail) {
-  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
-}
+constexpr int kBaselineVersion = 2;  // 2: per-method tolerances, tolerance_rule, fingerprints
 
 Json number_or_null(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
 
@@ -28,13 +25,20 @@ std::vector<std::string> string_list(const JsonView& v) {
   return out;
 }
 
+double read_tolerance(const JsonView& v) {
+  const double t = v.as_number();
+  if (!(t >= 0)) v.fail("tolerance must be a number >= 0");
+  return t;
+}
+
 }  // namespace
 
-double default_tolerance(const std::string& metric) {
-  if (ends_with(metric, "Pos.Avg")) return 0.25;
-  if (ends_with(metric, "Ori.Avg")) return 2.0;
-  if (metric == "GeoSim") return 1.5;
-  return 2.5;
+std::optional<double> tolerance_for(const RegressionBaseline& b, const std::string& method,
+                                    const std::string& metric) {
+  if (const auto m = b.method_tolerances.find(method); m != b.method_tolerances.end())
+    if (const auto t = m->second.find(metric); t != m->second.end()) return t->second;
+  if (const auto t = b.tolerances.find(metric); t != b.tolerances.end()) return t->second;
+  return std::nullopt;
 }
 
 RegressionBaseline read_baseline(const fs::path& path) {
@@ -46,9 +50,11 @@ RegressionBaseline read_baseline(const fs::path& path) {
   if (!v.has("format") || v.at("format").as_string() != kBaselineFormat)
     v.fail(std::string("not a csrd regression baseline (expected \"format\": \"") +
            kBaselineFormat + "\")");
-  if (v.at("format_version").as_int() != kBaselineVersion)
+  const int version = v.at("format_version").as_int();
+  if (version < 1 || version > kBaselineVersion)
     v.at("format_version")
-        .fail("unsupported version (this csrd reads " + std::to_string(kBaselineVersion) + ")");
+        .fail("unsupported version (this csrd reads 1 to " + std::to_string(kBaselineVersion) +
+              ")");
   RegressionBaseline b;
   b.name = v.at("name").as_string();
   if (v.has("description")) b.description = v.at("description").as_string();
@@ -73,14 +79,23 @@ RegressionBaseline read_baseline(const fs::path& path) {
   if (b.methods.empty() && b.submissions.empty())
     bench.fail("needs at least one of \"methods\" or \"submissions\"");
   if (bench.has("split")) b.split = bench.at("split").as_string();
+  // Format 1: metric -> tolerance. Format 2 adds method -> {metric -> tolerance}.
   const JsonView tol = v.at("tolerances");
   tol.expect_object();
-  for (const auto& [k, _] : tol.json().items()) {
-    const double t = tol.at(k).as_number();
-    if (!(t >= 0)) tol.at(k).fail("tolerance must be a number >= 0");
-    b.tolerances[k] = t;
+  for (const auto& [k, x] : tol.json().items()) {
+    if (version >= 2 && x.is_object()) {
+      const JsonView mt = tol.at(k);
+      for (const auto& [metric, _] : x.items())
+        b.method_tolerances[k][metric] = read_tolerance(mt.at(metric));
+    } else {
+      b.tolerances[k] = read_tolerance(tol.at(k));
+    }
   }
+  if (version >= 2 && v.has("tolerance_rule"))
+    b.tolerance_rule = read_tolerance_rule(v.at("tolerance_rule"));
   b.dataset_id = v.at("dataset_id").as_string();
+  if (version >= 2 && v.has("fingerprints"))
+    b.fingerprints = read_fingerprints(v.at("fingerprints"));
   const JsonView metrics = v.at("metrics");
   metrics.expect_object();
   for (const auto& [method, values] : metrics.json().items()) {
@@ -115,10 +130,17 @@ void write_baseline(const fs::path& path, const RegressionBaseline& b) {
   }
   bench["split"] = b.split;
   j["benchmark"] = bench;
+  if (b.tolerance_rule) j["tolerance_rule"] = tolerance_rule_json(*b.tolerance_rule);
   Json tol = Json::object();
   for (const auto& [k, t] : b.tolerances) tol[k] = t;
+  for (const auto& [method, values] : b.method_tolerances) {
+    Json mt = Json::object();
+    for (const auto& [k, t] : values) mt[k] = t;
+    tol[method] = mt;
+  }
   j["tolerances"] = tol;
   j["dataset_id"] = b.dataset_id;
+  if (b.fingerprints) j["fingerprints"] = fingerprints_json(*b.fingerprints);
   Json metrics = Json::object();
   for (const auto& [method, values] : b.metrics) {
     Json mv = Json::object();
@@ -152,6 +174,22 @@ MethodMetrics measured_metrics(const BenchResult& result) {
   return out;
 }
 
+MethodMetrics metric_spreads(const BenchResult& result, const ToleranceRule& rule) {
+  BootstrapOptions options;
+  options.resamples = rule.resamples;
+  options.seed = rule.seed;
+  MethodMetrics out;
+  for (const MethodOutcome& m : result.methods)
+    for (const auto& [k, sd] : bootstrap_sd(m.result, options)) out[m.name][k] = sd;
+  return out;
+}
+
+bool RegressionReport::moved() const {
+  for (const auto& c : changes)
+    if (c.status != ChangeStatus::kSame) return true;
+  return false;
+}
+
 const char* change_status_name(ChangeStatus s) {
   switch (s) {
     case ChangeStatus::kSame:
@@ -171,20 +209,22 @@ const char* change_status_name(ChangeStatus s) {
 }
 
 RegressionReport compare_to_baseline(const RegressionBaseline& b, const MethodMetrics& measured,
-                                     const std::string& measured_dataset_id) {
+                                     const std::string& measured_dataset_id,
+                                     const BenchFingerprints* fingerprints) {
   RegressionReport r;
   r.baseline_dataset_id = b.dataset_id;
   r.measured_dataset_id = measured_dataset_id;
+  if (fingerprints) r.inputs = diagnose_inputs(b.fingerprints, *fingerprints);
   for (const auto& [method, values] : b.metrics) {
     const auto mit = measured.find(method);
-    for (const auto& [metric, tol] : b.tolerances) {
-      const auto bit = values.find(metric);
-      if (bit == values.end()) continue;  // not reported for this method
+    for (const auto& [metric, value] : values) {
+      const std::optional<double> tol = tolerance_for(b, method, metric);
+      if (!tol) continue;  // not checked
       MetricChange c;
       c.method = method;
       c.metric = metric;
-      c.baseline = bit->second;
-      c.tolerance = tol;
+      c.baseline = value;
+      c.tolerance = *tol;
       c.measured = std::nan("");
       if (mit != measured.end()) {
         const auto v = mit->second.find(metric);
@@ -205,7 +245,7 @@ RegressionReport compare_to_baseline(const RegressionBaseline& b, const MethodMe
           c.status = ChangeStatus::kSame;
         else if (worsening < 0)
           c.status = ChangeStatus::kBetter;
-        else if (worsening <= tol)
+        else if (worsening <= c.tolerance)
           c.status = ChangeStatus::kWithinTolerance;
         else
           c.status = ChangeStatus::kWorse;
@@ -265,6 +305,8 @@ std::string regression_table(const RegressionReport& r, bool all) {
          lower_is_better(c->metric) ? "lower" : "higher", change_status_name(c->status)});
   }
   std::ostringstream out;
+  // What changed comes before how much: different data is not a worse method.
+  if (r.inputs && r.moved()) out << r.inputs->text << "\n";
   if (r.baseline_dataset_id != r.measured_dataset_id)
     out << "note: the dataset changed (" << r.baseline_dataset_id << " -> " << r.measured_dataset_id
         << "): the generator or its inputs changed\n";
@@ -277,33 +319,70 @@ std::string regression_table(const RegressionReport& r, bool all) {
   return out.str();
 }
 
-void update_baseline(RegressionBaseline& b, const MethodMetrics& measured,
-                     const std::string& dataset_id, const std::string& reason,
+void update_baseline(RegressionBaseline& b, const BaselineMeasurement& m, const std::string& reason,
                      const std::string& date) {
   if (reason.empty()) throw InputError("command line", "--reason", "an update needs a reason");
   Json changed = Json::array();
-  const RegressionReport r = compare_to_baseline(b, measured, dataset_id);
+  const RegressionReport r = compare_to_baseline(b, m.metrics, m.dataset_id);
   for (const auto& c : r.changes)
     if (c.status != ChangeStatus::kSame)
       changed.push_back(c.method + " " + c.metric + " " + format_value(c.baseline, 3) + " -> " +
                         format_value(c.measured, 3));
   std::vector<std::string> names = b.methods;
   for (const auto& [name, _] : b.submissions) names.push_back(name);
-  for (const auto& method : names) {
-    const auto it = measured.find(method);
-    if (it == measured.end()) continue;
-    b.metrics[method] = it->second;
-    for (const auto& [k, _] : it->second)
-      if (!b.tolerances.count(k)) b.tolerances[k] = default_tolerance(k);
+  const auto listed = [&](const std::string& method) {
+    return std::find(names.begin(), names.end(), method) != names.end();
+  };
+  for (auto it = b.metrics.begin(); it != b.metrics.end();) {
+    if (listed(it->first)) {
+      ++it;
+      continue;
+    }
+    changed.push_back("removed " + it->first + " (no longer in the benchmark)");
+    b.method_tolerances.erase(it->first);
+    it = b.metrics.erase(it);
   }
+  if (!b.tolerance_rule) {
+    changed.push_back(std::string("tolerances: ") +
+                      (b.tolerances.empty() ? "none" : "fixed per metric") +
+                      " -> k x bootstrap standard deviation per method");
+    b.tolerance_rule = ToleranceRule{};
+  }
+  const ToleranceRule& rule = *b.tolerance_rule;
+  for (const auto& method : names) {
+    const auto it = m.metrics.find(method);
+    if (it == m.metrics.end()) continue;
+    b.metrics[method] = it->second;
+    const auto spread = m.spreads.find(method);
+    std::map<std::string, double>& tol = b.method_tolerances[method];
+    tol.clear();
+    for (const auto& [k, _] : it->second) {
+      double sd = std::nan("");
+      if (spread != m.spreads.end())
+        if (const auto s = spread->second.find(k); s != spread->second.end()) sd = s->second;
+      tol[k] = tolerance_from_spread(rule, k, sd);
+    }
+  }
+  // Every method carries its own from now on (a method not measured keeps what applied).
+  for (const auto& [method, values] : b.metrics)
+    if (!b.method_tolerances.count(method))
+      for (const auto& [k, _] : values)
+        if (const auto t = b.tolerances.find(k); t != b.tolerances.end())
+          b.method_tolerances[method][k] = t->second;
+  b.tolerances.clear();
   Json entry;
   entry["date"] = date;
   entry["reason"] = reason;
-  entry["dataset_id"] = dataset_id;
+  entry["dataset_id"] = m.dataset_id;
   entry["previous_dataset_id"] = b.dataset_id;
+  if (m.fingerprints) {
+    entry["build"] = m.fingerprints->build;
+    entry["machine"] = m.fingerprints->machine;
+  }
   entry["changed"] = changed;
   b.history.push_back(entry);
-  b.dataset_id = dataset_id;
+  b.dataset_id = m.dataset_id;
+  if (m.fingerprints) b.fingerprints = m.fingerprints;
 }
 
 }  // namespace csrd

@@ -1,7 +1,10 @@
 // Regression baselines (metrics.md §7): a committed file naming a small fixed benchmark
 // (preset, seed, overrides, detector, methods), the metrics it gave, a tolerance per
-// metric and the history of every update with its reason. `csrd regress` re-runs the
-// benchmark and fails when a metric got worse by more than its tolerance.
+// method and metric (from the metric's bootstrap spread, suite/tolerance_rule.h), the
+// fingerprints of the stages that made them (suite/fingerprints.h) and the history of
+// every update with its reason. `csrd regress` re-runs the benchmark and fails when a
+// metric got worse by more than its tolerance; when a metric moved it first says whether
+// the data or the code changed.
 #pragma once
 
 #include <filesystem>
@@ -12,6 +15,8 @@
 
 #include "core/json_io.h"
 #include "suite/bench.h"
+#include "suite/fingerprints.h"
+#include "suite/tolerance_rule.h"
 
 namespace csrd {
 
@@ -32,25 +37,38 @@ struct RegressionBaseline {
   // detections (see docs/ci.md).
   std::map<std::string, std::string> submissions;
   std::string split = "test";
-  // Absolute tolerance per metric (in the metric's unit: m, deg or percentage points);
-  // only metrics listed here are checked.
+  // Absolute tolerances (in the metric's unit: m, deg or percentage points); only metrics
+  // with a tolerance are checked. Per method (method -> metric -> value, what --update
+  // writes) first, else the same for every method (metric -> value: format 1's flat map,
+  // or a number in a hand-written file).
+  MethodMetrics method_tolerances;
   std::map<std::string, double> tolerances;
+  // How --update computes method_tolerances; empty in format-1 files (fixed tolerances).
+  std::optional<ToleranceRule> tolerance_rule;
   std::string dataset_id;  // the dataset the metrics were measured on
+  // Of the run the metrics were measured on; empty in files recorded before csrd kept them.
+  std::optional<BenchFingerprints> fingerprints;
   MethodMetrics metrics;
-  Json history = Json::array();  // [{date, reason, dataset_id, build, changed}]
+  Json history = Json::array();  // [{date, reason, dataset_id, build, machine, changed}]
 };
 
+// The tolerance of (method, metric): the method's own, else the one for every method;
+// empty = not checked.
+std::optional<double> tolerance_for(const RegressionBaseline& baseline, const std::string& method,
+                                    const std::string& metric);
+
+// Reads format 1 (flat tolerances, no fingerprints) and format 2; writes format 2.
 RegressionBaseline read_baseline(const std::filesystem::path& path);
 void write_baseline(const std::filesystem::path& path, const RegressionBaseline& baseline);
 
 BenchRequest bench_request_of(const RegressionBaseline& baseline);
 
-// Tolerances a new baseline starts with: 0.25 m for position averages, 2 deg for
-// orientation averages, 2.5 points for rates, 1.5 points for GeoSim.
-double default_tolerance(const std::string& metric);
-
 // The metrics of each method of a bench run (from its metrics.json).
 MethodMetrics measured_metrics(const BenchResult& result);
+
+// Bootstrap standard deviation of every metric of each method of a bench run, over its
+// evaluated frames, with the rule's resamples and seed (eval/bootstrap.h).
+MethodMetrics metric_spreads(const BenchResult& result, const ToleranceRule& rule);
 
 enum class ChangeStatus { kSame, kBetter, kWithinTolerance, kWorse, kMissing, kNew };
 const char* change_status_name(ChangeStatus s);
@@ -63,26 +81,44 @@ struct MetricChange {
 
 struct RegressionReport {
   std::string baseline_dataset_id, measured_dataset_id;
+  // Which stage's bytes differ from the baseline's; empty when the caller gave no
+  // fingerprints of this run.
+  std::optional<InputsDiagnosis> inputs;
   std::vector<MetricChange> changes;  // every tracked metric of every method
   int worse = 0, better = 0, within = 0, same = 0, missing = 0;
   bool failed() const { return worse > 0 || missing > 0; }
+  bool moved() const;  // some checked metric is not the same as the baseline's
 };
 
 // Higher-is-better except averages (lower_is_better). NaN on both sides is "same"; a
 // metric that was finite and is now NaN (or a method that vanished) is "missing" and
 // fails the check.
+// With `fingerprints` (of the run that measured `measured`) the report also carries the
+// inputs diagnosis against the baseline's fingerprints.
 RegressionReport compare_to_baseline(const RegressionBaseline& baseline,
                                      const MethodMetrics& measured,
-                                     const std::string& measured_dataset_id);
+                                     const std::string& measured_dataset_id,
+                                     const BenchFingerprints* fingerprints = nullptr);
 
 // Readable table of the metrics that moved (all rows with `all`), worst first, and a
-// one-line verdict.
+// one-line verdict. When a metric moved, the inputs diagnosis comes first: whether the
+// dataset, the detections or which methods' predictions differ from the baseline's.
 std::string regression_table(const RegressionReport& report, bool all = false);
 
-// Rewrites the baseline's metrics with the measured ones and appends a history entry
-// {date, reason, dataset_id, build, changed: "<method> <metric> a -> b", ...}.
-void update_baseline(RegressionBaseline& baseline, const MethodMetrics& measured,
-                     const std::string& dataset_id, const std::string& reason,
-                     const std::string& date);
+// What an update records of a bench run.
+struct BaselineMeasurement {
+  std::string dataset_id;
+  MethodMetrics metrics;
+  MethodMetrics spreads;  // metric_spreads of the run (missing entries: the floor)
+  std::optional<BenchFingerprints> fingerprints;
+};
+
+// Rewrites the baseline's metrics with the measured ones (methods no longer in the
+// benchmark are dropped), recomputes every method's tolerances from the spreads with
+// the baseline's rule (the default rule for a format-1 file, whose flat tolerances go),
+// stores the fingerprints and appends a history entry {date, reason, dataset_id,
+// previous_dataset_id, build, machine, changed: "<method> <metric> a -> b", ...}.
+void update_baseline(RegressionBaseline& baseline, const BaselineMeasurement& measurement,
+                     const std::string& reason, const std::string& date);
 
 }  // namespace csrd

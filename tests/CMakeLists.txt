@@ -17,6 +17,11 @@ foreach(module assets generator eval cli pipeline suite)
   endif()
 endforeach()
 
+# The regression tolerance tests rebuild predictions from the pipeline's own outputs.
+if(TARGET suite_tests)
+  target_link_libraries(suite_tests PRIVATE csrd_pipeline)
+endif()
+
 # The bad-input corpus (tests/bad_inputs/<kind>/, expectations in expected.json) runs
 # through the library parsers and, for a few cases, through the csrd binary.
 if(TARGET csrd_eval AND TARGET csrd_pipeline)
