@@ -1,5 +1,5 @@
-// csrd eval / leaderboard / viz: scoring a submission, the leaderboards beside the
-// paper's numbers, and figures of a frame.
+// csrd eval / leaderboard / viz / stats: scoring a submission, the leaderboards beside
+// the paper's numbers, figures of a frame, and a dataset's statistics beside the paper's.
 #include <algorithm>
 #include <iostream>
 #include <sstream>
@@ -7,6 +7,7 @@
 #include "cli/command_registry.h"
 #include "core/error.h"
 #include "core/json_io.h"
+#include "eval/dataset_statistics.h"
 #include "eval/evaluation.h"
 #include "eval/leaderboard.h"
 #include "eval/metrics_report.h"
@@ -206,10 +207,32 @@ void add_viz(CLI::App& app) {
   c->callback([a] { run_viz(*a); });
 }
 
+void add_stats(CLI::App& app) {
+  struct Args {
+    std::string dir, split = "all", json;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "stats",
+      "Statistics of a dataset's annotations beside the paper's dataset table: images, "
+      "annotations per image, subjects per frame, people seen in k views and shared per view "
+      "pair, visible-box heights and fractions, distances, camera baselines and angles");
+  cmd->add_option("DIR", a->dir, "Dataset folder")->required();
+  cmd->add_option("--split", a->split, "Frames of this split (all, train, test)")
+      ->capture_default_str();
+  cmd->add_option("--json", a->json, "Also write the statistics as JSON to this file");
+  cmd->callback([a] {
+    const DatasetStatistics s = dataset_statistics(a->dir, a->split);
+    std::cout << statistics_text(s);
+    if (!a->json.empty()) write_json_atomic(a->json, to_json(s));
+  });
+}
+
 RegisterCommands reg([](CLI::App& app) {
   add_eval(app);
   add_leaderboard(app);
   add_viz(app);
+  add_stats(app);
 });
 
 }  // namespace

@@ -4,6 +4,7 @@ add_library(csrd_eval
   association_metrics.cpp
   bootstrap.cpp
   camera_metrics.cpp
+  dataset_statistics.cpp
   ego_truth.cpp
   error_stats.cpp
   evaluation.cpp

@@ -384,6 +384,9 @@ BenchResult run_bench(const BenchRequest& req) {
   write_file_atomic(result.leaderboard_markdown, result.leaderboard_text);
   write_file_atomic(result.leaderboard_csv, leaderboard_csv(board, view));
   write_leaderboard(req.out / "leaderboard.json", board);
+  result.dataset_statistics = dataset_statistics(result.dataset_dir, req.split);
+  result.dataset_statistics_json = req.out / "dataset_statistics.json";
+  write_json_atomic(result.dataset_statistics_json, to_json(result.dataset_statistics));
   StageTiming rep("report");
   rep.seconds = seconds_since(t0);
   result.stages.push_back(rep);
@@ -400,6 +403,7 @@ BenchResult run_bench(const BenchRequest& req) {
   bj["detections"] = result.detections.string();
   bj["split"] = req.split;
   bj["board"] = result.board;
+  bj["dataset_statistics"] = fs::relative(result.dataset_statistics_json, req.out).string();
   bj["models"] = {
       {"preset", mp}, {"loconet", loconet_file.string()}, {"params", params_file.string()}};
   Json stages = Json::array();

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/json_io.h"
+#include "eval/dataset_statistics.h"
 #include "eval/evaluation.h"
 
 namespace csrd {
@@ -80,6 +81,9 @@ struct BenchResult {
   std::vector<StageTiming> stages;
   std::filesystem::path leaderboard_markdown, leaderboard_csv, report_html, bench_json;
   std::string leaderboard_text;  // the Markdown table
+  // Statistics of the evaluated split's annotations beside the paper's dataset table.
+  DatasetStatistics dataset_statistics;
+  std::filesystem::path dataset_statistics_json;
 };
 
 // Runs every stage; throws InputError for bad requests (unknown preset/method, a --pred

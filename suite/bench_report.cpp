@@ -126,6 +126,11 @@ void write_bench_report_html(const BenchResult& result, const Leaderboard& board
   if (!board.note.empty()) out << "<p>" << html_escape(board.note) << "</p>\n";
   out << "<h2>Leaderboard</h2>\n" << leaderboard_html(board);
 
+  out << "<h2>Dataset statistics</h2>\n<p>The evaluated split's annotations beside the paper's "
+         "dataset table (<code>dataset_statistics.json</code>; <code>csrd stats</code> prints "
+         "them for any dataset).</p>\n"
+      << statistics_html(result.dataset_statistics);
+
   out << "<h2>Stages</h2>\n<table><tr><th>stage</th><th>seconds</th><th></th><th>detail</th></"
          "tr>\n";
   for (const StageTiming& s : result.stages)
