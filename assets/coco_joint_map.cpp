@@ -35,6 +35,17 @@ FacePoint face_point(CocoJoint j) {
   }
 }
 
+// Face points sit on the skin: seen when the first surface is within this of them.
+constexpr double kFacePointRadiusM = 0.03;
+// The body's radius around a joint: its thickness in front of and behind the joint at
+// rest (searched up to kRadiusSearchM), times a factor for the pose (an arm swung in
+// front of the shoulder, a bent torso), plus a margin. Chosen on csrd2 frames 1000-1039:
+// unoccluded front- and back-facing people at 5-15 m show shoulders and hips, people seen
+// from the side hide the far ones.
+constexpr double kRadiusSearchM = 0.35;
+constexpr double kRadiusPoseFactor = 2.6;
+constexpr double kRadiusMarginM = 0.02;
+
 // Möller-Trumbore; distance along the ray or nothing.
 std::optional<double> ray_triangle(const Vec3& o, const Vec3& d, const Vec3& a, const Vec3& b,
                                    const Vec3& c) {
@@ -154,6 +165,50 @@ CocoJointAnchors compute_coco_anchors(const HumanModel& model) {
       d2 = std::min(d2, (q - a.rest_position).squaredNorm());
     }
     a.surface_depth_m = std::sqrt(d2);
+
+    // The keypoint's body part: its joint, parent, grandparent and children.
+    const auto& joints = model.joints();
+    std::vector<int> cover = {a.joint};
+    const int parent = joints[a.joint].parent;
+    if (parent >= 0) {
+      cover.push_back(parent);
+      if (joints[parent].parent >= 0) cover.push_back(joints[parent].parent);
+    }
+    for (size_t k = 0; k < joints.size(); ++k)
+      if (joints[k].parent == a.joint) cover.push_back(static_cast<int>(k));
+    std::sort(cover.begin(), cover.end());
+    cover.erase(std::unique(cover.begin(), cover.end()), cover.end());
+    a.covering_joints = cover;
+
+    if (coco_is_face_point(cj)) {
+      a.local_radius_m = kFacePointRadiusM;
+      continue;
+    }
+    // The body's thickness in front of and behind the joint: people are seen along
+    // nearly horizontal rays, mostly from the front or the back. Seen from the side a joint
+    // lies behind the body's width, which is exactly what must count as occluded.
+    std::vector<size_t> near;
+    for (size_t t = 0; t < model.num_triangles(); ++t) {
+      if (is_accessory(model.surfaces()[model.triangle_surface()[t]].part)) continue;
+      for (int k = 0; k < 3; ++k)
+        if ((vertex(idx[3 * t + k]) - a.rest_position).norm() < kRadiusSearchM) {
+          near.push_back(t);
+          break;
+        }
+    }
+    double thickness = 0.0;
+    for (const double azimuth_deg : {-15.0, 0.0, 15.0, 165.0, 180.0, 195.0}) {
+      const double phi = deg_to_rad(azimuth_deg);
+      const Vec3 dir(std::cos(phi), std::sin(phi), 0.0);
+      double first = kRadiusSearchM;
+      for (size_t t : near) {
+        const auto hit = ray_triangle(a.rest_position, dir, vertex(idx[3 * t]),
+                                      vertex(idx[3 * t + 1]), vertex(idx[3 * t + 2]));
+        if (hit && *hit > 0.0) first = std::min(first, *hit);
+      }
+      thickness = std::max(thickness, first);
+    }
+    a.local_radius_m = kRadiusPoseFactor * thickness + kRadiusMarginM;
   }
   return anchors;
 }

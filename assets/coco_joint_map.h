@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <vector>
 
 #include "assets/mixamo_skeleton.h"
 #include "core/coco.h"
@@ -19,6 +20,14 @@ struct CocoJointAnchor {
   int joint = 0;                      // index into HumanModel::joints() it rides with
   Vec3 rest_position = Vec3::Zero();  // body frame, rest pose
   double surface_depth_m = 0.0;       // distance to the nearest surface at rest
+  // What a camera sees when it sees this keypoint (annotate.h): the skin of these joints
+  // (the keypoint's own, its parent and grandparent, its children; HumanModel::joints()
+  // indices, sorted) ...
+  std::vector<int> covering_joints;
+  // ... no deeper in front of it than this: the body's radius around the keypoint (its
+  // thickness in front of and behind it at rest, with a margin for the pose). Face
+  // points lie on the skin: a few centimetres.
+  double local_radius_m = 0.0;
 };
 using CocoJointAnchors = std::array<CocoJointAnchor, kNumCocoJoints>;
 

@@ -543,6 +543,21 @@ HumanModel HumanModelLoader::load() {
     out_.joints_[joint].rest_position = to_body(global_[node].block<3, 1>(0, 3));
   }
   out_.rest_height_m_ = raw_height * unit;
+  out_.triangle_joint_.resize(out_.num_triangles());
+  for (size_t t = 0; t < out_.num_triangles(); ++t) {
+    std::map<uint16_t, float> weight;
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t v = out_.indices_[3 * t + k];
+      for (int i = 0; i < 4; ++i)
+        if (out_.skin_weights_[v][i] > 0)
+          weight[out_.skin_joints_[v][i]] += out_.skin_weights_[v][i];
+    }
+    uint16_t best = 0;
+    float best_w = -1.0f;
+    for (const auto& [joint, w] : weight)  // ascending joint index: ties go to the lower
+      if (w > best_w) best = joint, best_w = w;
+    out_.triangle_joint_[t] = best;
+  }
   out_.coco_anchors_ = compute_coco_anchors(out_);
   return out_;
 }

@@ -56,6 +56,9 @@ class HumanModel {
   const std::vector<std::array<float, 4>>& skin_weights() const { return skin_weights_; }
   const std::vector<uint32_t>& indices() const { return indices_; }
   const std::vector<uint16_t>& triangle_surface() const { return triangle_surface_; }
+  // The joint that moves each triangle most (largest skin weight summed over its three
+  // vertices): which part of the body a surface point belongs to.
+  const std::vector<uint16_t>& triangle_joint() const { return triangle_joint_; }
   const std::vector<HumanSurface>& surfaces() const { return surfaces_; }
   size_t num_vertices() const { return positions_.size(); }
   size_t num_triangles() const { return indices_.size() / 3; }
@@ -76,6 +79,7 @@ class HumanModel {
   std::vector<std::array<float, 4>> skin_weights_;
   std::vector<uint32_t> indices_;
   std::vector<uint16_t> triangle_surface_;
+  std::vector<uint16_t> triangle_joint_;
   std::vector<HumanSurface> surfaces_;
   double rest_height_m_ = 0.0;
   CocoJointAnchors coco_anchors_{};

@@ -186,6 +186,7 @@ PosedHuman pose_human(const HumanModel& model, const BodyShape& shape, const Gai
       mesh.indices.push_back(static_cast<uint32_t>(remap[v]));
     }
     mesh.triangle_material.push_back(surface_material[s]);
+    out.triangle_joint.push_back(model.triangle_joint()[t]);
   }
 
   // Stand on the ground: the lowest point of the body (the stance foot) at z = 0, which
@@ -201,6 +202,8 @@ PosedHuman pose_human(const HumanModel& model, const BodyShape& shape, const Gai
     const CocoJointAnchor& a = model.coco_anchors()[c];
     out.coco_joints[c] = f.apply(a.joint, a.rest_position.cwiseProduct(scale)) + lift;
     out.joint_surface_depth_m[c] = a.surface_depth_m * uniform;
+    out.joint_covering_joints[c] = a.covering_joints;
+    out.joint_local_radius_m[c] = a.local_radius_m * uniform;
   }
   const int head = model.joint_index(kMxHead);
   out.body_from_head = Rigid3::Identity();

@@ -21,8 +21,13 @@ struct BodyShape {
 struct PosedHuman {
   TriangleMesh mesh;                             // body frame, materials from the appearance
   std::array<Vec3, kNumCocoJoints> coco_joints;  // body frame
-  // How deep each COCO joint sits under the surface, for self-occlusion tolerance.
+  // How deep each COCO joint sits under the surface (distance to the nearest skin).
   std::array<double, kNumCocoJoints> joint_surface_depth_m;
+  // What shows a COCO joint to a camera (CocoJointAnchor): the skin of these joints no
+  // deeper than this in front of it.
+  std::array<std::vector<int>, kNumCocoJoints> joint_covering_joints;
+  std::array<double, kNumCocoJoints> joint_local_radius_m;
+  std::vector<uint16_t> triangle_joint;  // per mesh triangle: HumanModel::triangle_joint()
   Rigid3 body_from_head;  // head joint frame after head turn: +x forward of the face, +z up
   Vec3 eye_point;         // between the eyes, ~2 cm in front of the face (head camera centre)
   Vec3 ground_point;      // between the feet at rest, pelvis projected to the ground walking

@@ -4,18 +4,27 @@
 #include <cmath>
 #include <limits>
 
+#include "core/error.h"
+
 namespace csrd {
 
-int joint_visibility(const FrameScene& scene, const PinholeCamera& camera, const Vec3& joint,
-                     double surface_depth_m) {
+int joint_visibility(const FrameScene& scene, const PinholeCamera& camera,
+                     const PersonJoints& person, int j) {
+  const Vec3& joint = person.joints_world[j];
   const Vec3 uvz = camera.project(joint);
   if (uvz.z() <= kCameraNearM || !camera.in_image(uvz.x(), uvz.y())) return kOutsideImage;
   const Vec3 origin = camera.position_in_world();
   const Vec3 to_joint = joint - origin;
   const double distance = to_joint.norm();
-  const bool blocked = scene.occluded(origin, to_joint / distance, kCameraNearM,
-                                      visibility_ray_end_m(distance, surface_depth_m));
-  return blocked ? kOccluded : kVisible;
+  const SceneHit hit = scene.intersect(origin, to_joint / distance, kCameraNearM, distance);
+  if (!hit.hit) return kVisible;
+  if (hit.subject_id != person.id) return kOccluded;
+  CSRD_CHECK(person.triangle_joint && hit.prim_id < person.triangle_joint->size(),
+             "a person's triangle without its joint");
+  const std::vector<int>& cover = (*person.covering_joints)[j];
+  const int part = (*person.triangle_joint)[hit.prim_id];
+  const bool own_part = std::binary_search(cover.begin(), cover.end(), part);
+  return own_part && distance - hit.t <= person.local_radius_m[j] ? kVisible : kOccluded;
 }
 
 bool projected_box(const TriangleMesh& mesh, const PinholeCamera& camera, Box& box) {
@@ -78,7 +87,7 @@ ViewAnnotation annotate_view(const FrameScene& scene, const CameraAnnotation& ca
       const Vec3& joint = people[k].joints_world[j];
       const Vec3 uvz = camera.project(joint);
       Keypoint& kp = a.keypoints[j];
-      kp.vis = joint_visibility(scene, camera, joint, people[k].surface_depth_m[j]);
+      kp.vis = joint_visibility(scene, camera, people[k], j);
       if (uvz.z() > kCameraNearM) {
         kp.u = uvz.x();
         kp.v = uvz.y();

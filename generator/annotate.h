@@ -14,24 +14,25 @@ namespace csrd {
 struct PersonJoints {
   int id = 0;
   std::array<Vec3, kNumCocoJoints> joints_world;
-  // Depth of each joint under the body surface: a ray that stops this far before the
-  // joint and hits nothing has reached the joint's own skin.
-  std::array<double, kNumCocoJoints> surface_depth_m;
+  // What shows each joint to a camera (PosedHuman): the skin of these joints ...
+  const std::array<std::vector<int>, kNumCocoJoints>* covering_joints = nullptr;
+  // ... no deeper in front of it than this,
+  std::array<double, kNumCocoJoints> local_radius_m{};
+  // and which joint each triangle of the person's mesh belongs to.
+  const std::vector<uint16_t>* triangle_joint = nullptr;
 };
 
 // Rays start this far from the camera centre so the wearer's own face never blocks them.
 constexpr double kCameraNearM = 0.05;
 
-// Visibility rays stop this much short of a joint beyond its depth under the skin, so
-// points on the surface (nose, eyes, ears) are not decided by float rounding.
-constexpr double kSurfaceMarginM = 0.02;
-inline double visibility_ray_end_m(double joint_distance_m, double surface_depth_m) {
-  return joint_distance_m - surface_depth_m - kSurfaceMarginM;
-}
-
-// COCO visibility of a world point for `camera`.
-int joint_visibility(const FrameScene& scene, const PinholeCamera& camera, const Vec3& joint_world,
-                     double surface_depth_m);
+// COCO visibility of joint j of `person` (scene.people()[k] has the person's id) for
+// `camera`, as an annotator marks it: outside the image, visible (2) when the first
+// surface on the camera ray to the joint is the person's own skin at that joint (a
+// triangle of one of the joint's covering joints, no deeper in front of the joint than
+// its local radius, or no surface at all), occluded (1) when anything else comes first:
+// another person, a prop, a building, or another part of the same body.
+int joint_visibility(const FrameScene& scene, const PinholeCamera& camera,
+                     const PersonJoints& person, int joint);
 
 // Which subjects a view lists before (or without) an id buffer.
 enum class ListingRule {

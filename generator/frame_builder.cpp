@@ -234,9 +234,11 @@ BuiltFrame FrameBuilder::build(int frame, ListingRule rule) const {
   std::sort(ann.cameras.begin(), ann.cameras.end(),
             [](const CameraAnnotation& a, const CameraAnnotation& b) { return a.view < b.view; });
   std::vector<PersonJoints> joints;
-  for (size_t k = 0; k < out.people.size(); ++k)
-    joints.push_back({out.people[k].id, ann.subjects[k].joints_world,
-                      out.people[k].posed.joint_surface_depth_m});
+  for (size_t k = 0; k < out.people.size(); ++k) {
+    const PosedHuman& posed = out.people[k].posed;
+    joints.push_back({out.people[k].id, ann.subjects[k].joints_world, &posed.joint_covering_joints,
+                      posed.joint_local_radius_m, &posed.triangle_joint});
+  }
   for (const auto& cam : ann.cameras)
     ann.views.push_back(annotate_view(*out.scene, cam, joints, rule));
   ann.top = annotate_top_view(*out.scene, top_view_camera(c));

@@ -17,10 +17,19 @@ SceneConfig small_config(const std::string& preset) {
   return resolve_config(r);
 }
 
-// Independent of Embree: Moller-Trumbore in double precision over every triangle.
-bool brute_force_blocked(const std::vector<const TriangleMesh*>& meshes, const Vec3& origin,
-                         const Vec3& dir, double t_near, double t_far) {
-  for (const TriangleMesh* m : meshes) {
+// Independent of Embree: the nearest hit by Moller-Trumbore in double precision over
+// every triangle. mesh = index into `meshes`, -1 for none.
+struct BruteHit {
+  int mesh = -1;
+  size_t prim = 0;
+  double t = 0;
+};
+BruteHit brute_force_nearest(const std::vector<const TriangleMesh*>& meshes, const Vec3& origin,
+                             const Vec3& dir, double t_near, double t_far) {
+  BruteHit best;
+  best.t = t_far;
+  for (size_t k = 0; k < meshes.size(); ++k) {
+    const TriangleMesh* m = meshes[k];
     for (size_t t = 0; t < m->num_triangles(); ++t) {
       const Vec3 a = m->positions[m->indices[3 * t]].cast<double>();
       const Vec3 b = m->positions[m->indices[3 * t + 1]].cast<double>();
@@ -35,10 +44,10 @@ bool brute_force_blocked(const std::vector<const TriangleMesh*>& meshes, const V
       const double v = dir.dot(q) / det;
       if (v < 0 || u + v > 1) continue;
       const double dist = e2.dot(q) / det;
-      if (dist > t_near && dist < t_far) return true;
+      if (dist > t_near && dist < best.t) best = {static_cast<int>(k), t, dist};
     }
   }
-  return false;
+  return best;
 }
 
 class FrameProperties : public ::testing::TestWithParam<std::string> {};
@@ -115,6 +124,7 @@ TEST_P(FrameProperties, HoldOnGeneratedFrames) {
     }
     std::vector<const TriangleMesh*> meshes;
     for (const auto& m : built.scene->city().meshes()) meshes.push_back(&m);
+    const size_t city_meshes = meshes.size();
     for (const auto& p : built.scene->people()) meshes.push_back(&p.mesh);
     for (const auto& view : f.views) {
       const CameraAnnotation* cam = f.find_camera(view.view);
@@ -137,11 +147,19 @@ TEST_P(FrameProperties, HoldOnGeneratedFrames) {
             EXPECT_EQ(kp.vis, kOutsideImage);
             continue;
           }
+          // The annotator's rule (annotate.h) on the brute-force nearest hit.
           const Vec3 origin = cam->camera.position_in_world();
           const Vec3 d = s->joints_world[j] - origin;
-          const bool blocked = brute_force_blocked(
-              meshes, origin, d.normalized(), kCameraNearM,
-              visibility_ray_end_m(d.norm(), built.people[person].posed.joint_surface_depth_m[j]));
+          const BruteHit hit =
+              brute_force_nearest(meshes, origin, d.normalized(), kCameraNearM, d.norm());
+          const PosedHuman& posed = built.people[person].posed;
+          const int own_mesh = static_cast<int>(city_meshes + person);
+          const auto& cover = posed.joint_covering_joints[j];
+          const bool blocked =
+              hit.mesh >= 0 &&
+              (hit.mesh != own_mesh ||
+               !std::binary_search(cover.begin(), cover.end(), posed.triangle_joint[hit.prim]) ||
+               d.norm() - hit.t > posed.joint_local_radius_m[j]);
           ++visibility_checked;
           if ((kp.vis == kOccluded) != blocked) {
             ++visibility_disagreements;
@@ -163,7 +181,8 @@ TEST_P(FrameProperties, HoldOnGeneratedFrames) {
   }
   EXPECT_GT(keypoints_checked, 200);
   EXPECT_GT(visibility_checked, 200);
-  // Float (Embree) vs double (reference) may differ on rays grazing an edge.
+  // Embree's candidates with csrd's decisions vs the brute force: the same double-precision
+  // test, so they differ only where two surfaces tie within rounding.
   EXPECT_LE(visibility_disagreements, visibility_checked / 200)
       << visibility_disagreements << " of " << visibility_checked << " visibility flags disagree";
   std::printf("[info] %s: %d keypoints re-projected, %d visibility flags checked, %d disagree\n",

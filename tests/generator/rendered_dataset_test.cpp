@@ -50,7 +50,7 @@ TEST(RenderedDataset, AnnotationsIdBuffersAndDepthAgree) {
   for (const auto& mf : manifest.frames) {
     EXPECT_EQ(mf.files_sha256.size(), 1u + 3u * (config.views + 1));
     const FrameAnnotation f = read_frame_annotation(frame_annotation_path(root, mf.frame));
-    const BuiltFrame built = builder.build(mf.frame);  // for the joints' depth under the skin
+    const BuiltFrame built = builder.build(mf.frame);  // for the joints' local radius
     for (const auto& view : f.views) {
       const std::string folder = "view" + std::to_string(view.view);
       std::vector<uint16_t> ids;
@@ -95,13 +95,13 @@ TEST(RenderedDataset, AnnotationsIdBuffersAndDepthAgree) {
           on_own_pixel += own;
           if (ids[py * 320 + px] == a.id) {
             // Depth of the surface in front of the joint: the joint's range minus at
-            // most its depth under the skin.
+            // most the body's local radius there (what a visible joint allows).
             const double range = (s->joints_world[j] - cam->position).norm();
-            const double skin = built.people[person].posed.joint_surface_depth_m[j];
+            const double skin = built.people[person].posed.joint_local_radius_m[j];
             const double d = depth[py * 320 + px];
             ++depth_checked;
             if (d <= range + 0.05 && d >= range - skin - 0.05) ++depth_close;
-            depth_errors.push_back(std::abs(d - (range - skin)));
+            depth_errors.push_back(range - d);  // how far in front of the joint
           }
         }
       }
@@ -118,14 +118,16 @@ TEST(RenderedDataset, AnnotationsIdBuffersAndDepthAgree) {
   const double median_error = depth_errors[depth_errors.size() / 2];
   std::printf(
       "[info] %d visible keypoints: %.1f%% on their subject's id pixel (+-1 px); depth at the "
-      "joint's pixel within [range - skin depth - 5 cm, range + 5 cm] for %.1f%% of %d, "
-      "median |depth - (range - skin depth)| %.3f m\n",
+      "joint's pixel within [range - local radius - 5 cm, range + 5 cm] for %.1f%% of %d, "
+      "median range - depth %.3f m\n",
       visible_keypoints, 100 * own_share, 100 * depth_share, depth_checked, median_error);
   EXPECT_GT(own_share, 0.95);
   // At 320x240 a pixel spans ~2.5 cm at 10 m, so some joint pixels see a limb or the
   // torso behind the joint; at full resolution the share rises.
   EXPECT_GT(depth_share, 0.85);
-  EXPECT_LT(median_error, 0.05);
+  // A visible joint's own skin typically lies a few centimetres in front of it.
+  EXPECT_GT(median_error, 0.0);
+  EXPECT_LT(median_error, 0.10);
 }
 
 TEST(RenderedDataset, ImagesAreIdenticalForOneAndTwoThreads) {
