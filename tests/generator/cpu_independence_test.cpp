@@ -24,6 +24,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using testing::fresh_dir;
+using testing::tree_bytes;
 
 #ifdef CSRD_BINARY
 
@@ -32,14 +33,6 @@ constexpr const char* kOldCpuTunables =
     "GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX,-AVX2,-FMA,-FMA4,-AVX512F,-AVX512DQ,-AVX512VL,-AVX512BW";
 // libjpeg-turbo's own switch: its portable C code instead of its SSE2/AVX2 kernels.
 constexpr const char* kNoJpegSimd = "JSIMD_FORCENONE=1";
-
-std::map<std::string, std::string> tree_bytes(const fs::path& root) {
-  std::map<std::string, std::string> files;
-  for (const auto& e : fs::recursive_directory_iterator(root))
-    if (e.is_regular_file())
-      files[fs::relative(e.path(), root).string()] = read_file_bytes(e.path());
-  return files;
-}
 
 // Runs csrd with `args` and extra environment entries; returns the exit status.
 int run_csrd(const std::vector<std::string>& args, const std::vector<std::string>& env_extra) {

@@ -9,19 +9,13 @@
 #include "core/json_io.h"
 #include "core/sha256.h"
 #include "generator/dataset_writer.h"
+#include "small_dataset.h"
 
 namespace csrd {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::map<std::string, std::string> tree_bytes(const fs::path& root) {
-  std::map<std::string, std::string> files;
-  for (const auto& e : fs::recursive_directory_iterator(root))
-    if (e.is_regular_file())
-      files[fs::relative(e.path(), root).string()] = read_file_bytes(e.path());
-  return files;
-}
+using testing::tree_bytes;
 
 SceneConfig config(const std::vector<std::string>& extra = {}) {
   ConfigRequest r;

@@ -28,15 +28,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using testing::fresh_dir;
-
-std::map<std::string, std::string> tree_bytes(const fs::path& root) {
-  std::map<std::string, std::string> files;
-  if (!fs::exists(root)) return files;  // killed before it made the folder
-  for (const auto& e : fs::recursive_directory_iterator(root))
-    if (e.is_regular_file())
-      files[fs::relative(e.path(), root).generic_string()] = read_file_bytes(e.path());
-  return files;
-}
+using testing::tree_bytes;
 
 // 3 frames of csrd2 with 32x24 images: 3 cameras x 3 images + frame + record = 11 writes a
 // frame, so every kind of file is a crash point.

@@ -1,12 +1,14 @@
 // Shared fixtures of the generator tests: one small generated csrd5 dataset
-// (annotations only) and fresh scratch folders.
+// (annotations only), fresh scratch folders, and a folder's files as bytes.
 #pragma once
 
 #include <unistd.h>
 
 #include <filesystem>
+#include <map>
 #include <string>
 
+#include "core/json_io.h"
 #include "generator/dataset_writer.h"
 
 namespace csrd::testing {
@@ -43,6 +45,17 @@ inline std::filesystem::path fresh_dir(const std::string& suite, const std::stri
                                   ("csrd_" + suite + "_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(p);
   return p;
+}
+
+// Every regular file under `root`, by path relative to it, with its bytes (none when
+// the folder does not exist: a run killed before it made it).
+inline std::map<std::string, std::string> tree_bytes(const std::filesystem::path& root) {
+  std::map<std::string, std::string> files;
+  if (!std::filesystem::exists(root)) return files;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(root))
+    if (e.is_regular_file())
+      files[std::filesystem::relative(e.path(), root).generic_string()] = read_file_bytes(e.path());
+  return files;
 }
 
 }  // namespace csrd::testing

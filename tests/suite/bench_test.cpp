@@ -11,32 +11,13 @@
 #include "core/json_io.h"
 #include "suite/bench.h"
 #include "suite/bench_report.h"
+#include "suite_scratch.h"
 
 namespace csrd {
 namespace {
 namespace fs = std::filesystem;
 
-// One folder per process: CTest runs each test in its own process, in parallel.
-fs::path scratch() {
-  static const fs::path dir = [] {
-    const fs::path d =
-        fs::temp_directory_path() / ("csrd_bench_test_" + std::to_string(::getpid()));
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
-}
-
-class RemoveScratch : public ::testing::Environment {
- public:
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(scratch(), ec);
-  }
-};
-[[maybe_unused]] ::testing::Environment* const kRemoveScratch =
-    ::testing::AddGlobalTestEnvironment(new RemoveScratch);
+const fs::path& scratch() { return testing::suite_scratch(); }
 
 BenchRequest tiny_request(const std::string& out) {
   BenchRequest r;

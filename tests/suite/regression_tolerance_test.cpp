@@ -22,31 +22,13 @@
 #include "pipeline/pipeline.h"
 #include "pipeline/sam.h"
 #include "suite/regression.h"
+#include "suite_scratch.h"
 
 namespace csrd {
 namespace {
 namespace fs = std::filesystem;
 
-fs::path scratch() {
-  static const fs::path dir = [] {
-    const fs::path d =
-        fs::temp_directory_path() / ("csrd_regression_tolerance_" + std::to_string(::getpid()));
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
-}
-
-class RemoveScratch : public ::testing::Environment {
- public:
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(scratch(), ec);
-  }
-};
-[[maybe_unused]] ::testing::Environment* const kRemoveScratch =
-    ::testing::AddGlobalTestEnvironment(new RemoveScratch);
+const fs::path& scratch() { return testing::suite_scratch(); }
 
 fs::path committed_baseline(const std::string& name) {
   // CSRD_TEST_DATA_DIR is <source>/tests/data.
