@@ -2,7 +2,6 @@
 // what front-, back- and side-facing people show, and agreement with an independent
 // reading of the rendered id and depth buffers.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -13,6 +12,7 @@
 #include "core/geometry.h"
 #include "generator/dataset_writer.h"
 #include "generator/image_io.h"
+#include "small_dataset.h"
 
 namespace csrd {
 namespace {
@@ -27,21 +27,10 @@ const fs::path& rendered_frames() {
     ConfigRequest r;
     r.preset = "csrd2";
     r.set = {"image.width=512", "image.height=384", "image.samples_per_pixel=1"};
-    const SceneConfig config = resolve_config(r);
-    const fs::path final_dir =
-        fs::temp_directory_path() / ("csrd_visibility_tests_" + dataset_id(config, true));
-    if (fs::exists(final_dir / "dataset.json")) return final_dir;
-    const fs::path tmp = final_dir.string() + ".tmp" + std::to_string(::getpid());
-    fs::remove_all(tmp);
     GenerateOptions o;
-    o.out = tmp;
     o.images = true;
     o.frame_range = std::make_pair(1000, 1030);
-    generate_dataset(config, o);
-    std::error_code ec;
-    fs::rename(tmp, final_dir, ec);  // another process may have won the race: use its copy
-    fs::remove_all(tmp);
-    return final_dir;
+    return testing::generated_once(resolve_config(r), o, "csrd_visibility_tests_");
   }();
   return path;
 }

@@ -13,28 +13,33 @@
 
 namespace csrd::testing {
 
-// A 6-frame csrd5 dataset, generated once and shared by every test process of the
-// binary: generated into a private folder, then renamed into place.
-inline const std::filesystem::path& small_dataset() {
+// A dataset generated once for every test process of the binary, into
+// <tmp>/<prefix><dataset id>: generated into a private folder, then renamed into place.
+inline std::filesystem::path generated_once(const SceneConfig& config, GenerateOptions options,
+                                            const std::string& prefix) {
   namespace fs = std::filesystem;
-  static const fs::path path = [] {
+  const fs::path final_dir =
+      fs::temp_directory_path() / (prefix + dataset_id(config, options.images));
+  if (fs::exists(final_dir / "dataset.json")) return final_dir;
+  const fs::path tmp = final_dir.string() + ".tmp" + std::to_string(::getpid());
+  fs::remove_all(tmp);
+  options.out = tmp;
+  generate_dataset(config, options);
+  std::error_code ec;
+  fs::rename(tmp, final_dir, ec);  // another process may have won the race: use its copy
+  fs::remove_all(tmp);
+  return final_dir;
+}
+
+// A 6-frame csrd5 dataset (annotations only).
+inline const std::filesystem::path& small_dataset() {
+  static const std::filesystem::path path = [] {
     ConfigRequest r;
     r.preset = "csrd5";
     r.frames = 6;
-    const SceneConfig config = resolve_config(r);
-    const fs::path final_dir =
-        fs::temp_directory_path() / ("csrd_export_tests_" + dataset_id(config, false));
-    if (fs::exists(final_dir / "dataset.json")) return final_dir;
-    const fs::path tmp = final_dir.string() + ".tmp" + std::to_string(::getpid());
-    fs::remove_all(tmp);
     GenerateOptions options;
-    options.out = tmp;
     options.images = false;
-    generate_dataset(config, options);
-    std::error_code ec;
-    fs::rename(tmp, final_dir, ec);  // another process may have won the race: use its copy
-    fs::remove_all(tmp);
-    return final_dir;
+    return generated_once(resolve_config(r), options, "csrd_export_tests_");
   }();
   return path;
 }
