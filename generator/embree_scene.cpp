@@ -67,13 +67,18 @@ void RayQuery::set_range(int lane, float t_near, float t_far, float* embree_tnea
 
 namespace {
 
-// A candidate Embree proposes for lane i of a filter call, decided by csrd.
+// The query lane of candidate i of a filter call (ray id = lane).
+unsigned lane_of(const RTCFilterFunctionNArguments* args, unsigned i) {
+  const unsigned lane = RTCRayN_id(args->ray, args->N, i);
+  CSRD_CHECK(lane < 16, "ray id is not a lane");
+  return lane;
+}
+
+// Candidate i of a filter call, decided by csrd within its lane's range.
 TriangleHit decide(const RTCFilterFunctionNArguments* args, unsigned i, const RayQuery& query,
-                   unsigned* lane) {
+                   unsigned lane) {
   const unsigned N = args->N;
   RTCRayN* ray = args->ray;
-  *lane = RTCRayN_id(ray, N, i);
-  CSRD_CHECK(*lane < 16, "ray id is not a lane");
   const auto* mesh = static_cast<const TriangleMesh*>(args->geometryUserPtr);
   // Instanced rays arrive in object space: the city instance's transform is the identity.
   const Eigen::Vector3f org(RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i),
@@ -81,7 +86,7 @@ TriangleHit decide(const RTCFilterFunctionNArguments* args, unsigned i, const Ra
   const Eigen::Vector3f dir(RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i),
                             RTCRayN_dir_z(ray, N, i));
   TriangleHit h = intersect_triangle(*mesh, RTCHitN_primID(args->hit, N, i), org, dir);
-  if (h.hit && !(h.t > query.tnear[*lane] && h.t < query.tfar[*lane])) h.hit = false;
+  if (h.hit && !(h.t > query.tnear[lane] && h.t < query.tfar[lane])) h.hit = false;
   return h;
 }
 
@@ -95,12 +100,10 @@ bool offer(const RTCFilterFunctionNArguments* args, unsigned i, RayQuery& query)
   const unsigned inst = RTCHitN_instID(args->hit, args->N, i, 0);
   const unsigned geom = RTCHitN_geomID(args->hit, args->N, i);
   const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
-  const unsigned lane = RTCRayN_id(args->ray, args->N, i);
-  CSRD_CHECK(lane < 16, "ray id is not a lane");
+  const unsigned lane = lane_of(args, i);
   ExactHit& best = query.best[lane];
   if (best.hit && best.inst == inst && best.geom == geom && best.prim == prim) return false;
-  unsigned decided_lane = 0;
-  const TriangleHit h = decide(args, i, query, &decided_lane);
+  const TriangleHit h = decide(args, i, query, lane);
   if (!h.hit) return false;
   if (best.hit &&
       !(h.t < best.t ||
@@ -128,10 +131,8 @@ void intersect_filter(const RTCFilterFunctionNArguments* args) {
 
 void occluded_filter(const RTCFilterFunctionNArguments* args) {
   const RayQuery& query = query_of(args);
-  for (unsigned i = 0; i < args->N; ++i) {
-    unsigned lane = 0;
-    if (args->valid[i] == -1 && !decide(args, i, query, &lane).hit) args->valid[i] = 0;
-  }
+  for (unsigned i = 0; i < args->N; ++i)
+    if (args->valid[i] == -1 && !decide(args, i, query, lane_of(args, i)).hit) args->valid[i] = 0;
 }
 
 // Half-width of the window around a nearest hit: far above the error of a float t even
