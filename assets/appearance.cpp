@@ -191,6 +191,20 @@ AppearanceModel::AppearanceModel(const AppearanceConfig& config) : config_(confi
     throw InputError("", "lookalike_share", "must be in [0, 1]");
   }
   if (config_.num_base_models < 1) throw InputError("", "num_base_models", "must be at least 1");
+  if (config_.train_identities < 0 || config_.train_identities >= config_.num_identities)
+    throw InputError("", "train_identities",
+                     "must be in [0, num_identities): 0 = one pool, else the test pool "
+                     "needs at least one identity");
+}
+
+IdentityPool AppearanceModel::pool(bool test) const {
+  if (config_.train_identities == 0) return {0, config_.num_identities};
+  return test ? IdentityPool{config_.train_identities, config_.num_identities}
+              : IdentityPool{0, config_.train_identities};
+}
+
+IdentityPool AppearanceModel::pool_of(int identity) const {
+  return pool(config_.train_identities > 0 && identity >= config_.train_identities);
 }
 
 Appearance AppearanceModel::draw(int identity) const {
@@ -255,10 +269,11 @@ Appearance AppearanceModel::appearance(int identity) const {
   Appearance a = draw(identity);
   Rng rng = Rng::stream({config_.seed, kIdentityStream, static_cast<uint64_t>(identity),
                          static_cast<uint64_t>(kLookalikeSub)});
-  if (identity > 0 && rng.bernoulli(config_.lookalike_share)) {
-    // Copy the clothing of an earlier identity (its independent draw, so look-alikes
-    // never chain) with a tiny perturbation; the body, skin and hair stay its own.
-    const int source = rng.uniform_int(0, identity - 1);
+  const IdentityPool pool = pool_of(identity);
+  if (identity > pool.begin && rng.bernoulli(config_.lookalike_share)) {
+    // Copy the clothing of an earlier identity of the same pool (its independent draw, so
+    // look-alikes never chain) with a tiny perturbation; the body, skin and hair stay its own.
+    const int source = rng.uniform_int(pool.begin, identity - 1);
     const Appearance s = draw(source);
     a.lookalike_of = source;
     a.upper = perturbed(rng, s.upper);

@@ -14,6 +14,16 @@ struct AppearanceConfig {
   double lookalike_share = 0.15;  // identities that copy another's clothing colours
   uint64_t seed = 0;
   int num_base_models = 4;  // shipped base humanoids (shipped_human_files())
+  // Identities [0, train_identities) form the train pool, the rest the test pool, so the
+  // two splits show disjoint people as a re-id benchmark's do; 0 = one pool for both.
+  int train_identities = 0;
+};
+
+// A contiguous range [begin, end) of identities.
+struct IdentityPool {
+  int begin = 0, end = 0;
+  int size() const { return end - begin; }
+  bool contains(int identity) const { return identity >= begin && identity < end; }
 };
 
 struct Appearance {
@@ -35,6 +45,11 @@ class AppearanceModel {
   // identity in [0, num_identities); throws InputError outside.
   Appearance appearance(int identity) const;
   int num_identities() const { return config_.num_identities; }
+  // The identities frames of a split draw from; test == false is the train split.
+  IdentityPool pool(bool test) const;
+  // The pool holding an identity (look-alikes copy only within it, so a look-alike and
+  // its original can meet in one frame).
+  IdentityPool pool_of(int identity) const;
   const AppearanceConfig& config() const { return config_; }
 
  private:

@@ -6,8 +6,10 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <set>
 
 #include "cli/command_registry.h"
+#include "core/annotation.h"
 #include "core/dataset_manifest.h"
 #include "core/detections.h"
 #include "core/error.h"
@@ -257,7 +259,47 @@ struct TuneArgs {
   bool selfsup = true;
   bool reid = true;
   std::string multiview_dataset, multiview_detections;
+  std::string heldout_dataset, heldout_detections;
 };
+
+// Cross-view labelled appearance of frames (ids from the sidecar): what the re-id metric is
+// fitted and scored on.
+std::vector<LabelledFrame> labelled_frames(const std::vector<FrameInputs>& frames,
+                                           const std::vector<std::vector<ViewFeatures>>& features,
+                                           const DetectionIdSet& ids,
+                                           std::vector<size_t>* frame_index = nullptr) {
+  std::vector<LabelledFrame> labelled;
+  for (size_t f = 0; f < frames.size(); ++f) {
+    const FrameDetectionIds* fid = ids.find_frame(frames[f].frame);
+    if (!fid)
+      throw InputError("id sidecar", "frame " + std::to_string(frames[f].frame), "frame missing");
+    LabelledFrame lf;
+    for (const ViewFeatures& v : features[f]) {
+      if (v.appearance.empty()) continue;
+      LabelledView lv;
+      lv.features = v.appearance;
+      for (size_t i = 0; i < v.appearance.size(); ++i)
+        lv.ids.push_back(fid->id_of(v.view, static_cast<int>(i)));
+      lf.push_back(std::move(lv));
+    }
+    if (lf.size() >= 2) {
+      labelled.push_back(std::move(lf));
+      if (frame_index) frame_index->push_back(f);
+    }
+  }
+  return labelled;
+}
+
+// The appearance identities (annotations' `identity`) of a dataset's frames.
+std::set<int> frame_identities(const std::filesystem::path& root,
+                               const std::vector<FrameInputs>& frames) {
+  std::set<int> out;
+  for (const FrameInputs& f : frames)
+    for (const SubjectAnnotation& s :
+         read_frame_annotation(frame_annotation_path(root, f.frame)).subjects)
+      out.insert(s.identity);
+  return out;
+}
 
 void add_tune(CLI::App& app) {
   auto a = std::make_shared<TuneArgs>();
@@ -277,6 +319,12 @@ void add_tune(CLI::App& app) {
                   "than its preset's (never the test data), to choose csrd-reid's multi-view "
                   "matching gate on");
   cmd->add_option("--multiview-detections", a->multiview_detections,
+                  "Its detections (sidecar beside; default <dataset>/detections.jsonl)");
+  cmd->add_option("--heldout-dataset", a->heldout_dataset,
+                  "With --reid: a dataset whose people the metric never saw, to report its "
+                  "re-id rank-1 on (never to choose anything); default: --dataset's test-split "
+                  "frames, if it has any with detections");
+  cmd->add_option("--heldout-detections", a->heldout_detections,
                   "Its detections (sidecar beside; default <dataset>/detections.jsonl)");
   cmd->callback([a] {
     const DatasetManifest manifest = read_dataset_manifest(a->dataset);
@@ -376,24 +424,9 @@ void add_tune(CLI::App& app) {
     if (a->reid) {
       // Supervised by the sidecar's identities of the train split, as a re-id network is
       // by its training set's; the methods see only the fitted metric.
-      std::vector<LabelledFrame> labelled;
       std::vector<size_t> labelled_frame;  // index into frames
-      for (size_t f = 0; f < frames.size(); ++f) {
-        const FrameDetectionIds* fid = ids.find_frame(frames[f].frame);
-        if (!fid)
-          throw InputError("id sidecar", "frame " + std::to_string(frames[f].frame),
-                           "frame missing");
-        LabelledFrame lf;
-        for (const ViewFeatures& v : features[f]) {
-          if (v.appearance.empty()) continue;
-          LabelledView lv;
-          lv.features = v.appearance;
-          for (size_t i = 0; i < v.appearance.size(); ++i)
-            lv.ids.push_back(fid->id_of(v.view, static_cast<int>(i)));
-          lf.push_back(std::move(lv));
-        }
-        if (lf.size() >= 2) labelled.push_back(std::move(lf)), labelled_frame.push_back(f);
-      }
+      const std::vector<LabelledFrame> labelled =
+          labelled_frames(frames, features, ids, &labelled_frame);
       // Thresholds are chosen with out-of-fold similarities (5 folds by frame index), as
       // the metric fitted on all train frames would look better on them than on test.
       constexpr int kFolds = 5;
@@ -494,6 +527,67 @@ void add_tune(CLI::App& app) {
         r["multiview_dataset"] = mv.dataset_id;
         r["multiview_frames"] = static_cast<int>(mv_frames.size());
         r["multiview_f1"] = best;
+      }
+      if (a->heldout_dataset.empty() && !a->heldout_detections.empty())
+        throw InputError("command line", "--heldout-detections", "needs --heldout-dataset");
+      // Re-id on people the metric never saw, as a re-id benchmark's test set: reported,
+      // never used to choose anything.
+      const std::filesystem::path heldout_root =
+          std::filesystem::path(a->heldout_dataset.empty() ? a->dataset : a->heldout_dataset);
+      std::optional<DatasetManifest> heldout_manifest;
+      std::optional<DetectionSet> heldout_dets;
+      std::optional<DetectionIdSet> heldout_ids;
+      if (a->heldout_dataset.empty()) {
+        heldout_manifest = manifest;
+        heldout_dets = dets;
+        heldout_ids = ids;
+      } else {
+        heldout_manifest = read_dataset_manifest(heldout_root);
+        const std::filesystem::path path = a->heldout_detections.empty()
+                                               ? heldout_root / "detections.jsonl"
+                                               : std::filesystem::path(a->heldout_detections);
+        heldout_dets = read_detections(path);
+        heldout_ids = read_detection_ids(default_detection_ids_path(path));
+      }
+      const auto heldout_frames = frame_inputs(heldout_root, *heldout_manifest, *heldout_dets,
+                                               a->heldout_dataset.empty() ? "test" : "", true);
+      if (heldout_frames.empty()) {
+        if (!a->heldout_dataset.empty())
+          throw InputError(a->heldout_dataset, "frames", "no frames with detections");
+        std::cerr << "  re-id on unseen people: not measured (the dataset has no test-split "
+                     "frames with detections; see --heldout-dataset)\n";
+      } else {
+        std::vector<std::vector<ViewFeatures>> heldout_features;
+        for (const auto& f : heldout_frames)
+          heldout_features.push_back(extract_features(f, loconet));
+        const std::vector<LabelledFrame> heldout =
+            labelled_frames(heldout_frames, heldout_features, *heldout_ids);
+        const AppearanceMetric& metric = tuned.reid_metric;
+        const RetrievalScore s = retrieval_score(heldout, [&](const VecX& x, const VecX& y) {
+          return metric.similarity(metric.embed(x), metric.embed(y));
+        });
+        const RetrievalScore h = retrieval_score(heldout, appearance_similarity);
+        // Identities are draws of the dataset seed: another seed's are other people.
+        int shared = 0;
+        if (heldout_manifest->seed == manifest.seed) {
+          const std::set<int> seen = frame_identities(a->dataset, frames);
+          for (int id : frame_identities(heldout_root, heldout_frames)) shared += seen.count(id);
+        }
+        std::cerr << "  re-id on unseen people (" << heldout.size() << " frames of "
+                  << heldout_manifest->dataset_id << ", " << shared
+                  << " identities also in the train frames): rank-1 " << s.rank1
+                  << " (histogram " << h.rank1 << "), AUC " << s.auc << " (histogram " << h.auc
+                  << ")\n";
+        Json u;
+        u["dataset"] = heldout_manifest->dataset_id;
+        u["frames"] = static_cast<int>(heldout.size());
+        u["queries"] = s.queries;
+        u["identities_in_train_frames"] = shared;
+        u["rank1"] = round_to(s.rank1, 1e-4);
+        u["rank1_histogram"] = round_to(h.rank1, 1e-4);
+        u["auc"] = round_to(s.auc, 1e-4);
+        u["auc_histogram"] = round_to(h.auc, 1e-4);
+        r["unseen_people"] = u;
       }
       prov["reid"] = r;
     }

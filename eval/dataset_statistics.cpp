@@ -207,10 +207,13 @@ std::optional<PaperDatasetStatistics> paper_dataset_statistics(const std::string
   // Supplementary table "Dataset statistics" (# Images, # Annotations, # Views, # Sub./Frm.)
   // and the main text: 2,000 pairs (1,000 train, 1,000 test) for CSRD-II, 1,000 groups of
   // five images (test only) for CSRD-V, "from 10 to 25" subjects, 5-20 walking and 5
-  // camera wearers.
-  if (preset == "csrd2")
+  // camera wearers. Variants (csrd5-sparse, csrd5-hard) are compared with the set they vary.
+  auto family = [&](const std::string& base) {
+    return preset == base || preset.rfind(base + "-", 0) == 0;
+  };
+  if (family("csrd2"))
     return PaperDatasetStatistics{"CSRD-II", 2000, 1000, 1000, 2, 3000, 51000, 5, 25, 10, 25};
-  if (preset == "csrd5")
+  if (family("csrd5"))
     return PaperDatasetStatistics{"CSRD-V", 1000, 0, 1000, 5, 5000, 97000, 5, 25, 10, 25};
   return std::nullopt;
 }

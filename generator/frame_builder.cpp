@@ -16,6 +16,7 @@ AppearanceConfig appearance_config(const SceneConfig& c) {
   AppearanceConfig a;
   a.num_identities = c.identities;
   a.lookalike_share = c.lookalike_share;
+  a.train_identities = c.train_identities();
   a.seed = c.seed;
   a.num_base_models = static_cast<int>(c.humans.size());
   return a;
@@ -92,6 +93,15 @@ std::vector<PlacedPerson> FrameBuilder::place_people(int frame, Rng& rng,
   const Vec2 focus(rng.uniform(-0.15, 0.15) * c.area_x_m, rng.uniform(-0.15, 0.15) * c.area_y_m);
   const double arc_start = rng.uniform(-180.0, 180.0);
 
+  // Distinct identities (one person is not in two places) from the split's pool: a partial
+  // Fisher-Yates shuffle of the pool.
+  const IdentityPool pool = appearance_.pool(c.split_of(frame) == "test");
+  CSRD_CHECK(pool.size() >= total, "identity pool smaller than a frame's people");
+  std::vector<int> identities(pool.size());
+  for (int k = 0; k < pool.size(); ++k) identities[k] = pool.begin + k;
+  for (int k = 0; k < total; ++k)
+    std::swap(identities[k], identities[rng.uniform_int(k, pool.size() - 1)]);
+
   std::vector<PlacedPerson> people;
   people.reserve(total);
   for (int i = 0; i < total; ++i) {
@@ -99,7 +109,7 @@ std::vector<PlacedPerson> FrameBuilder::place_people(int frame, Rng& rng,
     p.id = i + 1;
     p.is_camera_wearer = i < c.camera_wearers;
     p.view = i < c.views ? i + 1 : 0;
-    p.identity = rng.uniform_int(0, c.identities - 1);
+    p.identity = identities[i];
     Appearance look = appearance_.appearance(p.identity);
     // A head camera's strap replaces a cap, whose peak would sit in the camera's view.
     if (p.is_camera_wearer) look.has_hat = false;

@@ -51,6 +51,7 @@ class FrameBuilder {
   explicit FrameBuilder(SceneConfig config);
 
   const SceneConfig& config() const { return config_; }
+  const AppearanceModel& appearance() const { return appearance_; }
   // Pure function of (config, frame, rule); thread-safe. Use kAllInView when the views
   // will be rendered and their id buffers applied.
   BuiltFrame build(int frame, ListingRule rule = ListingRule::kSampledSurface) const;

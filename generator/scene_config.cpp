@@ -88,7 +88,11 @@ const std::vector<ConfigField>& config_schema() {
       integer("/appearance/identities", 1266, 1, 100000, "",
               "Distinct reproducible identities (PersonX has 1,266)"),
       num("/appearance/lookalike_share", 0.15, 0, 1, "",
-          "Share of identities that copy another identity's clothing"),
+          "Share of identities that copy another identity's clothing (of their own pool)"),
+      num("/appearance/train_identity_share", 0.5, 0, 0.95, "",
+          "Share of the identities in the train pool: train frames draw from it, test frames "
+          "from the rest, so no person appears in both splits (as in Market-1501); 0 = one "
+          "pool for both splits"),
       {"/appearance/humans",
        FieldType::kStringList,
        Json::array({"assets/humans/human_slim_short.gltf", "assets/humans/human_slim_long.gltf",
@@ -324,6 +328,7 @@ SceneConfig typed_config(const Json& merged, const std::map<std::string, std::st
   c.camera_arc_deg = get("/camera/arc_deg").get<double>();
   c.identities = get("/appearance/identities").get<int>();
   c.lookalike_share = get("/appearance/lookalike_share").get<double>();
+  c.train_identity_share = get("/appearance/train_identity_share").get<double>();
   c.humans = get("/appearance/humans").get<std::vector<std::string>>();
   c.layouts = get("/city/layouts").get<int>();
   c.trees_inside_max = get("/city/trees_inside_max").get<int>();
@@ -364,6 +369,20 @@ SceneConfig typed_config(const Json& merged, const std::map<std::string, std::st
       << " m area (at most " << static_cast<int>(0.5 * area / disc_area) << " fit)";
     fail("/people/walkers_max", m.str());
   }
+  // A frame's people are distinct identities of its split's pool.
+  const int train_pool = c.train_identities();
+  if (c.train_identity_share > 0 && train_pool == 0)
+    fail("/appearance/train_identity_share",
+         "leaves no identity of " + std::to_string(c.identities) + " in the train pool");
+  auto check_pool = [&](int frames, int pool, const std::string& split) {
+    if (frames > 0 && pool < people_max)
+      fail("/appearance/identities",
+           "the " + split + " split's identity pool holds " + std::to_string(pool) +
+               " identities (identities split by train_identity_share), fewer than the " +
+               std::to_string(people_max) + " people a frame may hold");
+  };
+  check_pool(c.train_frames, train_pool ? train_pool : c.identities, "train");
+  check_pool(c.test_frames, c.identities - train_pool, "test");
   return c;
 }
 

@@ -3,6 +3,7 @@
 // config = defaults <- preset file <- user scene file <- --set overrides.
 #pragma once
 
+#include <cmath>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -55,6 +56,7 @@ struct SceneConfig {
 
   int identities = 1266;
   double lookalike_share = 0.15;
+  double train_identity_share = 0.5;
   std::vector<std::string> humans;  // glTF files (relative to the data dir or absolute)
 
   int layouts = 16;
@@ -69,6 +71,10 @@ struct SceneConfig {
   Json resolved;  // the full resolved JSON (written into the manifest)
   int total_frames() const { return train_frames + test_frames; }
   std::string split_of(int frame) const { return frame < train_frames ? "train" : "test"; }
+  // Size of the train identity pool (identities [0, n)); 0 = one pool for both splits.
+  int train_identities() const {
+    return static_cast<int>(std::lround(train_identity_share * identities));
+  }
 };
 
 // Where scenes/ and assets/ live: $CSRD_DATA_DIR, else the source tree csrd was built from.

@@ -114,11 +114,39 @@ TEST(Appearance, LookalikeShare) {
   }
 }
 
+TEST(Appearance, PoolsSplitTheIdentitiesAndLookalikesCopyWithinTheirPool) {
+  AppearanceConfig c;
+  c.lookalike_share = 0.5;
+  c.train_identities = 633;
+  const AppearanceModel model(c);
+  EXPECT_EQ(model.pool(false).begin, 0);
+  EXPECT_EQ(model.pool(false).end, 633);
+  EXPECT_EQ(model.pool(true).begin, 633);
+  EXPECT_EQ(model.pool(true).end, 1266);
+  int lookalikes = 0;
+  for (int i = 0; i < c.num_identities; ++i) {
+    const int source = model.appearance(i).lookalike_of;
+    if (source < 0) continue;
+    ++lookalikes;
+    EXPECT_TRUE(model.pool_of(i).contains(source)) << i << " copies " << source;
+  }
+  EXPECT_GT(lookalikes, 500);
+  EXPECT_LT(model.appearance(633).lookalike_of, 0);  // a pool's first has no one to copy
+  // One pool: the whole range, as before pools existed.
+  c.train_identities = 0;
+  const AppearanceModel one(c);
+  EXPECT_EQ(one.pool(true).begin, 0);
+  EXPECT_EQ(one.pool(false).end, 1266);
+}
+
 TEST(Appearance, BadConfig) {
   AppearanceConfig c;
   c.lookalike_share = 1.5;
   EXPECT_THROW(AppearanceModel{c}, InputError);
   c.lookalike_share = 0.1;
+  c.train_identities = c.num_identities;  // no test pool left
+  EXPECT_THROW(AppearanceModel{c}, InputError);
+  c.train_identities = 0;
   c.num_identities = 0;
   EXPECT_THROW(AppearanceModel{c}, InputError);
 }

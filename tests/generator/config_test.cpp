@@ -36,11 +36,20 @@ TEST(SceneConfig, PresetsResolveWithTheirDocumentedScale) {
   EXPECT_EQ(c2.walkers_min, 5);
   EXPECT_EQ(c2.walkers_max, 20);
   EXPECT_EQ(c2.camera_wearers, 5);
+  EXPECT_EQ(c2.train_identities(), 633);  // of 1,266: Market-1501's half and half
   r.preset = "csrd5";
   const SceneConfig c5 = resolve_config(r);
   EXPECT_EQ(c5.views, 5);
   EXPECT_EQ(c5.train_frames, 0);
   EXPECT_EQ(c5.test_frames, 1000);
+  // CSRD-V's crowd: 10-20 walkers + 5 wearers, so about 16 of the others in every view.
+  EXPECT_EQ(c5.walkers_min, 10);
+  EXPECT_EQ(c5.walkers_max, 20);
+  EXPECT_GT(c5.train_identities(), 0);
+  r.preset = "csrd5-sparse";  // the csrd 0.2 crowd, kept for comparison
+  const SceneConfig sparse = resolve_config(r);
+  EXPECT_EQ(sparse.walkers_min, 5);
+  EXPECT_EQ(sparse.crowd_radius_m, 5);
 }
 
 TEST(SceneConfig, SetOverridesAndFramesKeepSplitProportions) {
@@ -105,6 +114,19 @@ TEST(SceneConfig, ImpossibleCombinationsAreRejected) {
   ConfigRequest views;
   views.set = {"views=6"};
   EXPECT_NE(error_of([&] { resolve_config(views); }).find("exceed camera_wearers"),
+            std::string::npos);
+
+  // A frame's people are distinct identities of its split's pool.
+  ConfigRequest few;
+  few.set = {"appearance.identities=40"};  // test pool 20 < 25 people
+  e = error_of([&] { resolve_config(few); });
+  EXPECT_NE(e.find("/appearance/identities"), std::string::npos) << e;
+  EXPECT_NE(e.find("split's identity pool holds 20"), std::string::npos) << e;
+  few.set = {"appearance.identities=40", "appearance.train_identity_share=0"};
+  EXPECT_NO_THROW(resolve_config(few));
+  ConfigRequest empty_pool;
+  empty_pool.set = {"appearance.train_identity_share=0.0001"};
+  EXPECT_NE(error_of([&] { resolve_config(empty_pool); }).find("/appearance/train_identity_share"),
             std::string::npos);
 
   ConfigRequest preset;

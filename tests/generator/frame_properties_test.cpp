@@ -1,7 +1,11 @@
 // Properties every generated frame must have, checked on real generated frames.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <map>
+#include <set>
 
 #include "core/error.h"
 #include "generator/annotate.h"
@@ -205,6 +209,47 @@ TEST(FrameBuilder, MostPeopleAreInFrontOfSomeCamera) {
     }
   }
   EXPECT_GT(seen, 0.8 * total) << seen << " of " << total;
+}
+
+// Re-id benchmarks give train and test disjoint people; one person is never in two places.
+TEST(FrameBuilder, SplitsDrawDisjointIdentityPoolsAndNoFrameShowsAPersonTwice) {
+  auto identities_by_split = [](const SceneConfig& config) {
+    const FrameBuilder builder(config);
+    std::map<std::string, std::set<int>> by_split;
+    for (int frame = 0; frame < config.total_frames(); ++frame) {
+      const BuiltFrame built = builder.build(frame, ListingRule::kSampledSurface);
+      std::set<int> in_frame;
+      for (const auto& s : built.annotation.subjects) {
+        EXPECT_TRUE(in_frame.insert(s.identity).second)
+            << "frame " << frame << " shows identity " << s.identity << " twice";
+        by_split[built.annotation.split].insert(s.identity);
+      }
+    }
+    return by_split;
+  };
+  ConfigRequest r;
+  r.preset = "csrd2";
+  r.frames = 16;
+  const SceneConfig pooled = resolve_config(r);
+  auto split = identities_by_split(pooled);
+  ASSERT_GT(split["train"].size(), 100u);
+  ASSERT_GT(split["test"].size(), 100u);
+  const int boundary = pooled.train_identities();
+  EXPECT_LT(*split["train"].rbegin(), boundary);
+  EXPECT_GE(*split["test"].begin(), boundary);
+  // Look-alikes copy within their pool, so no test person wears a train person's clothes.
+  const FrameBuilder builder(pooled);
+  for (int id : split["test"]) {
+    const int source = builder.appearance().appearance(id).lookalike_of;
+    if (source >= 0) EXPECT_GE(source, boundary) << id;
+  }
+  // With one pool (share 0) the splits share people: the check above can fail.
+  r.set = {"appearance.train_identity_share=0"};
+  split = identities_by_split(resolve_config(r));
+  std::vector<int> both;
+  std::set_intersection(split["train"].begin(), split["train"].end(), split["test"].begin(),
+                        split["test"].end(), std::back_inserter(both));
+  EXPECT_FALSE(both.empty());
 }
 
 TEST(FrameBuilder, MissingHumanAssetNamesTheFile) {
