@@ -40,6 +40,7 @@ include(GoogleTest)
 add_subdirectory(core)
 add_subdirectory(assets)
 add_subdirectory(generator)
+add_subdirectory(detectors)
 # Developers working on one module can leave others out (e.g. -DCSRD_SKIP_MODULES=eval).
 set(CSRD_SKIP_MODULES "" CACHE STRING "Modules to leave out of this build (developer use)")
 if(NOT "pipeline" IN_LIST CSRD_SKIP_MODULES)

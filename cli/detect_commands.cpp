@@ -1,5 +1,6 @@
-// csrd detect: detections (no ids) + the id sidecar, from the simulated detector model
-// or from a real detector's output (--from).
+// csrd detect: detections (no ids) + the id sidecar, from the simulated detector model,
+// a real pretrained detector run on the images (--model real), or a real detector's output
+// (--from).
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -8,6 +9,7 @@
 #include "core/dataset_manifest.h"
 #include "core/detections.h"
 #include "core/error.h"
+#include "detectors/real_detector.h"
 #include "generator/detections_import.h"
 #include "generator/detector_model.h"
 
@@ -24,6 +26,9 @@ struct DetectArgs {
   uint64_t seed = 0;
   double min_iou = 0.5;
   bool params = false;
+  std::string real_detector = "topdown";
+  int workers = 0;
+  std::string cache;
 };
 
 void add_detect(CLI::App& app) {
@@ -32,8 +37,19 @@ void add_detect(CLI::App& app) {
       "detect",
       "Detections (boxes + 17 keypoints per view, no ids) and the id sidecar of a dataset");
   cmd->add_option("--dataset", args->dataset, "Dataset folder (holding dataset.json)");
-  cmd->add_option("--model", args->model, "Simulated detector: none (ground truth), pifpaf, hard")
+  cmd->add_option("--model", args->model,
+                  "Simulated detector: none (ground truth), pifpaf, hard; or real (a pretrained "
+                  "detector run on the images, docs/detections.md)")
       ->capture_default_str();
+  cmd->add_option("--real-detector", args->real_detector,
+                  "--model real: topdown (CenterNet boxes + MoveNet Thunder) or multipose "
+                  "(MoveNet MultiPose)")
+      ->capture_default_str();
+  cmd->add_option("--workers", args->workers, "--model real: worker processes (0 = one per core)")
+      ->capture_default_str();
+  cmd->add_option("--cache", args->cache,
+                  "--model real: where per-image outputs are cached (default $CSRD_CACHE_DIR or "
+                  "~/.cache/csrd)");
   cmd->add_option("--from", args->from,
                   "Ingest a real detector's output instead (format: docs/detections.md)");
   cmd->add_option("--out", args->out,
@@ -64,15 +80,32 @@ void add_detect(CLI::App& app) {
     DetectionIdSet ids;
     DetectionStats stats;
     std::string what;
-    if (!args->from.empty()) {
-      if (cmd->count("--model") || !args->set.empty())
+    const bool real = args->model == "real";
+    if (!real && (cmd->count("--real-detector") || cmd->count("--workers") || cmd->count("--cache")))
+      throw InputError("command line", "--real-detector", "applies to --model real only");
+    if (!args->from.empty() || real) {
+      if (!args->from.empty() && (cmd->count("--model") || !args->set.empty()))
         throw InputError("command line", "--from",
                          "--from ingests a file; --model and --set do not apply");
-      ImportResult r = import_detections(args->from, frames, args->min_iou);
+      if (real && !args->set.empty())
+        throw InputError("command line", "--set", "the real detector has no model parameters");
+      std::filesystem::path from = args->from;
+      if (real) {
+        RealDetectorOptions options;
+        options.detector = args->real_detector;
+        options.workers = args->workers;
+        options.cache_dir = args->cache;
+        std::vector<int> frame_numbers;
+        for (const FrameAnnotation& f : frames) frame_numbers.push_back(f.frame);
+        from = run_real_detector(root, manifest, frame_numbers, options);
+      }
+      ImportResult r = import_detections(from, frames, args->min_iou);
       detections = std::move(r.detections);
       ids = std::move(r.ids);
       stats = r.stats;
-      what = "imported " + std::to_string(r.images) + " images from " + args->from;
+      what = real ? "real detector " + args->real_detector + " (outputs " +
+                        from.parent_path().string() + ")"
+                  : "imported " + std::to_string(r.images) + " images from " + args->from;
     } else {
       DetectorParams params = detector_params_for_model(args->model, "command line");
       for (const auto& s : args->set) set_detector_param(params, s, "--set");

@@ -2,6 +2,7 @@ add_library(csrd_core
   annotation.cpp
   assignment.cpp
   atomic_file.cpp
+  cache_dir.cpp
   camera.cpp
   coco.cpp
   cpu_features.cpp

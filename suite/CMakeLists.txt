@@ -9,4 +9,4 @@ add_library(csrd_suite
 )
 target_link_libraries(csrd_suite
   PUBLIC csrd_core csrd_eval
-  PRIVATE csrd_generator csrd_pipeline OpenSSL::Crypto)
+  PRIVATE csrd_generator csrd_detectors csrd_pipeline OpenSSL::Crypto)

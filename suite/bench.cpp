@@ -8,12 +8,15 @@
 #include <set>
 #include <sstream>
 
+#include "core/cache_dir.h"
 #include "core/error.h"
 #include "core/sha256.h"
 #include "eval/leaderboard.h"
 #include "eval/metrics_report.h"
 #include "eval/plots.h"
 #include "generator/dataset_writer.h"
+#include "detectors/real_detector.h"
+#include "generator/detections_import.h"
 #include "generator/detector_model.h"
 #include "generator/scene_config.h"
 #include "pipeline/pipeline.h"
@@ -31,12 +34,7 @@ std::vector<std::string> default_bench_methods() {
   return names;
 }
 
-fs::path default_bench_cache() {
-  if (const char* d = std::getenv("CSRD_CACHE_DIR"); d && *d) return d;
-  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return fs::path(x) / "csrd";
-  if (const char* h = std::getenv("HOME"); h && *h) return fs::path(h) / ".cache" / "csrd";
-  return ".csrd-cache";
-}
+fs::path default_bench_cache() { return default_cache_dir(); }
 
 std::pair<std::string, fs::path> parse_named_file(const std::string& text,
                                                   const std::string& flag) {
@@ -156,9 +154,20 @@ BenchResult run_bench(const BenchRequest& req) {
       if (!fs::exists(file)) throw InputError(file.string(), "", "predictions file not found");
     }
   }
-  DetectorParams det_params = detector_params_for_model(req.detector, "--detector");
+  // --detector real: a pretrained detector run on the images (detectors/real_detector.h);
+  // else a simulated model.
+  const bool real_detector = req.detector == "real";
+  if (real_detector && !req.detector_set.empty())
+    throw InputError("command line", "--detector-set", "the real detector has no parameters");
+  DetectorParams det_params =
+      detector_params_for_model(real_detector ? "pifpaf" : req.detector, "--detector");
   for (const auto& s : req.detector_set) set_detector_param(det_params, s, "--detector-set");
   validate_detector_params(det_params, "--detector-set");
+  RealDetectorOptions real_options;
+  real_options.cache_dir = cache;
+  // Checked before the long stages: the install, and its version for the cache key.
+  const std::string real_version =
+      real_detector ? real_detector_version(default_real_detector_dir()) : "";
 
   // ---- dataset ---------------------------------------------------------------------
   auto t0 = Clock::now();
@@ -207,12 +216,14 @@ BenchResult run_bench(const BenchRequest& req) {
   // ---- detections ------------------------------------------------------------------
   t0 = Clock::now();
   StageTiming st("detect");
-  const Json det_key_json = {{"stage", "detect"},
-                             {"dataset", manifest.dataset_id},
-                             {"params", detector_params_json(det_params)},
-                             {"seed", manifest.seed},
-                             {"split", req.split},
-                             {"build", bench_build_identity()}};
+  const Json det_key_json = {
+      {"stage", "detect"},
+      {"dataset", manifest.dataset_id},
+      {"params", real_detector ? Json{{"real", real_options.detector}, {"version", real_version}}
+                               : detector_params_json(det_params)},
+      {"seed", manifest.seed},
+      {"split", req.split},
+      {"build", bench_build_identity()}};
   const std::string det_key = key_of(det_key_json);
   const fs::path det_dir =
       cache / "detections" / manifest.dataset_id / (req.detector + "-" + det_key);
@@ -225,7 +236,18 @@ BenchResult run_bench(const BenchRequest& req) {
     log.say("detections: model " + req.detector + " on split " + req.split);
     const std::vector<FrameAnnotation> frames =
         read_dataset_frames(result.dataset_dir, manifest, req.split);
-    const DatasetDetections d = simulate_dataset_detections(frames, det_params, manifest.seed);
+    DatasetDetections d;
+    if (real_detector) {
+      std::vector<int> numbers;
+      for (const FrameAnnotation& f : frames) numbers.push_back(f.frame);
+      const fs::path from = run_real_detector(result.dataset_dir, manifest, numbers, real_options);
+      ImportResult r = import_detections(from, frames);
+      d.detections = std::move(r.detections);
+      d.ids = std::move(r.ids);
+      d.stats = r.stats;
+    } else {
+      d = simulate_dataset_detections(frames, det_params, manifest.seed);
+    }
     fs::create_directories(det_dir);
     write_detections_jsonl(result.detections, d.detections);
     write_detection_ids_jsonl(result.detection_ids, d.ids);

@@ -10,12 +10,17 @@ endfunction()
 file(GLOB core_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp)
 csrd_add_test_binary(core_tests SOURCES ${core_test_sources} LIBS csrd_core)
 
-foreach(module assets generator eval cli pipeline suite)
+foreach(module assets generator detectors eval cli pipeline suite)
   file(GLOB module_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
   if(module_sources AND TARGET csrd_${module})
     csrd_add_test_binary(${module}_tests SOURCES ${module_sources} LIBS csrd_${module})
   endif()
 endforeach()
+
+# The real detector's tests generate a small dataset with images.
+if(TARGET detectors_tests)
+  target_link_libraries(detectors_tests PRIVATE csrd_generator)
+endif()
 
 # The regression tolerance tests rebuild predictions from the pipeline's own outputs.
 if(TARGET suite_tests)

@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# Regenerates everything a generator change invalidates, in one run: the shipped models
+# (LocoNet weights, tuned registration parameters and re-id metric) and the measured
+# leaderboard rows (full test splits of csrd2 and csrd5, plus a second seed of each).
+#
+#   scripts/remeasure.sh [WORK_DIR]      (default out/remeasure; about 1.5 h on 2 cores)
+#
+# Writes assets/models/loconet_csrd2.bin, assets/models/registration_csrd2.json and
+# WORK_DIR/bench_*/ (leaderboard.md, report.html, methods/*/metrics.json). Two lanes run in
+# parallel, one thread each (csrd train uses one core); logs go to WORK_DIR/logs/. Stages whose
+# output exists are skipped, so an interrupted run resumes. `scripts/update_leaderboards.sh
+# WORK_DIR` then replaces the boards' measured rows with these.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+csrd="${CSRD_BUILD_DIR:-$root/build}/csrd"
+work="$(realpath -m "${1:-$root/out/remeasure}")"
+mkdir -p "$work/logs"
+models="$root/assets/models"
+
+# Runs a stage unless its marker exists; the marker is written only on success.
+stage() {
+  local name="$1"
+  shift
+  if [[ -e "$work/logs/$name.done" ]]; then return 0; fi
+  echo "[$(date -u +%H:%M:%S)] $name" >&2
+  "$@" >"$work/logs/$name.log" 2>&1 || {
+    echo "stage $name failed; see $work/logs/$name.log" >&2
+    return 1
+  }
+  touch "$work/logs/$name.done"
+}
+gen() { rm -rf "$1" && "$csrd" generate --threads 1 --out "$@"; }
+detect() { "$csrd" detect --dataset "$1" --model pifpaf --out "$1/detections.jsonl"; }
+
+# Lane 1: LocoNet (annotation-only train sets of seeds other than the preset's), then the
+# tuning set (600 csrd2 train frames with images), then half of csrd5's test split.
+lane1() {
+  stage tr7 gen "$work/tr7" --preset csrd2 --no-images --set people.crowd_radius_m=0 \
+    --set splits.train=12000 --set splits.test=0 --seed 7 --frame-range 0:6000
+  stage tr8 gen "$work/tr8" --preset csrd2 --no-images --set splits.train=6000 \
+    --set splits.test=0 --seed 8 --frame-range 0:4000
+  stage tr7_detect detect "$work/tr7"
+  stage tr8_detect detect "$work/tr8"
+  stage loconet "$csrd" train --dataset "$work/tr7" --detections "$work/tr7/detections.jsonl" \
+    --dataset "$work/tr8" --detections "$work/tr8/detections.jsonl" --epochs 12 \
+    --out "$models/loconet_csrd2.bin"
+  stage c2_train600 gen "$work/c2_train600" --preset csrd2 --frame-range 0:600
+  stage c2_train600_detect detect "$work/c2_train600"
+  stage csrd5_shard1 gen "$work/csrd5_shard1" --preset csrd5 --shard 1/2
+}
+
+# Lane 2: csrd2's test split, the other half of csrd5's, the second seeds.
+lane2() {
+  stage csrd2_test gen "$work/csrd2_test" --preset csrd2 --frame-range 1000:2000
+  stage csrd2_test_detect detect "$work/csrd2_test"
+  stage csrd5_shard0 gen "$work/csrd5_shard0" --preset csrd5 --shard 0/2
+  stage csrd2_seed31 gen "$work/csrd2_seed31" --preset csrd2 --seed 31 --frame-range 1000:1100
+  stage csrd5_seed41 gen "$work/csrd5_seed41" --preset csrd5 --seed 41 --frame-range 0:50
+}
+
+lane1 &
+pid1=$!
+lane2 &
+pid2=$!
+status=0
+wait "$pid1" || status=1
+wait "$pid2" || status=1
+[[ $status == 0 ]] || exit 1
+
+stage csrd5_merge "$csrd" merge "$work/csrd5_test" "$work/csrd5_shard0" "$work/csrd5_shard1"
+# Chosen on the train split only; the re-id metric's rank-1 on unseen people is reported on
+# the test split's people (never used to choose anything).
+stage tune "$csrd" tune --dataset "$work/c2_train600" \
+  --detections "$work/c2_train600/detections.jsonl" --heldout-dataset "$work/csrd2_test" \
+  --out "$models/registration_csrd2.json"
+for d in csrd2_test csrd5_test csrd2_seed31 csrd5_seed41; do
+  stage "bench_$d" "$csrd" bench --dataset "$work/$d" --out "$work/bench_$d" \
+    --cache "$work/cache"
+done
+echo "done: $work/bench_*/leaderboard.md" >&2
