@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/json_io.h"
 #include "eval/dataset_statistics.h"
+#include "eval/detection_statistics.h"
 #include "eval/evaluation.h"
 #include "eval/leaderboard.h"
 #include "eval/metrics_report.h"
@@ -209,7 +210,7 @@ void add_viz(CLI::App& app) {
 
 void add_stats(CLI::App& app) {
   struct Args {
-    std::string dir, split = "all", json;
+    std::string dir, split = "all", json, detections, against;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -221,7 +222,34 @@ void add_stats(CLI::App& app) {
   cmd->add_option("--split", a->split, "Frames of this split (all, train, test)")
       ->capture_default_str();
   cmd->add_option("--json", a->json, "Also write the statistics as JSON to this file");
+  cmd->add_option("--detections", a->detections,
+                  "Instead: statistics of these detections (id sidecar beside) against the "
+                  "dataset's ground truth: recall by size, visibility and crowding, left/right "
+                  "swaps by facing, keypoint errors, dropped joints, false positives");
+  cmd->add_option("--against", a->against,
+                  "With --detections: a second detections file, printed beside the first");
   cmd->callback([a] {
+    if (!a->against.empty() && a->detections.empty())
+      throw InputError("command line", "--against", "needs --detections");
+    if (!a->detections.empty()) {
+      const DatasetManifest manifest = read_dataset_manifest(a->dir);
+      std::vector<FrameAnnotation> frames;
+      for (const ManifestFrame& f : manifest.frames)
+        if (a->split == "all" || f.split == a->split)
+          frames.push_back(read_frame_annotation(frame_annotation_path(a->dir, f.frame)));
+      std::vector<DetectionStatistics> columns;
+      Json all = Json::array();
+      for (const std::string& file : {a->detections, a->against}) {
+        if (file.empty()) continue;
+        const DetectionSet dets = read_detections(file);
+        const DetectionIdSet ids = read_detection_ids(default_detection_ids_path(file));
+        columns.push_back(detection_statistics(frames, dets, ids, file));
+        all.push_back(to_json(columns.back()));
+      }
+      std::cout << detection_statistics_table(columns);
+      if (!a->json.empty()) write_json_atomic(a->json, all);
+      return;
+    }
     const DatasetStatistics s = dataset_statistics(a->dir, a->split);
     std::cout << statistics_text(s);
     if (!a->json.empty()) write_json_atomic(a->json, to_json(s));

@@ -5,6 +5,7 @@ add_library(csrd_eval
   bootstrap.cpp
   camera_metrics.cpp
   dataset_statistics.cpp
+  detection_statistics.cpp
   ego_truth.cpp
   error_stats.cpp
   evaluation.cpp

@@ -1,0 +1,302 @@
+#include "eval/detection_statistics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/geometry.h"
+
+namespace csrd {
+
+namespace {
+
+double area(const Box& b) { return std::max(0.0, b[2] - b[0]) * std::max(0.0, b[3] - b[1]); }
+
+double intersection(const Box& a, const Box& b) {
+  const Box i = {std::max(a[0], b[0]), std::max(a[1], b[1]), std::min(a[2], b[2]),
+                 std::min(a[3], b[3])};
+  return area(i);
+}
+
+double iou(const Box& a, const Box& b) {
+  const double inter = intersection(a, b);
+  const double uni = area(a) + area(b) - inter;
+  return uni > 0 ? inter / uni : 0;
+}
+
+// The visible box, else the full box clipped to the image.
+Box visible_box(const ViewSubjectAnnotation& a, const PinholeCamera& camera) {
+  if (a.bbox_visible) return *a.bbox_visible;
+  return {std::clamp(a.bbox_full[0], 0.0, double(camera.width)),
+          std::clamp(a.bbox_full[1], 0.0, double(camera.height)),
+          std::clamp(a.bbox_full[2], 0.0, double(camera.width)),
+          std::clamp(a.bbox_full[3], 0.0, double(camera.height))};
+}
+
+int height_bucket(double h) { return h < 50 ? 0 : h < 100 ? 1 : h < 200 ? 2 : 3; }
+int visible_bucket(double f) { return f < 0.25 ? 0 : f < 0.5 ? 1 : f < 0.75 ? 2 : 3; }
+
+// 0 front, 1 side, 2 back: the angle between the person's facing and the direction to the
+// camera.
+int facing_bucket(const SubjectAnnotation& s, const CameraAnnotation& c) {
+  const Vec2 to_camera = c.position.head<2>() - s.position;
+  if (to_camera.norm() < 1e-9) return 1;
+  const double cosine = heading_vector(s.yaw_deg).dot(to_camera.normalized());
+  return cosine >= std::cos(deg_to_rad(45.0)) ? 0 : cosine <= std::cos(deg_to_rad(135.0)) ? 2 : 1;
+}
+
+// Torso joints as (left, right) pairs: COCO l/r shoulder and hip.
+constexpr std::array<std::pair<int, int>, 2> kTorsoPairs = {{{5, 6}, {11, 12}}};
+
+// +1 swapped, 0 not, -1 undecidable (no pair with both joints detected and apart in truth).
+int swap_decision(const ViewSubjectAnnotation& truth, const Detection& d) {
+  double direct = 0, swapped = 0;
+  bool usable = false;
+  auto dist = [](const DetectedKeypoint& k, const Keypoint& t) {
+    return std::hypot(k.u - t.u, k.v - t.v);
+  };
+  for (const auto& [l, r] : kTorsoPairs) {
+    const Keypoint &tl = truth.keypoints[l], &tr = truth.keypoints[r];
+    const DetectedKeypoint &dl = d.keypoints[l], &dr = d.keypoints[r];
+    if (tl.vis == kOutsideImage || tr.vis == kOutsideImage || dl.conf <= 0 || dr.conf <= 0)
+      continue;
+    // Left and right less than 4 px apart (a person seen side on) say nothing.
+    if (std::hypot(tl.u - tr.u, tl.v - tr.v) < 4.0) continue;
+    usable = true;
+    direct += dist(dl, tl) + dist(dr, tr);
+    swapped += dist(dl, tr) + dist(dr, tl);
+  }
+  if (!usable) return -1;
+  return swapped < direct ? 1 : 0;
+}
+
+std::string fmt(double v, int digits = 1) {
+  if (!std::isfinite(v)) return "-";
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(digits) << v;
+  return o.str();
+}
+
+std::string rate(const RateCount& r) {
+  if (r.total == 0) return "-";
+  return fmt(r.percent()) + " % (" + std::to_string(r.total) + ")";
+}
+
+}  // namespace
+
+double RateCount::percent() const {
+  return total ? 100.0 * hits / total : std::numeric_limits<double>::quiet_NaN();
+}
+
+double DetectionStatistics::precision_percent() const {
+  return detections ? 100.0 * (detections - false_positives) / detections
+                    : std::numeric_limits<double>::quiet_NaN();
+}
+
+double DetectionStatistics::false_positives_per_image() const {
+  return images ? static_cast<double>(false_positives) / images
+                : std::numeric_limits<double>::quiet_NaN();
+}
+
+const std::vector<std::pair<std::string, std::vector<int>>>& joint_groups() {
+  static const std::vector<std::pair<std::string, std::vector<int>>> groups = {
+      {"head", {0, 1, 2, 3, 4}}, {"shoulders", {5, 6}}, {"elbows", {7, 8}},
+      {"wrists", {9, 10}},       {"hips", {11, 12}},    {"knees", {13, 14}},
+      {"ankles", {15, 16}}};
+  return groups;
+}
+
+DetectionStatistics detection_statistics(const std::vector<FrameAnnotation>& frames,
+                                         const DetectionSet& detections,
+                                         const DetectionIdSet& ids, const std::string& name) {
+  DetectionStatistics s;
+  s.name = name;
+  std::map<int, const FrameAnnotation*> by_frame;
+  for (const FrameAnnotation& f : frames) by_frame[f.frame] = &f;
+  std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> errors;
+  std::vector<double> all_visible_errors;
+  for (const auto& [number, fd] : detections.frames) {
+    auto it = by_frame.find(number);
+    if (it == by_frame.end())
+      throw InputError(name, "frame " + std::to_string(number), "not in the dataset's frames");
+    const FrameAnnotation& frame = *it->second;
+    const FrameDetectionIds* fid = ids.find_frame(number);
+    if (!fid)
+      throw InputError(name, "frame " + std::to_string(number), "missing from the id sidecar");
+    ++s.frames;
+    for (const ViewAnnotation& view : frame.views) {
+      const CameraAnnotation* camera = frame.find_camera(view.view);
+      if (!camera) continue;
+      ++s.images;
+      const ViewDetections* vd = fd.find_view(view.view);
+      const std::vector<Detection> none;
+      const std::vector<Detection>& dets = vd ? vd->detections : none;
+      std::map<int, const Detection*> detected;  // subject id -> its (first) detection
+      for (size_t i = 0; i < dets.size(); ++i) {
+        ++s.detections;
+        const int id = fid->id_of(view.view, static_cast<int>(i));
+        if (id != 0) {
+          detected.emplace(id, &dets[i]);
+          continue;
+        }
+        ++s.false_positives;
+        const Box box = {dets[i].bbox[0], dets[i].bbox[1], dets[i].bbox[2], dets[i].bbox[3]};
+        bool on_person = false;
+        for (const auto& a : view.annotations)
+          on_person |= iou(box, visible_box(a, camera->camera)) >= 0.3;
+        s.duplicates += on_person;
+      }
+      std::vector<Box> boxes;
+      for (const auto& a : view.annotations) boxes.push_back(visible_box(a, camera->camera));
+      for (size_t k = 0; k < view.annotations.size(); ++k) {
+        const ViewSubjectAnnotation& a = view.annotations[k];
+        ++s.people;
+        const auto d = detected.find(a.id);
+        const bool hit = d != detected.end();
+        const Box& box = boxes[k];
+        const double height = box[3] - box[1];
+        const double visible = a.visible_fraction.value_or(1.0);
+        s.recall.add(hit);
+        s.recall_by_height[height_bucket(height)].add(hit);
+        if (a.visible_fraction) s.recall_by_visible[visible_bucket(visible)].add(hit);
+        if (height >= 50 && visible >= 0.5 && !a.truncated) {
+          s.recall_clean.add(hit);
+          int overlapping = 0;
+          for (size_t j = 0; j < boxes.size(); ++j)
+            if (j != k && intersection(box, boxes[j]) >= 0.1 * area(box)) ++overlapping;
+          s.recall_clean_by_overlap[std::min(overlapping, 2)].add(hit);
+        }
+        if (!hit) continue;
+        const Detection& det = *d->second;
+        const int swap = swap_decision(a, det);
+        const SubjectAnnotation* subject = frame.find_subject(a.id);
+        if (swap >= 0) {
+          s.swapped.add(swap == 1);
+          if (subject) s.swapped_by_facing[facing_bucket(*subject, *camera)].add(swap == 1);
+        }
+        for (const auto& [group, joints] : joint_groups())
+          for (int j : joints) {
+            const Keypoint& t = a.keypoints[j];
+            if (t.vis == kOutsideImage) continue;
+            const DetectedKeypoint& k = det.keypoints[j];
+            s.dropped_joints.add(k.conf <= 0);
+            if (k.conf <= 0) continue;
+            const double e = std::hypot(k.u - t.u, k.v - t.v);
+            (t.vis == kVisible ? errors[group].first : errors[group].second).push_back(e);
+            if (t.vis == kVisible) all_visible_errors.push_back(e);
+          }
+      }
+    }
+  }
+  for (const auto& [group, joints] : joint_groups())
+    s.joint_error_px[group] = {distribution_of(errors[group].first),
+                               distribution_of(errors[group].second)};
+  s.joint_error_visible_px = distribution_of(all_visible_errors);
+  return s;
+}
+
+std::string detection_statistics_table(const std::vector<DetectionStatistics>& columns) {
+  std::vector<std::pair<std::string, std::vector<std::string>>> rows;
+  auto row = [&](const std::string& label, auto cell) {
+    std::vector<std::string> cells;
+    for (const DetectionStatistics& c : columns) cells.push_back(cell(c));
+    rows.push_back({label, cells});
+  };
+  row("frames / images", [](const auto& c) {
+    return std::to_string(c.frames) + " / " + std::to_string(c.images);
+  });
+  row("annotated people", [](const auto& c) { return std::to_string(c.people); });
+  row("detections", [](const auto& c) { return std::to_string(c.detections); });
+  row("precision", [](const auto& c) { return fmt(c.precision_percent()) + " %"; });
+  row("false positives per image", [](const auto& c) {
+    return fmt(c.false_positives_per_image(), 2) + " (" + std::to_string(c.duplicates) +
+           " of " + std::to_string(c.false_positives) + " on people)";
+  });
+  row("recall, all people", [](const auto& c) { return rate(c.recall); });
+  row("recall, clean people", [](const auto& c) { return rate(c.recall_clean); });
+  const char* overlap[] = {"  clean, no other person on the box", "  clean, 1 other person",
+                           "  clean, >= 2 other people"};
+  for (int b = 0; b < 3; ++b)
+    row(overlap[b], [b](const auto& c) { return rate(c.recall_clean_by_overlap[b]); });
+  const char* heights[] = {"recall, visible height < 50 px", "recall, 50-100 px",
+                           "recall, 100-200 px", "recall, >= 200 px"};
+  for (int b = 0; b < 4; ++b)
+    row(heights[b], [b](const auto& c) { return rate(c.recall_by_height[b]); });
+  const char* visible[] = {"recall, < 25 % visible", "recall, 25-50 % visible",
+                           "recall, 50-75 % visible", "recall, >= 75 % visible"};
+  for (int b = 0; b < 4; ++b)
+    row(visible[b], [b](const auto& c) { return rate(c.recall_by_visible[b]); });
+  row("left/right swapped, all", [](const auto& c) { return rate(c.swapped); });
+  const char* facing[] = {"  facing the camera", "  side on", "  back to the camera"};
+  for (int b = 0; b < 3; ++b)
+    row(facing[b], [b](const auto& c) { return rate(c.swapped_by_facing[b]); });
+  row("keypoint error, visible joints (median / p90 px)", [](const auto& c) {
+    return fmt(c.joint_error_visible_px.median) + " / " + fmt(c.joint_error_visible_px.p90);
+  });
+  for (const auto& [group, joints] : joint_groups()) {
+    row("  " + group + ", visible / occluded (median px)", [g = group](const auto& c) {
+      const auto& e = c.joint_error_px.at(g);
+      return fmt(e.visible.median) + " / " + fmt(e.occluded.median);
+    });
+  }
+  row("in-image joints dropped", [](const auto& c) { return rate(c.dropped_joints); });
+
+  size_t label_width = 0;
+  std::vector<size_t> widths(columns.size(), 0);
+  for (size_t i = 0; i < columns.size(); ++i) widths[i] = columns[i].name.size();
+  for (const auto& [label, cells] : rows) {
+    label_width = std::max(label_width, label.size());
+    for (size_t i = 0; i < cells.size(); ++i) widths[i] = std::max(widths[i], cells[i].size());
+  }
+  std::ostringstream out;
+  out << std::left << std::setw(static_cast<int>(label_width)) << "";
+  for (size_t i = 0; i < columns.size(); ++i)
+    out << "  " << std::right << std::setw(static_cast<int>(widths[i])) << columns[i].name;
+  out << "\n";
+  for (const auto& [label, cells] : rows) {
+    out << std::left << std::setw(static_cast<int>(label_width)) << label;
+    for (size_t i = 0; i < cells.size(); ++i)
+      out << "  " << std::right << std::setw(static_cast<int>(widths[i])) << cells[i];
+    out << "\n";
+  }
+  return out.str();
+}
+
+Json to_json(const DetectionStatistics& s) {
+  auto r = [](const RateCount& c) { return Json{{"hits", c.hits}, {"total", c.total}}; };
+  auto rates = [&](const auto& array) {
+    Json a = Json::array();
+    for (const RateCount& c : array) a.push_back(r(c));
+    return a;
+  };
+  auto dist = [](const Distribution& d) {
+    auto num = [](double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); };
+    return Json{{"count", d.count}, {"median", num(d.median)}, {"p90", num(d.p90)}};
+  };
+  Json j;
+  j["format"] = "csrd-detection-statistics 1";
+  j["name"] = s.name;
+  j["frames"] = s.frames;
+  j["images"] = s.images;
+  j["people"] = s.people;
+  j["detections"] = s.detections;
+  j["false_positives"] = s.false_positives;
+  j["false_positives_on_people"] = s.duplicates;
+  j["recall"] = r(s.recall);
+  j["recall_clean"] = r(s.recall_clean);
+  j["recall_clean_by_overlap"] = rates(s.recall_clean_by_overlap);
+  j["recall_by_height_px"] = rates(s.recall_by_height);
+  j["recall_by_visible_fraction"] = rates(s.recall_by_visible);
+  j["swapped"] = r(s.swapped);
+  j["swapped_by_facing"] = rates(s.swapped_by_facing);
+  j["joint_error_visible_px"] = dist(s.joint_error_visible_px);
+  for (const auto& [group, e] : s.joint_error_px)
+    j["joint_error_px"][group] = {{"visible", dist(e.visible)}, {"occluded", dist(e.occluded)}};
+  j["dropped_joints"] = r(s.dropped_joints);
+  return j;
+}
+
+}  // namespace csrd

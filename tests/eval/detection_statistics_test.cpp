@@ -1,0 +1,122 @@
+// Detection statistics on a hand-made view whose every number is known: a perfect
+// detection, a left/right-swapped one, a missed person, a duplicate and a background false
+// positive.
+#include "eval/detection_statistics.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/error.h"
+
+namespace csrd {
+namespace {
+
+// A person 100 px tall standing at x0, joints on a simple upright skeleton whose left side
+// is at larger u (as seen from the front).
+ViewSubjectAnnotation person(int id, double x0) {
+  ViewSubjectAnnotation a;
+  a.id = id;
+  a.bbox_full = {x0, 100, x0 + 40, 200};
+  a.bbox_visible = a.bbox_full;
+  a.visible_fraction = 1.0;
+  for (int j = 0; j < kNumCocoJoints; ++j) {
+    const bool left = j % 2 == 1;  // COCO: odd = left, even = right (after the nose)
+    a.keypoints[j] = {x0 + 20 + (j == 0 ? 0 : left ? 8 : -8), 105 + 5.5 * j, kVisible};
+  }
+  a.keypoints[9].vis = kOccluded;  // left wrist behind the body
+  return a;
+}
+
+Detection detection_of(const ViewSubjectAnnotation& a, bool swap_sides) {
+  Detection d;
+  d.bbox = {a.bbox_full[0], a.bbox_full[1], a.bbox_full[2], a.bbox_full[3], 0.9};
+  for (int j = 0; j < kNumCocoJoints; ++j) {
+    int source = j;
+    if (swap_sides && j > 0) source = j % 2 == 1 ? j + 1 : j - 1;
+    d.keypoints[j] = {a.keypoints[source].u, a.keypoints[source].v, 0.8};
+  }
+  return d;
+}
+
+TEST(DetectionStatistics, CountsEveryKindOfSuccessAndFailure) {
+  FrameAnnotation f;
+  f.frame = 7;
+  CameraAnnotation cam;
+  cam.view = 1;
+  cam.position = Vec3(0, 0, 1.6);
+  cam.camera.width = 640, cam.camera.height = 480;
+  f.cameras = {cam};
+  // Subjects 1 and 2 face the camera (at the origin), 3 turns its back.
+  for (int id = 1; id <= 3; ++id) {
+    SubjectAnnotation s;
+    s.id = id;
+    s.position = Vec2(10, 0);
+    s.yaw_deg = id == 3 ? 0 : 180;
+    f.subjects.push_back(s);
+  }
+  ViewAnnotation v;
+  v.view = 1;
+  v.annotations = {person(1, 100), person(2, 300), person(3, 500)};
+  f.views = {v};
+
+  FrameDetections fd;
+  fd.frame = 7;
+  ViewDetections vd;
+  vd.view = 1;
+  vd.detections.push_back(detection_of(v.annotations[0], false));  // subject 1
+  Detection swapped = detection_of(v.annotations[1], true);          // subject 2, swapped
+  swapped.keypoints[15].conf = 0;                                    // and an ankle dropped
+  vd.detections.push_back(swapped);
+  Detection duplicate = detection_of(v.annotations[0], false);  // a second box on subject 1
+  vd.detections.push_back(duplicate);
+  Detection background;
+  background.bbox = {10, 10, 30, 60, 0.4};
+  vd.detections.push_back(background);
+  fd.views = {vd};
+  DetectionSet dets;
+  dets.frames[7] = fd;
+  DetectionIdSet ids;
+  ids.frames[7].frame = 7;
+  ids.frames[7].ids_by_view[1] = {1, 2, 0, 0};
+
+  const DetectionStatistics s = detection_statistics({f}, dets, ids, "test");
+  EXPECT_EQ(s.images, 1);
+  EXPECT_EQ(s.people, 3);
+  EXPECT_EQ(s.detections, 4);
+  EXPECT_EQ(s.false_positives, 2);
+  EXPECT_EQ(s.duplicates, 1);
+  EXPECT_DOUBLE_EQ(s.precision_percent(), 50.0);
+  EXPECT_EQ(s.recall.hits, 2);
+  EXPECT_EQ(s.recall.total, 3);
+  EXPECT_EQ(s.recall_by_height[2].total, 3);  // all 100 px tall: the 100-200 bucket
+  EXPECT_EQ(s.swapped.hits, 1);
+  EXPECT_EQ(s.swapped.total, 2);
+  EXPECT_EQ(s.swapped_by_facing[0].hits, 1);   // both detected people face the camera
+  EXPECT_EQ(s.swapped_by_facing[0].total, 2);
+  EXPECT_EQ(s.swapped_by_facing[2].total, 0);  // the back-turned one was missed
+  EXPECT_EQ(s.dropped_joints.hits, 1);
+  EXPECT_EQ(s.dropped_joints.total, 34);
+  // The perfect detection has zero error; the swapped one 16 px on every lateral joint.
+  const auto& shoulders = s.joint_error_px.at("shoulders");
+  EXPECT_EQ(shoulders.visible.count, 4u);
+  EXPECT_DOUBLE_EQ(shoulders.visible.min, 0.0);
+  EXPECT_NEAR(shoulders.visible.max, std::hypot(16.0, 5.5), 1e-9);
+  EXPECT_EQ(s.joint_error_px.at("wrists").occluded.count, 2u);  // the left wrists, vis 1
+  const std::string table = detection_statistics_table({s, s});
+  EXPECT_NE(table.find("left/right swapped, all"), std::string::npos);
+  EXPECT_NE(table.find("50.0 % (2)"), std::string::npos) << table;
+}
+
+TEST(DetectionStatistics, FramesMissingFromTheDatasetOrSidecarAreErrors) {
+  DetectionSet dets;
+  dets.frames[3].frame = 3;
+  DetectionIdSet ids;
+  EXPECT_THROW(detection_statistics({}, dets, ids, "x"), InputError);
+  FrameAnnotation f;
+  f.frame = 3;
+  EXPECT_THROW(detection_statistics({f}, dets, ids, "x"), InputError);
+}
+
+}  // namespace
+}  // namespace csrd
