@@ -81,7 +81,8 @@ void add_detect(CLI::App& app) {
     DetectionStats stats;
     std::string what;
     const bool real = args->model == "real";
-    if (!real && (cmd->count("--real-detector") || cmd->count("--workers") || cmd->count("--cache")))
+    if (!real &&
+        (cmd->count("--real-detector") || cmd->count("--workers") || cmd->count("--cache")))
       throw InputError("command line", "--real-detector", "applies to --model real only");
     if (!args->from.empty() || real) {
       if (!args->from.empty() && (cmd->count("--model") || !args->set.empty()))

@@ -103,11 +103,28 @@ void add_eval(CLI::App& app) {
 
 struct BoardArgs {
   std::string board = "csrd2", sort, format = "md", add, name, command, import_paper, write,
-              columns;
-  bool dry_run = false, no_commands = false;
+              columns, dataset, paste_into, check;
+  bool dry_run = false, no_commands = false, supersede = false, table_only = false;
 };
 
 void run_leaderboard(const BoardArgs& a) {
+  if (!a.paste_into.empty() || !a.check.empty()) {
+    const std::string path = a.paste_into.empty() ? a.check : a.paste_into;
+    const std::string text = read_file_bytes(path);
+    const std::string pasted = paste_leaderboards(text, path, [](const std::string& board) {
+      return read_leaderboard(leaderboard_path(board));
+    });
+    if (!a.check.empty()) {
+      if (pasted != text)
+        throw InputError(path, "generated table",
+                         "stale: run `csrd leaderboard --paste-into " + path + "`");
+      std::cout << path << ": generated tables are current\n";
+      return;
+    }
+    if (pasted != text) write_file_atomic(path, pasted);
+    std::cout << (pasted != text ? "updated " : "unchanged ") << path << "\n";
+    return;
+  }
   Leaderboard b;
   std::filesystem::path file = leaderboard_path(a.board);
   if (!a.import_paper.empty()) {
@@ -118,12 +135,16 @@ void run_leaderboard(const BoardArgs& a) {
   }
   if (!a.add.empty()) {
     if (a.name.empty()) throw InputError("command line", "--name", "--add needs --name");
-    add_measured_row(b, read_json_file(a.add), a.name, a.command, a.add);
+    add_measured_row(b, read_json_file(a.add), a.name, a.command, a.add, a.supersede);
+  } else if (a.supersede) {
+    throw InputError("command line", "--supersede", "needs --add");
   }
   LeaderboardView view;
   view.sort_metric = a.sort;
   view.columns = split_comma_list(a.columns);
   view.commands = !a.no_commands;
+  view.table_only = a.table_only;
+  view.dataset = a.dataset;
   std::cout << (a.format == "csv" ? leaderboard_csv(b, view) : leaderboard_markdown(b, view));
   if ((!a.add.empty() || !a.import_paper.empty()) && !a.dry_run) {
     write_leaderboard(file, b);
@@ -158,6 +179,16 @@ void add_leaderboard(CLI::App& app) {
   c->add_flag("--no-commands", a->no_commands,
               "Do not list the measured rows' commands under the Markdown table");
   c->add_flag("--dry-run", a->dry_run, "Show the board with the new row but do not save it");
+  c->add_flag("--supersede", a->supersede,
+              "With --add: also remove the method's measured rows on other datasets");
+  c->add_flag("--table-only", a->table_only,
+              "One Markdown table (paper rows, then measured rows), no headings");
+  c->add_option("--dataset", a->dataset, "Show only the measured rows of this dataset id");
+  c->add_option("--paste-into", a->paste_into,
+                "Rewrite the generated tables of a document (<!-- csrd leaderboard --board B "
+                "[--columns ..] [--dataset ID] --> ... <!-- end csrd leaderboard -->)");
+  c->add_option("--check", a->check,
+                "Exit with an error when a document's generated tables are stale");
   c->add_option("--import-paper", a->import_paper,
                 "Rebuild the board's paper rows from a paper-results.json (drops measured rows)");
   c->add_option("--write", a->write, "With --import-paper: file to write (default: the board)");

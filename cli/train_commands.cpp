@@ -575,9 +575,8 @@ void add_tune(CLI::App& app) {
         }
         std::cerr << "  re-id on unseen people (" << heldout.size() << " frames of "
                   << heldout_manifest->dataset_id << ", " << shared
-                  << " identities also in the train frames): rank-1 " << s.rank1
-                  << " (histogram " << h.rank1 << "), AUC " << s.auc << " (histogram " << h.auc
-                  << ")\n";
+                  << " identities also in the train frames): rank-1 " << s.rank1 << " (histogram "
+                  << h.rank1 << "), AUC " << s.auc << " (histogram " << h.auc << ")\n";
         Json u;
         u["dataset"] = heldout_manifest->dataset_id;
         u["frames"] = static_cast<int>(heldout.size());

@@ -59,8 +59,7 @@ Worker spawn_worker(const fs::path& install, const std::string& detector, const 
   posix_spawn_file_actions_addclose(&actions, fds[0]);
   posix_spawn_file_actions_addclose(&actions, fds[1]);
   const std::string script = worker_script().string(), dir = install.string();
-  std::vector<std::string> argv_s = {"node",  script,      "--install",
-                                     dir,     "--detector", detector};
+  std::vector<std::string> argv_s = {"node", script, "--install", dir, "--detector", detector};
   std::vector<char*> argv;
   for (auto& a : argv_s) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -71,8 +70,9 @@ Worker spawn_worker(const fs::path& install, const std::string& detector, const 
   close(fds[1]);
   if (rc != 0) {
     close(fds[0]);
-    throw InputError("node", "PATH",
-                     std::string("cannot start Node.js (") + std::strerror(rc) + "): run " + kSetup);
+    throw InputError(
+        "node", "PATH",
+        std::string("cannot start Node.js (") + std::strerror(rc) + "): run " + kSetup);
   }
   w.out_fd = fds[0];
   return w;
@@ -129,8 +129,7 @@ std::vector<DetectorImage> dataset_images(const fs::path& dataset_root,
       for (const auto& [rel, sha] : it->second->files_sha256)
         if (rel.rfind(prefix, 0) == 0) image = dataset_root / rel;
       if (image.empty())
-        throw InputError((dataset_root / "dataset.json").string(),
-                         "frame " + std::to_string(frame),
+        throw InputError((dataset_root / "dataset.json").string(), "frame " + std::to_string(frame),
                          "no image of view " + std::to_string(view));
       out.push_back({frame, view, image});
     }
@@ -150,8 +149,8 @@ fs::path run_real_detector(const fs::path& dataset_root, const DatasetManifest& 
   const std::string version = real_detector_version(install);
   const std::vector<DetectorImage> images = dataset_images(dataset_root, manifest, frames);
   const fs::path cache = options.cache_dir.empty() ? default_cache_dir() : options.cache_dir;
-  const fs::path out_dir = cache / "real_detections" / manifest.dataset_id /
-                           (options.detector + "-" + version);
+  const fs::path out_dir =
+      cache / "real_detections" / manifest.dataset_id / (options.detector + "-" + version);
   fs::create_directories(out_dir);
 
   Json list = Json::array();
@@ -233,9 +232,9 @@ fs::path run_real_detector(const fs::path& dataset_root, const DatasetManifest& 
                          "the real detector's worker failed: " + tail_of(w.log, 600));
     }
     if (!errors.empty())
-      throw InputError(errors.front().substr(0, errors.front().find(' ')), "real detector",
-                       std::to_string(errors.size()) + " image(s) failed, first: " +
-                           errors.front());
+      throw InputError(
+          errors.front().substr(0, errors.front().find(' ')), "real detector",
+          std::to_string(errors.size()) + " image(s) failed, first: " + errors.front());
   }
   for (const auto& entry : list) {
     const fs::path out = out_dir / entry["file"].get<std::string>();

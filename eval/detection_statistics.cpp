@@ -103,15 +103,14 @@ double DetectionStatistics::false_positives_per_image() const {
 
 const std::vector<std::pair<std::string, std::vector<int>>>& joint_groups() {
   static const std::vector<std::pair<std::string, std::vector<int>>> groups = {
-      {"head", {0, 1, 2, 3, 4}}, {"shoulders", {5, 6}}, {"elbows", {7, 8}},
-      {"wrists", {9, 10}},       {"hips", {11, 12}},    {"knees", {13, 14}},
-      {"ankles", {15, 16}}};
+      {"head", {0, 1, 2, 3, 4}}, {"shoulders", {5, 6}}, {"elbows", {7, 8}},  {"wrists", {9, 10}},
+      {"hips", {11, 12}},        {"knees", {13, 14}},   {"ankles", {15, 16}}};
   return groups;
 }
 
 DetectionStatistics detection_statistics(const std::vector<FrameAnnotation>& frames,
-                                         const DetectionSet& detections,
-                                         const DetectionIdSet& ids, const std::string& name) {
+                                         const DetectionSet& detections, const DetectionIdSet& ids,
+                                         const std::string& name) {
   DetectionStatistics s;
   s.name = name;
   std::map<int, const FrameAnnotation*> by_frame;
@@ -205,15 +204,14 @@ std::string detection_statistics_table(const std::vector<DetectionStatistics>& c
     for (const DetectionStatistics& c : columns) cells.push_back(cell(c));
     rows.push_back({label, cells});
   };
-  row("frames / images", [](const auto& c) {
-    return std::to_string(c.frames) + " / " + std::to_string(c.images);
-  });
+  row("frames / images",
+      [](const auto& c) { return std::to_string(c.frames) + " / " + std::to_string(c.images); });
   row("annotated people", [](const auto& c) { return std::to_string(c.people); });
   row("detections", [](const auto& c) { return std::to_string(c.detections); });
   row("precision", [](const auto& c) { return fmt(c.precision_percent()) + " %"; });
   row("false positives per image", [](const auto& c) {
-    return fmt(c.false_positives_per_image(), 2) + " (" + std::to_string(c.duplicates) +
-           " of " + std::to_string(c.false_positives) + " on people)";
+    return fmt(c.false_positives_per_image(), 2) + " (" + std::to_string(c.duplicates) + " of " +
+           std::to_string(c.false_positives) + " on people)";
   });
   row("recall, all people", [](const auto& c) { return rate(c.recall); });
   row("recall, clean people", [](const auto& c) { return rate(c.recall_clean); });

@@ -56,8 +56,8 @@ const std::vector<std::pair<std::string, std::vector<int>>>& joint_groups();
 
 // InputError when a detected frame is missing from `frames` or the sidecar lacks a frame.
 DetectionStatistics detection_statistics(const std::vector<FrameAnnotation>& frames,
-                                         const DetectionSet& detections,
-                                         const DetectionIdSet& ids, const std::string& name);
+                                         const DetectionSet& detections, const DetectionIdSet& ids,
+                                         const std::string& name);
 
 // A text table, one column per set of statistics.
 std::string detection_statistics_table(const std::vector<DetectionStatistics>& columns);

@@ -125,7 +125,10 @@ void write_leaderboard(const std::filesystem::path& path, const Leaderboard& b) 
 }
 
 std::filesystem::path leaderboard_path(const std::string& board) {
-  if (board == "csrd2" || board == "csrd5") {
+  // A bare name is a committed board (csrd2, csrd5, csrd2_seed31, ...); anything else a path.
+  const bool bare = !board.empty() && board.find('/') == std::string::npos &&
+                    board.find('.') == std::string::npos;
+  if (bare) {
     const char* env = std::getenv("CSRD_DATA_DIR");
     const std::filesystem::path dir = env && *env
                                           ? std::filesystem::path(env) / "eval" / "leaderboards"
@@ -193,7 +196,7 @@ Leaderboard leaderboard_from_paper_results(const Json& ref, const std::string& b
 }
 
 void add_measured_row(Leaderboard& b, const Json& metrics_json, const std::string& name,
-                      const std::string& command, const std::string& file) {
+                      const std::string& command, const std::string& file, bool supersede) {
   const JsonView root(metrics_json, file);
   root.expect_object();
   if (!root.has("format") || root.at("format").as_string() != "csrd-metrics")
@@ -211,6 +214,22 @@ void add_measured_row(Leaderboard& b, const Json& metrics_json, const std::strin
   m.expect_object();
   for (const auto& [k, v] : m.json().items())
     r.metrics[k] = v.is_null() ? kNaN : m.at(k).as_number();
+  if (supersede) {
+    // Keep the method's place on the board: the new row takes its first old row's slot.
+    auto first = std::find_if(b.rows.begin(), b.rows.end(), [&](const LeaderboardRow& old) {
+      return old.kind == "measured" && old.method == r.method;
+    });
+    if (first != b.rows.end()) {
+      *first = r;
+      const size_t keep = static_cast<size_t>(first - b.rows.begin());
+      std::vector<LeaderboardRow> rows;
+      for (size_t i = 0; i < b.rows.size(); ++i)
+        if (i == keep || !(b.rows[i].kind == "measured" && b.rows[i].method == r.method))
+          rows.push_back(b.rows[i]);
+      b.rows = std::move(rows);
+      return;
+    }
+  }
   for (auto& old : b.rows)
     if (old.kind == "measured" && old.method == r.method && old.dataset == r.dataset) {
       old = r;
@@ -238,6 +257,27 @@ std::string leaderboard_markdown(const Leaderboard& b, const LeaderboardView& v)
     throw InputError("command line", "--sort",
                      "'" + v.sort_metric + "' is not a column of board " + b.board);
   std::ostringstream out;
+  auto measured_rows = [&]() {
+    std::vector<const LeaderboardRow*> rows;
+    for (const LeaderboardRow* r : ordered(b, "measured", v.sort_metric))
+      if (v.dataset.empty() || r->dataset == v.dataset) rows.push_back(r);
+    return rows;
+  };
+  if (v.table_only) {
+    out << "| Method | Source |";
+    for (const auto& c : columns) out << " " << c << " |";
+    out << "\n|---|---|";
+    for (size_t i = 0; i < columns.size(); ++i) out << "---:|";
+    out << "\n";
+    std::vector<const LeaderboardRow*> rows = ordered(b, "paper", v.sort_metric);
+    for (const LeaderboardRow* r : measured_rows()) rows.push_back(r);
+    for (const LeaderboardRow* r : rows) {
+      out << "| " << md_escape(r->method) << " | " << md_escape(r->source) << " |";
+      for (const auto& c : columns) out << " " << cell(*r, c) << " |";
+      out << "\n";
+    }
+    return out.str();
+  }
   out << "# " << b.title << "\n\n";
   if (!b.note.empty()) out << b.note << "\n\n";
   if (!v.sort_metric.empty())
@@ -245,7 +285,7 @@ std::string leaderboard_markdown(const Leaderboard& b, const LeaderboardView& v)
         << (lower_is_better(v.sort_metric) ? " (lower is better)" : " (higher is better)")
         << ".\n\n";
   auto table = [&](const std::string& kind, const std::string& heading) {
-    const auto rows = ordered(b, kind, v.sort_metric);
+    const auto rows = kind == "measured" ? measured_rows() : ordered(b, kind, v.sort_metric);
     out << "## " << heading << "\n\n";
     if (rows.empty()) {
       out << "(none yet)\n\n";
@@ -292,6 +332,51 @@ std::string leaderboard_csv(const Leaderboard& b, const LeaderboardView& v) {
       out << "," << csv_escape(r->command) << "\n";
     }
   return out.str();
+}
+
+std::string paste_leaderboards(const std::string& text, const std::string& file,
+                               const std::function<Leaderboard(const std::string&)>& load) {
+  const std::string open = "<!-- csrd leaderboard ", close = "<!-- end csrd leaderboard -->";
+  std::string out;
+  size_t pos = 0;
+  while (true) {
+    const size_t start = text.find(open, pos);
+    if (start == std::string::npos) break;
+    const size_t header_end = text.find("-->", start);
+    const size_t line_end = text.find('\n', header_end);
+    if (header_end == std::string::npos || line_end == std::string::npos)
+      throw InputError(file, "generated table", "unterminated block header");
+    const size_t end = text.find(close, line_end);
+    if (end == std::string::npos)
+      throw InputError(file, "generated table", "no '" + close + "' after the block header");
+    std::istringstream args(text.substr(start + open.size(), header_end - start - open.size()));
+    std::string board, flag, value;
+    LeaderboardView view;
+    view.table_only = true;
+    while (args >> flag) {
+      if (!(args >> value)) throw InputError(file, flag, "missing value in block header");
+      if (flag == "--board") {
+        board = value;
+      } else if (flag == "--columns") {
+        std::stringstream list(value);
+        for (std::string c; std::getline(list, c, ',');) view.columns.push_back(c);
+      } else if (flag == "--dataset") {
+        view.dataset = value;
+      } else if (flag == "--sort") {
+        view.sort_metric = value;
+      } else {
+        throw InputError(file, flag,
+                         "unknown option in block header (--board, --columns, "
+                         "--dataset, --sort)");
+      }
+    }
+    if (board.empty()) throw InputError(file, "--board", "missing in block header");
+    out += text.substr(pos, line_end + 1 - pos);
+    out += leaderboard_markdown(load(board), view);
+    pos = end;
+  }
+  out += text.substr(pos);
+  return out;
 }
 
 }  // namespace csrd

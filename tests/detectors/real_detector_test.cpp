@@ -152,8 +152,8 @@ TEST(RealDetector, RunsWorkersCachesEveryImageAndResumes) {
   run_real_detector(root, manifest, {0, 1}, options_for(install, cache));
   EXPECT_EQ(fake.starts(), 3);  // one image left: one worker
   // Another installed version is another cache entry.
-  const fs::path other = run_real_detector(root, manifest, {0, 1},
-                                           options_for(installed(R"({"v": 2})"), cache));
+  const fs::path other =
+      run_real_detector(root, manifest, {0, 1}, options_for(installed(R"({"v": 2})"), cache));
   EXPECT_NE(other.parent_path(), predictions.parent_path());
 }
 
@@ -200,8 +200,7 @@ TEST(RealDetector, NeedsImagesAndKnownDetectors) {
 // when the fixture was made (a change here is a change of the import, not of the detector).
 TEST(RealDetector, CommittedMoveNetOutputImportsAsMeasured) {
   const fs::path data = fs::path(CSRD_TEST_DATA_DIR) / "real_detector";
-  const std::vector<FrameAnnotation> frames = {
-      read_frame_annotation(data / "frame_000003.json")};
+  const std::vector<FrameAnnotation> frames = {read_frame_annotation(data / "frame_000003.json")};
   Json doc;
   doc["images"] = Json::array();
   for (int view = 1; view <= 5; ++view)

@@ -65,8 +65,8 @@ TEST(DetectionStatistics, CountsEveryKindOfSuccessAndFailure) {
   ViewDetections vd;
   vd.view = 1;
   vd.detections.push_back(detection_of(v.annotations[0], false));  // subject 1
-  Detection swapped = detection_of(v.annotations[1], true);          // subject 2, swapped
-  swapped.keypoints[15].conf = 0;                                    // and an ankle dropped
+  Detection swapped = detection_of(v.annotations[1], true);        // subject 2, swapped
+  swapped.keypoints[15].conf = 0;                                  // and an ankle dropped
   vd.detections.push_back(swapped);
   Detection duplicate = detection_of(v.annotations[0], false);  // a second box on subject 1
   vd.detections.push_back(duplicate);
@@ -92,7 +92,7 @@ TEST(DetectionStatistics, CountsEveryKindOfSuccessAndFailure) {
   EXPECT_EQ(s.recall_by_height[2].total, 3);  // all 100 px tall: the 100-200 bucket
   EXPECT_EQ(s.swapped.hits, 1);
   EXPECT_EQ(s.swapped.total, 2);
-  EXPECT_EQ(s.swapped_by_facing[0].hits, 1);   // both detected people face the camera
+  EXPECT_EQ(s.swapped_by_facing[0].hits, 1);  // both detected people face the camera
   EXPECT_EQ(s.swapped_by_facing[0].total, 2);
   EXPECT_EQ(s.swapped_by_facing[2].total, 0);  // the back-turned one was missed
   EXPECT_EQ(s.dropped_joints.hits, 1);

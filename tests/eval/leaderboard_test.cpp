@@ -103,6 +103,72 @@ TEST(Leaderboard, ViewShowsOnlyTheChosenColumns) {
   EXPECT_THROW(leaderboard_markdown(b, v), InputError);
 }
 
+TEST(Leaderboard, SupersedeReplacesAMethodsRowsOnOtherDatasetsInPlace) {
+  Leaderboard b = leaderboard_from_paper_results(reference(), "csrd2");
+  auto metrics = [](const std::string& dataset, double pos) {
+    return Json{{"format", "csrd-metrics"}, {"method", "m"},
+                {"dataset_id", dataset},    {"split", "test"},
+                {"protocol", "all"},        {"metrics", {{"Cam.Pos.Avg", pos}}}};
+  };
+  add_measured_row(b, metrics("old-1", 1.0), "mine", "", "m.json");
+  add_measured_row(b, metrics("old-1", 2.0), "other", "", "m.json");
+  add_measured_row(b, metrics("old-2", 3.0), "mine", "", "m.json");  // another dataset: kept
+  ASSERT_EQ(b.rows.size(), 7u);
+  add_measured_row(b, metrics("new", 0.5), "mine", "", "m.json", /*supersede=*/true);
+  ASSERT_EQ(b.rows.size(), 6u);
+  EXPECT_EQ(b.rows[4].method, "mine");  // the method keeps its place
+  EXPECT_EQ(b.rows[4].dataset, "new");
+  EXPECT_EQ(b.rows[5].method, "other");
+  LeaderboardView v;
+  v.table_only = true;
+  v.columns = {"Cam.Pos.Avg"};
+  v.dataset = "new";
+  const std::string table = leaderboard_markdown(b, v);
+  EXPECT_EQ(table.rfind("| Method | Source | Cam.Pos.Avg |", 0), 0u) << table;
+  EXPECT_NE(table.find("| mine |"), std::string::npos);
+  EXPECT_EQ(table.find("| other |"), std::string::npos);  // measured on old-1
+  EXPECT_NE(table.find("| A |"), std::string::npos);      // paper rows first
+}
+
+TEST(Leaderboard, PastedTablesAreRegeneratedAndChecked) {
+  const Leaderboard b = leaderboard_from_paper_results(reference(), "csrd2");
+  auto load = [&](const std::string& name) {
+    if (name != "test") throw InputError(name, "", "unknown board");
+    return b;
+  };
+  const std::string doc =
+      "intro\n<!-- csrd leaderboard --board test --columns F1 -->\nstale table\n"
+      "<!-- end csrd leaderboard -->\noutro\n";
+  const std::string pasted = paste_leaderboards(doc, "doc.md", load);
+  EXPECT_EQ(pasted.find("stale table"), std::string::npos);
+  EXPECT_NE(pasted.find("| Method | Source | F1 |\n"), std::string::npos) << pasted;
+  EXPECT_NE(pasted.find("| D | paper Table 3, original CSRD | 80.00 |"), std::string::npos);
+  EXPECT_EQ(pasted.substr(0, 6), "intro\n");
+  EXPECT_EQ(pasted.substr(pasted.size() - 6), "outro\n");
+  EXPECT_EQ(paste_leaderboards(pasted, "doc.md", load), pasted);  // a fixed point
+  EXPECT_THROW(paste_leaderboards("<!-- csrd leaderboard --board test -->\nx\n", "d", load),
+               InputError);  // no end marker
+  EXPECT_THROW(paste_leaderboards("<!-- csrd leaderboard --bored test -->\n"
+                                  "<!-- end csrd leaderboard -->",
+                                  "d", load),
+               InputError);
+}
+
+// The READMEs' measured tables are pasted from the committed boards
+// (`csrd leaderboard --paste-into FILE`); this keeps them current.
+TEST(Leaderboard, ReadmeTablesAreTheCommittedBoards) {
+  const std::filesystem::path source =
+      std::filesystem::path(CSRD_TEST_DATA_DIR).parent_path().parent_path();
+  for (const char* doc : {"README.md", "pipeline/README.md"}) {
+    const std::string text = read_file_bytes(source / doc);
+    const std::string pasted = paste_leaderboards(text, doc, [](const std::string& board) {
+      return read_leaderboard(leaderboard_path(board));
+    });
+    EXPECT_EQ(pasted, text) << doc << " is stale: run `csrd leaderboard --paste-into " << doc
+                            << "`";
+  }
+}
+
 TEST(Leaderboard, CommittedBoardsHoldThePaperRows) {
   for (const char* name : {"csrd2", "csrd5"}) {
     const Leaderboard b = read_leaderboard(leaderboard_path(name));
