@@ -2,11 +2,13 @@
 // and the self-supervised appearance weights, on the train split). Training and tuning
 // are the only places the pipeline reads ground truth (annotations, id sidecar).
 #include <chrono>
+#include <cmath>
 #include <iomanip>
 #include <iostream>
 #include <memory>
 #include <optional>
 #include <set>
+#include <sstream>
 
 #include "cli/command_registry.h"
 #include "core/annotation.h"
@@ -41,6 +43,30 @@ struct TrainArgs {
   bool evaluate_only = false;
 };
 
+// Numeric options a training run cannot use (NaN, <= 0) fail on the command line, before
+// any data is read.
+CLI::Validator finite_in(double lo, double hi, bool lo_open) {
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        double v = 0;
+        try {
+          size_t used = 0;
+          v = std::stod(text, &used);
+          if (used != text.size()) return "expected a number, got '" + text + "'";
+        } catch (const std::exception&) {
+          return "expected a number, got '" + text + "'";
+        }
+        if (!std::isfinite(v) || (lo_open ? v <= lo : v < lo) || v > hi) {
+          std::ostringstream m;
+          m << "expected a finite number in " << (lo_open ? "(" : "[") << lo << ", " << hi
+            << "], got " << text;
+          return m.str();
+        }
+        return "";
+      },
+      "FINITE");
+}
+
 void add_train(CLI::App& app) {
   auto a = std::make_shared<TrainArgs>();
   CLI::App* cmd = app.add_subcommand("train", "Train LocoNet on a dataset's train split");
@@ -49,10 +75,18 @@ void add_train(CLI::App& app) {
   cmd->add_option("--detections", a->detections, "Detections of that dataset (sidecar beside)")
       ->required();
   cmd->add_option("--out", a->out, "Weight file (default assets/models/loconet_<preset>.bin)");
-  cmd->add_option("--epochs", a->epochs, "Epochs")->capture_default_str();
-  cmd->add_option("--hidden", a->hidden, "Hidden width")->capture_default_str();
-  cmd->add_option("--batch", a->batch, "Batch size")->capture_default_str();
-  cmd->add_option("--lr", a->lr, "Initial learning rate (cosine decay)")->capture_default_str();
+  cmd->add_option("--epochs", a->epochs, "Epochs")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  cmd->add_option("--hidden", a->hidden, "Hidden width")
+      ->check(CLI::Range(1, 8192))
+      ->capture_default_str();
+  cmd->add_option("--batch", a->batch, "Batch size")
+      ->check(CLI::Range(1, 1 << 20))
+      ->capture_default_str();
+  cmd->add_option("--lr", a->lr, "Initial learning rate (cosine decay)")
+      ->check(finite_in(0, 10, true))
+      ->capture_default_str();
   cmd->add_option("--seed", a->seed, "Seed (init, shuffles, dropout)")->capture_default_str();
   cmd->add_option("--split", a->split, "Split to train on")->capture_default_str();
   cmd->add_option("--frame", a->frame,
@@ -64,22 +98,28 @@ void add_train(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--val-every", a->val_every,
                   "Hold out frames with frame % N == 0 for the report (0 = none)")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--init", a->init, "Start from these weights (skips the supervised pre-training)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--camera-loss-epochs", a->camera_epochs,
                   "Then fine-tune with the paper's camera loss (Eq. 4) for N epochs over the "
                   "same-subject cross-view pairs (0 = off)")
+      ->check(CLI::Range(0, 100000))
       ->capture_default_str();
   cmd->add_option("--camera-loss-lr", a->camera_lr, "Fine-tuning learning rate (cosine decay)")
+      ->check(finite_in(0, 10, true))
       ->capture_default_str();
   cmd->add_option("--camera-loss-batch", a->camera_batch, "Fine-tuning batch, in pairs")
+      ->check(CLI::Range(1, 1 << 20))
       ->capture_default_str();
   cmd->add_option("--camera-yaw-weight", a->camera_yaw_weight,
                   "Weight of the camera loss's yaw term (0 = the paper's 'w/o GT δθ')")
+      ->check(finite_in(0, 1000, false))
       ->capture_default_str();
   cmd->add_option("--camera-supervised-weight", a->camera_supervised_weight,
                   "Weight of the per-subject pre-training loss kept during fine-tuning")
+      ->check(finite_in(0, 1000, false))
       ->capture_default_str();
   cmd->add_flag("--evaluate-only", a->evaluate_only,
                 "With --init: print the weights' held-out errors (all samples when "

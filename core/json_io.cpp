@@ -12,12 +12,29 @@ namespace csrd {
 
 namespace {
 std::string mib(size_t bytes) { return std::to_string(bytes >> 20) + " MiB"; }
+
+// A FIFO, device or socket would block or never end: csrd reads regular files only
+// (symlinks followed). A missing file is left to the open, whose message says so.
+void require_regular_file(const std::filesystem::path& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st)) return;
+  if (fs::is_directory(st)) throw InputError(path.string(), "", "expected a file, got a folder");
+  if (fs::is_regular_file(st)) return;
+  const char* kind = fs::is_fifo(st)             ? "a FIFO (named pipe)"
+                     : fs::is_character_file(st) ? "a character device"
+                     : fs::is_block_file(st)     ? "a block device"
+                     : fs::is_socket(st)         ? "a socket"
+                                                 : "not a regular file";
+  throw InputError(path.string(), "",
+                   std::string("is ") + kind + ": csrd reads regular files only");
+}
 }  // namespace
 
 std::string read_file_bytes(const std::filesystem::path& path, size_t max_bytes) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw InputError(path.string(), "", "expected a file, got a folder");
+  require_regular_file(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), "", "cannot open file for reading");
   const auto size = std::filesystem::file_size(path, ec);
@@ -83,6 +100,7 @@ Json read_json_file(const std::filesystem::path& path) {
 void for_each_json_line(const std::filesystem::path& path,
                         const std::function<void(const std::string&, int)>& per_line,
                         size_t max_line_bytes) {
+  require_regular_file(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), "", "cannot open file for reading");
   std::string line;

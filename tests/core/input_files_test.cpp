@@ -1,0 +1,51 @@
+// Readers accept regular files only: a FIFO, a device or a folder is an InputError at once,
+// never a hang or an endless read.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "core/error.h"
+#include "core/json_io.h"
+
+namespace csrd {
+namespace {
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(InputFiles, FifosDevicesAndFoldersAreRefusedAtOnce) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("csrd_input_files_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path fifo = dir / "scene.json";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  // With no writer, opening the FIFO would block forever; the check comes first.
+  std::string e = error_of([&] { read_json_file(fifo); });
+  EXPECT_NE(e.find("FIFO"), std::string::npos) << e;
+  EXPECT_NE(e.find(fifo.string()), std::string::npos) << e;
+  e = error_of([&] { for_each_json_line(fifo, [](const std::string&, int) {}); });
+  EXPECT_NE(e.find("FIFO"), std::string::npos) << e;
+  e = error_of([&] { read_file_bytes("/dev/zero"); });
+  EXPECT_NE(e.find("character device"), std::string::npos) << e;
+  e = error_of([&] { read_file_bytes(dir); });
+  EXPECT_NE(e.find("expected a file, got a folder"), std::string::npos) << e;
+  // A symlink to a regular file is read.
+  std::ofstream(dir / "real.json") << R"({"a": 1})";
+  fs::create_symlink(dir / "real.json", dir / "link.json");
+  EXPECT_EQ(read_json_file(dir / "link.json")["a"], 1);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace csrd
