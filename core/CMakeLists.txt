@@ -15,6 +15,7 @@ add_library(csrd_core
   geometry.cpp
   json_io.cpp
   rng.cpp
+  safe_name.cpp
   triangle_mesh.cpp
   sha256.cpp
 )

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/safe_name.h"
 
 namespace csrd {
 
@@ -295,6 +296,11 @@ SceneConfig typed_config(const Json& merged, const std::map<std::string, std::st
   SceneConfig c;
   c.resolved = merged;
   c.name = get("/name").get<std::string>();
+  // The name starts the dataset id, a folder name in caches.
+  if (const std::string why = unsafe_name_reason(c.name); !why.empty())
+    fail("/name", "'" + c.name + "' " + why +
+                      ": the name becomes a folder name, so it uses letters, digits and _ . + - "
+                      "only (at most 64, not starting with . or -)");
   c.description = get("/description").get<std::string>();
   c.seed = get("/seed").get<uint64_t>();
   c.views = get("/views").get<int>();

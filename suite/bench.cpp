@@ -10,6 +10,7 @@
 
 #include "core/cache_dir.h"
 #include "core/error.h"
+#include "core/safe_name.h"
 #include "core/sha256.h"
 #include "detectors/real_detector.h"
 #include "eval/leaderboard.h"
@@ -41,6 +42,8 @@ std::pair<std::string, fs::path> parse_named_file(const std::string& text,
   const size_t eq = text.find('=');
   if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
     throw InputError("command line", flag, "expected NAME=FILE, got '" + text + "'");
+  // NAME becomes the submission's report folder.
+  check_safe_name(text.substr(0, eq), "command line", flag);
   return {text.substr(0, eq), fs::path(text.substr(eq + 1))};
 }
 

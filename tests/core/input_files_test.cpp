@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "core/json_io.h"
+#include "core/safe_name.h"
 
 namespace csrd {
 namespace {
@@ -45,6 +46,21 @@ TEST(InputFiles, FifosDevicesAndFoldersAreRefusedAtOnce) {
   fs::create_symlink(dir / "real.json", dir / "link.json");
   EXPECT_EQ(read_json_file(dir / "link.json")["a"], 1);
   fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace csrd
+
+namespace csrd {
+namespace {
+
+TEST(SafeName, NamesThatCouldLeaveTheirFolderAreRefused) {
+  for (const char* ok : {"csrd2", "csrd5-sparse", "my_method+v2", "a.b"})
+    EXPECT_EQ(unsafe_name_reason(ok), "") << ok;
+  for (const char* bad : {"", "..", "../x", "a/b", ".hidden", "-rf", "a b", "a\\b", "name\n"})
+    EXPECT_NE(unsafe_name_reason(bad), "") << bad;
+  EXPECT_NE(unsafe_name_reason(std::string(65, 'a')), "");
+  EXPECT_THROW(check_safe_name("../../x", "command line", "--pred"), InputError);
 }
 
 }  // namespace

@@ -129,6 +129,12 @@ TEST(SceneConfig, ImpossibleCombinationsAreRejected) {
   EXPECT_NE(error_of([&] { resolve_config(empty_pool); }).find("/appearance/train_identity_share"),
             std::string::npos);
 
+  // The name starts the dataset id, a folder name: it cannot climb out of a cache.
+  ConfigRequest escape;
+  escape.set = {"name=../../../escaped"};
+  e = error_of([&] { resolve_config(escape); });
+  EXPECT_NE(e.find("/name"), std::string::npos) << e;
+
   ConfigRequest preset;
   preset.preset = "csrd9";
   EXPECT_NE(error_of([&] { resolve_config(preset); }).find("unknown preset 'csrd9'"),
