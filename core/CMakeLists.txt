@@ -5,6 +5,7 @@ add_library(csrd_core
   cache_dir.cpp
   camera.cpp
   coco.cpp
+  coco_rle.cpp
   cpu_features.cpp
   dataset_manifest.cpp
   dataset_merge.cpp

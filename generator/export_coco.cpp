@@ -5,8 +5,10 @@
 #include <set>
 
 #include "core/coco.h"
+#include "core/coco_rle.h"
 #include "core/error.h"
 #include "generator/detector_model.h"
+#include "generator/image_io.h"
 
 namespace csrd {
 namespace {
@@ -25,12 +27,14 @@ Json categories_json() {
 }  // namespace
 
 Json coco_keypoints_json(const std::vector<FrameAnnotation>& frames, int only_view,
-                         const std::function<std::string(int, int)>& image_file) {
+                         const std::function<std::string(int, int)>& image_file,
+                         const std::function<const ViewMasks*(int, int)>& masks) {
   Json images = Json::array(), annotations = Json::array();
   for (const auto& f : frames) {
     for (const auto& v : f.views) {
       if (only_view && v.view != only_view) continue;
       const CameraAnnotation* cam = f.find_camera(v.view);
+      const ViewMasks* view_masks = masks ? masks(f.frame, v.view) : nullptr;
       const int64_t image_id = int64_t(f.frame) * 100 + v.view;
       images.push_back({{"id", image_id},
                         {"file_name", image_file(f.frame, v.view)},
@@ -69,6 +73,19 @@ Json coco_keypoints_json(const std::vector<FrameAnnotation>& frames, int only_vi
                     {"is_camera_wearer", s ? s->is_camera_wearer : false},
                     {"truncated", a.truncated}};
         ann["visible_fraction"] = a.visible_fraction ? Json(*a.visible_fraction) : Json(nullptr);
+        if (view_masks) {
+          // The person's pixels in the id buffer: the mask COCO's mask AP and OKS scale use.
+          const auto it = view_masks->counts_by_id.find(static_cast<uint32_t>(a.id));
+          const std::vector<uint32_t> empty = {
+              static_cast<uint32_t>(view_masks->width * view_masks->height)};
+          const std::vector<uint32_t>& counts =
+              it == view_masks->counts_by_id.end() ? empty : it->second;
+          uint64_t pixels = 0;
+          for (size_t i = 1; i < counts.size(); i += 2) pixels += counts[i];
+          ann["segmentation"] = {{"size", Json::array({view_masks->height, view_masks->width})},
+                                 {"counts", coco_rle_string(counts)}};
+          ann["area"] = pixels;
+        }
         annotations.push_back(std::move(ann));
       }
     }
@@ -95,18 +112,40 @@ ExportSummary export_coco(const fs::path& root, const ExportOptions& options) {
     return "view" + std::to_string(view) + "/" + frame_stem(frame) +
            (src ? src->extension().string() : ext);
   };
+  // Person masks from the id buffers, each view read once.
+  std::map<std::pair<int, int>, ViewMasks> view_masks;
+  if (manifest.has_images)
+    for (const auto& f : frames)
+      for (int k = 1; k <= manifest.num_views; ++k) {
+        const ManifestFrame* mf = manifest.find_frame(f.frame);
+        const std::string prefix = "ids/view" + std::to_string(k) + "/" + frame_stem(f.frame) + ".";
+        fs::path ids_path;
+        for (const auto& [rel, sha] : mf->files_sha256)
+          if (rel.rfind(prefix, 0) == 0) ids_path = root / rel;
+        if (ids_path.empty()) continue;
+        std::vector<uint16_t> ids;
+        const ImageSize size = read_ids_png(ids_path, ids);
+        ViewMasks& m = view_masks[{f.frame, k}];
+        m.width = size.width, m.height = size.height;
+        m.counts_by_id = coco_rle_counts_by_label(ids, size.width, size.height);
+      }
+  const auto masks_of = [&](int frame, int view) -> const ViewMasks* {
+    const auto it = view_masks.find({frame, view});
+    return it == view_masks.end() ? nullptr : &it->second;
+  };
   std::vector<std::pair<fs::path, Json>> files;
   for (const auto& [split, list] : by_split) {
     for (int k = 1; k <= manifest.num_views; ++k)
       files.push_back({"person_keypoints_" + split + "_view" + std::to_string(k) + ".json",
-                       coco_keypoints_json(list, k, image_file)});
-    files.push_back(
-        {"person_keypoints_" + split + ".json", coco_keypoints_json(list, 0, image_file)});
+                       coco_keypoints_json(list, k, image_file, masks_of)});
+    files.push_back({"person_keypoints_" + split + ".json",
+                     coco_keypoints_json(list, 0, image_file, masks_of)});
   }
   ExportSummary summary;
   if (!manifest.has_images)
     summary.warnings.push_back(
-        "the dataset has no images (--no-images): images/ is empty, file_name points nowhere");
+        "the dataset has no images (--no-images): images/ is empty, file_name points nowhere, "
+        "and without id buffers there are no segmentation masks (area is the box area)");
   prepare_export_dir(options);
   fs::create_directories(options.out / "annotations");
   for (const auto& [name, json] : files) {

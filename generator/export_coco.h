@@ -10,6 +10,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -18,9 +19,18 @@
 
 namespace csrd {
 
+// A view's person masks from its id buffer: COCO RLE counts by subject id.
+struct ViewMasks {
+  int width = 0, height = 0;
+  std::map<uint32_t, std::vector<uint32_t>> counts_by_id;
+};
+
 // The COCO dict of some (frame, view) images; `image_file(frame, view)` gives file_name.
+// With `masks` (nullptr for a view without), each person gets `segmentation` (compressed
+// RLE of its id pixels) and `area` = its mask's pixels; without, `area` is the box's.
 Json coco_keypoints_json(const std::vector<FrameAnnotation>& frames, int only_view /* 0 = all */,
-                         const std::function<std::string(int, int)>& image_file);
+                         const std::function<std::string(int, int)>& image_file,
+                         const std::function<const ViewMasks*(int, int)>& masks = {});
 
 ExportSummary export_coco(const std::filesystem::path& dataset, const ExportOptions& options);
 

@@ -65,3 +65,28 @@ TEST(SafeName, NamesThatCouldLeaveTheirFolderAreRefused) {
 
 }  // namespace
 }  // namespace csrd
+
+#include "core/coco_rle.h"
+
+namespace csrd {
+namespace {
+
+// Hand-checked against pycocotools' rleToString: "054" is counts (0, 5, 4); "234N" is
+// (2, 3, 4, 1), whose last count is stored as 1 - 3 = -2.
+TEST(CocoRle, StringsMatchCocosEncodingAndRoundTrip) {
+  EXPECT_EQ(coco_rle_string({0, 5, 4}), "054");
+  EXPECT_EQ(coco_rle_string({2, 3, 4, 1}), "234N");
+  EXPECT_EQ(coco_rle_counts_from_string("234N", "f", "counts"),
+            (std::vector<uint32_t>{2, 3, 4, 1}));
+  const std::vector<uint32_t> big = {0, 70000, 5, 1, 123456, 7, 250000};
+  EXPECT_EQ(coco_rle_counts_from_string(coco_rle_string(big), "f", "counts"), big);
+  EXPECT_THROW(coco_rle_counts_from_string("0\x7f", "f", "counts"), InputError);
+  // A 3 x 2 label image (row-major): label 1 at (x 0, y 0..1), label 2 at (x 2, y 1).
+  const std::vector<uint16_t> labels = {1, 0, 0, 1, 0, 2};
+  const auto by = coco_rle_counts_by_label(labels, 3, 2);
+  EXPECT_EQ(by.at(1), (std::vector<uint32_t>{0, 2, 4}));  // column-major: 1 1 | 0 0 | 0 0
+  EXPECT_EQ(by.at(2), (std::vector<uint32_t>{5, 1}));     // 0 0 0 0 0 | 1
+}
+
+}  // namespace
+}  // namespace csrd

@@ -9,6 +9,7 @@
 #include "core/json_io.h"
 #include "generator/detector_model.h"
 #include "generator/export_coco.h"
+#include "generator/image_io.h"
 #include "tests/generator/small_dataset.h"
 
 namespace csrd {
@@ -120,6 +121,85 @@ TEST(ExportCoco, SchemaAndKeypointsEqualTheCanonicalOnes) {
     per_view_annotations += v["annotations"].size();
   }
   EXPECT_EQ(per_view_annotations, all["annotations"].size());
+}
+
+// An RLE decoder written from COCO's description (pycocotools maskApi.c, rleFrString),
+// independent of core/coco_rle.cpp: string -> counts -> column-major mask.
+std::vector<uint8_t> decode_coco_rle(const std::string& s, int h, int w) {
+  std::vector<long> counts;
+  for (size_t p = 0; p < s.size();) {
+    long x = 0;
+    int k = 0, more = 1;
+    while (more) {
+      const long c = long(s[p]) - 48;
+      x |= (c & 0x1f) << 5 * k;
+      more = c & 0x20;
+      p++, k++;
+      if (!more && (c & 0x10)) x |= -1L << 5 * k;
+    }
+    if (counts.size() > 2) x += counts[counts.size() - 2];
+    counts.push_back(x);
+  }
+  std::vector<uint8_t> mask;  // column-major
+  uint8_t value = 0;
+  for (long n : counts) {
+    mask.insert(mask.end(), size_t(n), value);
+    value ^= 1;
+  }
+  EXPECT_EQ(mask.size(), size_t(h) * size_t(w));
+  mask.resize(size_t(h) * size_t(w));
+  return mask;
+}
+
+TEST(ExportCoco, SegmentationIsTheIdBufferAndAreaItsPixels) {
+  ConfigRequest r;
+  r.preset = "csrd5";
+  r.frames = 2;
+  r.set = {"image.width=320", "image.height=240", "image.samples_per_pixel=1"};
+  GenerateOptions o;
+  o.images = true;
+  const fs::path root =
+      csrd::testing::generated_once(resolve_config(r), o, "csrd_export_coco_masks_");
+  const fs::path out = fresh_dir("masks");
+  ExportOptions options;
+  options.out = out;
+  export_coco(root, options);
+  const Json all = read_json_file(out / "annotations" / "person_keypoints_test.json");
+  std::map<int64_t, std::vector<uint16_t>> ids_by_image;
+  for (const auto& im : all["images"]) {
+    std::vector<uint16_t> ids;
+    const ImageSize size =
+        read_ids_png(root / "ids" / ("view" + std::to_string(im["view"].get<int>())) /
+                         (frame_stem(im["frame"].get<int>()) + ".png"),
+                     ids);
+    ASSERT_EQ(size.width, 320);
+    ids_by_image[im["id"].get<int64_t>()] = ids;
+  }
+  int checked = 0;
+  for (const auto& an : all["annotations"]) {
+    ASSERT_TRUE(an.contains("segmentation"));
+    const Json& seg = an["segmentation"];
+    ASSERT_EQ(seg["size"], Json::array({240, 320}));
+    const std::vector<uint8_t> mask = decode_coco_rle(seg["counts"].get<std::string>(), 240, 320);
+    const auto& ids = ids_by_image.at(an["image_id"].get<int64_t>());
+    const int id = an["subject_id"].get<int>();
+    int pixels = 0, wrong = 0;
+    for (int x = 0; x < 320; ++x)
+      for (int y = 0; y < 240; ++y) {
+        const bool in_mask = mask[size_t(x) * 240 + size_t(y)] != 0;
+        const bool in_ids = ids[size_t(y) * 320 + size_t(x)] == id;
+        pixels += in_mask;
+        wrong += in_mask != in_ids;
+      }
+    EXPECT_EQ(wrong, 0) << "annotation " << an["id"];
+    EXPECT_EQ(an["area"].get<int>(), pixels);
+    EXPECT_GT(pixels, 0);
+    // The mask lies in the box.
+    const Json& b = an["bbox"];
+    EXPECT_LE(pixels, b[2].get<double>() * b[3].get<double>() + 1e-9);
+    ++checked;
+  }
+  EXPECT_GT(checked, 20);
 }
 
 }  // namespace
