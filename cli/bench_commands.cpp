@@ -79,7 +79,7 @@ void add_bench(CLI::App& app) {
     r.dataset = a->dataset;
     const auto limit = thread_limit(a->threads);
     const BenchResult res = run_bench(r);
-    std::cout << res.leaderboard_text << "\n" << stage_table(res.stages) << "\n";
+    std::cout << res.leaderboard_console << "\n" << stage_table(res.stages) << "\n";
     std::cout << "leaderboard: " << res.leaderboard_markdown.string()
               << " (csv: " << res.leaderboard_csv.string() << ")\n";
     std::cout << "report: " << res.report_html.string() << "\n";

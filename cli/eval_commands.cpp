@@ -145,7 +145,9 @@ void run_leaderboard(const BoardArgs& a) {
   view.commands = !a.no_commands;
   view.table_only = a.table_only;
   view.dataset = a.dataset;
-  std::cout << (a.format == "csv" ? leaderboard_csv(b, view) : leaderboard_markdown(b, view));
+  std::cout << (a.format == "csv"       ? leaderboard_csv(b, view)
+                : a.format == "console" ? leaderboard_console(b)
+                                        : leaderboard_markdown(b, view));
   if ((!a.add.empty() || !a.import_paper.empty()) && !a.dry_run) {
     write_leaderboard(file, b);
     std::cerr << "wrote " << file.string() << "\n";
@@ -167,8 +169,9 @@ void add_leaderboard(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--sort", a->sort,
                 "Sort each section by this metric column (Avg: ascending, rates: descending)");
-  c->add_option("--format", a->format, "Output format: md or csv")
-      ->check(CLI::IsMember({"md", "csv"}))
+  c->add_option("--format", a->format,
+                "Output format: md, csv, or console (the headline columns in 120 characters)")
+      ->check(CLI::IsMember({"md", "csv", "console"}))
       ->capture_default_str();
   c->add_option("--add", a->add, "metrics.json of `csrd eval` to add as a measured row");
   c->add_option("--name", a->name, "Method name of the added row");

@@ -334,6 +334,44 @@ std::string leaderboard_csv(const Leaderboard& b, const LeaderboardView& v) {
   return out.str();
 }
 
+std::string leaderboard_console(const Leaderboard& b, size_t width) {
+  static const std::vector<std::string> headline = {
+      "Cam.Pos.Avg", "Cam.Ori.Avg", "Cam.Pos@1", "Cam.Ori@10", "Sub.Pos.Avg",
+      "Sub.Ori.Avg", "F1",          "Sub.Pos@1", "Precision",  "Recall"};
+  constexpr size_t kName = 30, kColumn = 12;
+  std::vector<std::string> columns;
+  size_t used = kName;
+  for (const std::string& c : headline) {
+    if (std::find(b.columns.begin(), b.columns.end(), c) == b.columns.end()) continue;
+    if (used + kColumn > width) break;
+    columns.push_back(c);
+    used += kColumn;
+  }
+  auto name = [&](const std::string& m) {
+    return m.size() <= kName - 2 ? m : m.substr(0, kName - 5) + "...";
+  };
+  std::ostringstream out;
+  auto line = [&](const std::string& first, const std::vector<std::string>& cells) {
+    std::string row = first + std::string(kName - std::min(kName, first.size()), ' ');
+    for (const std::string& c : cells)
+      row += std::string(kColumn - std::min(kColumn, c.size()), ' ') + c;
+    while (!row.empty() && row.back() == ' ') row.pop_back();
+    out << row << "\n";
+  };
+  line("", columns);
+  for (const std::string kind : {"paper", "measured"}) {
+    const auto rows = ordered(b, kind, "");
+    if (rows.empty()) continue;
+    out << (kind == "paper" ? "paper (original CSRD data, as printed)\n" : "measured by csrd\n");
+    for (const LeaderboardRow* r : rows) {
+      std::vector<std::string> cells;
+      for (const std::string& c : columns) cells.push_back(cell(*r, c));
+      line("  " + name(r->method), cells);
+    }
+  }
+  return out.str();
+}
+
 std::string paste_leaderboards(const std::string& text, const std::string& file,
                                const std::function<Leaderboard(const std::string&)>& load) {
   const std::string open = "<!-- csrd leaderboard ", close = "<!-- end csrd leaderboard -->";

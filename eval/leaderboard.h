@@ -65,6 +65,11 @@ struct LeaderboardView {
 std::string leaderboard_markdown(const Leaderboard& board, const LeaderboardView& view);
 std::string leaderboard_csv(const Leaderboard& board, const LeaderboardView& view);
 
+// A plain-text table for a terminal: the board's headline columns (camera, subject and
+// association metrics, in that order) that fit `width` characters, paper rows then measured
+// rows, long method names shortened. The files keep every column.
+std::string leaderboard_console(const Leaderboard& board, size_t width = 120);
+
 // Rewrites every generated block of a document:
 //   <!-- csrd leaderboard --board B [--columns A,B] [--dataset ID] [--sort M] -->
 //   ...table...

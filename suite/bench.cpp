@@ -404,6 +404,7 @@ BenchResult run_bench(const BenchRequest& req) {
                      m.metrics_file.string());
   const LeaderboardView view{};
   result.leaderboard_text = leaderboard_markdown(board, view);
+  result.leaderboard_console = leaderboard_console(board);
   result.leaderboard_markdown = req.out / "leaderboard.md";
   result.leaderboard_csv = req.out / "leaderboard.csv";
   write_file_atomic(result.leaderboard_markdown, result.leaderboard_text);

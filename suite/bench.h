@@ -80,7 +80,8 @@ struct BenchResult {
   std::vector<MethodOutcome> methods;
   std::vector<StageTiming> stages;
   std::filesystem::path leaderboard_markdown, leaderboard_csv, report_html, bench_json;
-  std::string leaderboard_text;  // the Markdown table
+  std::string leaderboard_text;     // the Markdown tables (every column)
+  std::string leaderboard_console;  // the headline columns, for a terminal
   // Statistics of the evaluated split's annotations beside the paper's dataset table.
   DatasetStatistics dataset_statistics;
   std::filesystem::path dataset_statistics_json;

@@ -2,6 +2,8 @@
 // write readable PNGs.
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include "core/error.h"
 #include "eval/leaderboard.h"
 #include "eval/metrics_report.h"
@@ -166,6 +168,24 @@ TEST(Leaderboard, ReadmeTablesAreTheCommittedBoards) {
     });
     EXPECT_EQ(pasted, text) << doc << " is stale: run `csrd leaderboard --paste-into " << doc
                             << "`";
+  }
+}
+
+// What `csrd bench` prints: the headline columns that fit a 120-character terminal.
+TEST(Leaderboard, ConsoleTableFitsATerminal) {
+  for (const char* name : {"csrd2", "csrd5"}) {
+    const Leaderboard b = read_leaderboard(leaderboard_path(name));
+    const std::string text = leaderboard_console(b);
+    std::istringstream lines(text);
+    int n = 0;
+    for (std::string line; std::getline(lines, line); ++n)
+      EXPECT_LE(line.size(), 120u) << name << ": " << line;
+    EXPECT_GT(n, 5);
+    const std::string header = text.substr(0, text.find('\n'));
+    EXPECT_NE(header.find("Cam.Pos.Avg"), std::string::npos) << header;
+    EXPECT_NE(header.find("F1"), std::string::npos) << header;
+    EXPECT_EQ(header.find("Cam.Pos@0.5"), std::string::npos);  // not a headline column
+    EXPECT_LE(leaderboard_console(b, 60).substr(0, 60).find('\n'), 60u);
   }
 }
 
