@@ -151,6 +151,20 @@ ExportSummary export_csrd(const fs::path& root, const ExportOptions& options) {
     for (const auto& t : f.top.annotations) tops.push_back(Json::array({box_json(t.bbox), t.id}));
     top[fs_] = tops;
   }
+  // The authors' two-view scripts (view_num = 2) train on the pair (hor1, hor2) and test on
+  // (hor1, hor3), the layout of their five-view folder. A two-view export therefore also
+  // holds its pair as view 3: hor3_video = hor2_video's images, camera3.txt = camera2.txt,
+  // and the "<frame>_3" keys of fv and fv_sk_box = the "<frame>_2" ones.
+  const bool alias_pair = manifest.num_views == 2;
+  if (alias_pair) {
+    camera_lines[3] = camera_lines[2];
+    for (const auto& f : frames) {
+      const std::string two = std::to_string(f.frame) + "_2",
+                        three = std::to_string(f.frame) + "_3";
+      if (fv.contains(two)) fv[three] = fv[two];
+      if (fv_sk_box.contains(two)) fv_sk_box[three] = fv_sk_box[two];
+    }
+  }
   if (max_id > kCsrdMaxSubjectId)
     summary.warnings.push_back("subject ids go up to " + std::to_string(max_id) +
                                ", beyond the authors' limit of " +
@@ -178,7 +192,8 @@ ExportSummary export_csrd(const fs::path& root, const ExportOptions& options) {
     write_json_atomic(ann / (std::string(name) + ".json"), *json);
     ++summary.files;
   }
-  for (int k = 1; k <= manifest.num_views; ++k)
+  const int folders = alias_pair ? 3 : manifest.num_views;
+  for (int k = 1; k <= folders; ++k)
     fs::create_directories(options.out / ("hor" + std::to_string(k) + "_video"));
   fs::create_directories(options.out / "top_video");
   for (const auto& f : frames) {
@@ -191,6 +206,10 @@ ExportSummary export_csrd(const fs::path& root, const ExportOptions& options) {
       link_or_copy_file(*src, options.out / dir / (frame_stem(f.frame) + src->extension().string()),
                         options.link_images);
       ++summary.images;
+      if (alias_pair && k == 2)
+        link_or_copy_file(
+            *src, options.out / "hor3_video" / (frame_stem(f.frame) + src->extension().string()),
+            options.link_images);
     }
   }
   Json info = {{"format", "csrd"},
@@ -201,6 +220,7 @@ ExportSummary export_csrd(const fs::path& root, const ExportOptions& options) {
                {"split", options.split ? *options.split : "all"},
                {"meters_per_unit", kCsrdMetersPerUnit},
                {"fv_sk_box_from", summary.detections_source},
+               {"view3_is_view2", alias_pair},
                {"pth", "python3 scripts/csrd_json_to_pth.py <out>/annotation"},
                {"warnings", summary.warnings}};
   write_json_atomic(options.out / "csrd_export.json", info);

@@ -140,6 +140,32 @@ TEST(ExportCsrd, RoundTripGivesTheCanonicalPoses) {
   }
 }
 
+// The authors' two-view scripts test on the pair (hor1, hor3): a two-view export holds its
+// pair as view 3 too, so they load it unchanged.
+TEST(ExportCsrd, TwoViewExportAlsoHoldsItsPairAsView3) {
+  ConfigRequest r;
+  r.preset = "csrd2";
+  r.frames = 4;
+  GenerateOptions g;
+  g.images = false;
+  const fs::path root = csrd::testing::generated_once(resolve_config(r), g, "csrd_export_two_");
+  ExportOptions options;
+  options.out = fresh_dir("two_view");
+  export_csrd(root, options);
+  const fs::path ann = options.out / "annotation";
+  EXPECT_TRUE(fs::is_directory(options.out / "hor3_video"));
+  EXPECT_FALSE(fs::exists(options.out / "hor4_video"));
+  EXPECT_EQ(read_file_bytes(ann / "camera3.txt"), read_file_bytes(ann / "camera2.txt"));
+  EXPECT_FALSE(read_file_bytes(ann / "camera2.txt").empty());
+  const Json fv = read_json_file(ann / "fv.json"), sk = read_json_file(ann / "fv_sk_box.json");
+  for (int frame : {0, 1, 2, 3}) {
+    const std::string f = std::to_string(frame);
+    EXPECT_EQ(fv.at(f + "_3"), fv.at(f + "_2"));
+    EXPECT_EQ(sk.at(f + "_3"), sk.at(f + "_2"));
+  }
+  EXPECT_TRUE(read_json_file(options.out / "csrd_export.json")["view3_is_view2"].get<bool>());
+}
+
 TEST(ExportCsrd, FvSkBoxHoldsTheGivenDetections) {
   const fs::path root = small_dataset();
   const DatasetManifest manifest = read_dataset_manifest(root);
