@@ -36,6 +36,7 @@ enum StreamTag : uint64_t {
   kIdentityStream = 0x4944454e54ull,
   kRenderStream = 0x52454e444552ull,
   kDetectStream = 0x444554454354ull,
+  kRigStream = 0x524947ull,  // static cameras: one rig per (layout, split)
 };
 
 }  // namespace csrd

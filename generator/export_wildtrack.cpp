@@ -126,23 +126,30 @@ ExportSummary export_wildtrack(const fs::path& root, const ExportOptions& option
   // holds the first exported frame's pose; csrd_grid.json lists every frame's extrinsics.
   if (frames.empty()) throw InputError(root.string(), "--split", "no frames to export");
   Json per_frame = Json::object();
+  int moved = 0;  // frames whose cameras differ from the first frame's
   for (const auto& f : frames) {
     Json cams = Json::object();
+    bool differs = false;
     for (const auto& c : f.cameras) {
       Vec3 rvec, tvec;
       wildtrack_extrinsics(c.camera, grid, rvec, tvec);
       cams["Camera" + std::to_string(c.view)] = {{"rvec", {rvec.x(), rvec.y(), rvec.z()}},
                                                  {"tvec", {tvec.x(), tvec.y(), tvec.z()}}};
+      const CameraAnnotation* first = frames.front().find_camera(c.view);
+      differs |= !first || !first->camera.cam_from_world.isApprox(c.camera.cam_from_world, 1e-12);
     }
+    moved += differs;
     per_frame[std::to_string(f.frame)] = cams;
   }
-  if (frames.size() > 1)
+  const bool moving = moved > 0;
+  if (moving)
     summary.warnings.push_back(
-        "csrd cameras move from frame to frame (head-worn); calibrations/ holds frame " +
+        "the cameras move (head-worn): " + std::to_string(moved) + " of " +
+        std::to_string(frames.size()) + " frames have other poses than frame " +
         std::to_string(frames.front().frame) +
-        "'s poses, csrd_grid.json and calibrations/per_frame/ every frame's (use --split or "
-        "one-frame datasets "
-        "for tools that assume static cameras)");
+        ", whose calibration calibrations/ holds; calibrations/per_frame/ and csrd_grid.json "
+        "hold every frame's. MVDet-style loaders read one calibration per camera: generate with "
+        "--set camera.static=true --set city.layouts=1 for cameras that stay put");
 
   prepare_export_dir(options);
   fs::create_directories(options.out / "annotations_positions");
@@ -168,7 +175,7 @@ ExportSummary export_wildtrack(const fs::path& root, const ExportOptions& option
   };
   write_calibration(frames.front(), options.out / "calibrations" / "intrinsic",
                     options.out / "calibrations" / "extrinsic");
-  if (frames.size() > 1)
+  if (moving)
     for (const auto& f : frames) {
       const fs::path dir = options.out / "calibrations" / "per_frame" / padded(f.frame, 5);
       write_calibration(f, dir / "intrinsic", dir / "extrinsic");

@@ -84,14 +84,16 @@ std::shared_ptr<const CityEntry> FrameBuilder::city(int layout_index) const {
   return entry;
 }
 
-std::vector<PlacedPerson> FrameBuilder::place_people(int frame, Rng& rng,
-                                                     const CityLayout& layout) const {
+std::vector<PlacedPerson> FrameBuilder::place_people(int frame, Rng& rng, const CityLayout& layout,
+                                                     Rng* rig) const {
   const SceneConfig& c = config_;
   const int walkers = rng.uniform_int(c.walkers_min, c.walkers_max);
   const int total = walkers + c.camera_wearers;
   const Vec2 half(c.area_x_m / 2, c.area_y_m / 2);
-  const Vec2 focus(rng.uniform(-0.15, 0.15) * c.area_x_m, rng.uniform(-0.15, 0.15) * c.area_y_m);
-  const double arc_start = rng.uniform(-180.0, 180.0);
+  // The rendered cameras' draws: the frame's stream, or the rig's for static cameras.
+  Rng& cams = rig ? *rig : rng;
+  const Vec2 focus(cams.uniform(-0.15, 0.15) * c.area_x_m, cams.uniform(-0.15, 0.15) * c.area_y_m);
+  const double arc_start = cams.uniform(-180.0, 180.0);
 
   // Distinct identities (one person is not in two places) from the split's pool: a partial
   // Fisher-Yates shuffle of the pool.
@@ -99,8 +101,10 @@ std::vector<PlacedPerson> FrameBuilder::place_people(int frame, Rng& rng,
   CSRD_CHECK(pool.size() >= total, "identity pool smaller than a frame's people");
   std::vector<int> identities(pool.size());
   for (int k = 0; k < pool.size(); ++k) identities[k] = pool.begin + k;
-  for (int k = 0; k < total; ++k)
-    std::swap(identities[k], identities[rng.uniform_int(k, pool.size() - 1)]);
+  for (int k = 0; k < total; ++k) {
+    Rng& r = k < c.views ? cams : rng;  // a static camera's wearer is the same person
+    std::swap(identities[k], identities[r.uniform_int(k, pool.size() - 1)]);
+  }
 
   std::vector<PlacedPerson> people;
   people.reserve(total);
@@ -117,14 +121,16 @@ std::vector<PlacedPerson> FrameBuilder::place_people(int frame, Rng& rng,
     const double t = std::clamp((look.height_m - 1.50) / 0.45, 0.0, 1.0);
     p.shape.height_m = c.height_min_m + t * (c.height_max_m - c.height_min_m);
     p.shape.build = look.build;
-    p.gait.walking = rng.bernoulli(c.walking_share);
-    p.gait.phase = rng.uniform();
-    p.gait.stride_scale = rng.uniform(0.8, 1.1);
-    p.gait.arm_swing_scale = rng.uniform(0.7, 1.2);
+    Rng& r = p.view ? cams : rng;
+    p.gait.walking = r.bernoulli(c.walking_share);
+    if (p.view && rig) p.gait.walking = false;  // a static camera's wearer stands still
+    p.gait.phase = r.uniform();
+    p.gait.stride_scale = r.uniform(0.8, 1.1);
+    p.gait.arm_swing_scale = r.uniform(0.7, 1.2);
     double head_turn_deg = 0.0, pitch_deg = 0.0;
     if (p.view) {
-      head_turn_deg = rng.uniform(-c.head_turn_deg_max, c.head_turn_deg_max);
-      pitch_deg = rng.uniform(c.pitch_deg_min, c.pitch_deg_max);
+      head_turn_deg = r.uniform(-c.head_turn_deg_max, c.head_turn_deg_max);
+      pitch_deg = r.uniform(c.pitch_deg_min, c.pitch_deg_max);
     } else {
       head_turn_deg = rng.uniform(-20.0, 20.0);
     }
@@ -139,14 +145,14 @@ std::vector<PlacedPerson> FrameBuilder::place_people(int frame, Rng& rng,
     bool placed = false;
     for (int attempt = 0; attempt < 400 && !placed; ++attempt) {
       if (p.view) {
-        const double a = deg_to_rad(
-            arc_start + c.camera_arc_deg * ((p.view - 1) + rng.uniform(0.2, 0.8)) / c.views);
+        const double a = deg_to_rad(arc_start + c.camera_arc_deg *
+                                                    ((p.view - 1) + r.uniform(0.2, 0.8)) / c.views);
         const Vec2 dir(std::cos(a), std::sin(a));
         const double reach = exit_distance(focus, dir, half - Vec2(0.5, 0.5));
-        p.position = focus + dir * reach * rng.uniform(1.0 - c.camera_band, 0.97);
+        p.position = focus + dir * reach * r.uniform(1.0 - c.camera_band, 0.97);
         const Vec2 to_focus = focus - p.position;
         p.yaw_deg = wrap_deg(rad_to_deg(std::atan2(to_focus.y(), to_focus.x())) +
-                             rng.uniform(-c.aim_spread_deg, c.aim_spread_deg));
+                             r.uniform(-c.aim_spread_deg, c.aim_spread_deg));
       } else if (c.crowd_radius_m > 0) {
         const double radius = c.crowd_radius_m * std::sqrt(rng.uniform());
         const double a = rng.uniform(-kPi, kPi);
@@ -201,7 +207,10 @@ BuiltFrame FrameBuilder::build(int frame, ListingRule rule) const {
   ann.environment.sun_azimuth_deg = rng.uniform(c.sun_azimuth_deg_min, c.sun_azimuth_deg_max);
   ann.environment.sun_elevation_deg = rng.uniform(c.sun_elevation_deg_min, c.sun_elevation_deg_max);
 
-  out.people = place_people(frame, rng, out.city->layout);
+  // Static cameras: one rig per (layout, split), drawn from its own stream.
+  Rng rig = Rng::stream({c.seed, kRigStream, static_cast<uint64_t>(layout_index),
+                         static_cast<uint64_t>(ann.split == "test")});
+  out.people = place_people(frame, rng, out.city->layout, c.static_cameras ? &rig : nullptr);
 
   std::vector<PersonGeometry> geometry;
   for (const auto& p : out.people) {
@@ -230,7 +239,7 @@ BuiltFrame FrameBuilder::build(int frame, ListingRule rule) const {
     cam.wearer_id = p.id;
     cam.yaw_deg = wrap_deg(p.yaw_deg + p.gait.head_yaw_deg);
     cam.pitch_deg = p.gait.head_pitch_deg;
-    cam.roll_deg = rng.uniform(-c.roll_deg_max, c.roll_deg_max);
+    cam.roll_deg = (c.static_cameras ? rig : rng).uniform(-c.roll_deg_max, c.roll_deg_max);
     cam.position = p.world_from_body * p.posed.eye_point;
     Rigid3 world_from_cam = Rigid3::Identity();
     world_from_cam.linear() = world_from_cam_rotation(cam.yaw_deg, cam.pitch_deg, cam.roll_deg);

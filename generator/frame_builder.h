@@ -57,8 +57,11 @@ class FrameBuilder {
   BuiltFrame build(int frame, ListingRule rule = ListingRule::kSampledSurface) const;
   std::shared_ptr<const CityEntry> city(int layout_index) const;
 
-  // The people of a frame without scene or annotations (used by build and tests).
-  std::vector<PlacedPerson> place_people(int frame, Rng& rng, const CityLayout& layout) const;
+  // The people of a frame without scene or annotations (used by build and tests). With
+  // static cameras, `rig` (the stream of the frame's layout and split) draws everything about
+  // the rendered cameras' wearers, so every frame of the layout repeats them.
+  std::vector<PlacedPerson> place_people(int frame, Rng& rng, const CityLayout& layout,
+                                         Rng* rig = nullptr) const;
 
  private:
   SceneConfig config_;

@@ -86,6 +86,16 @@ const std::vector<ConfigField>& config_schema() {
           "Wearers face a common focus point near the centre, +- this spread"),
       num("/camera/arc_deg", 200, 0, 360, "deg",
           "Rendered cameras stand around the focus within an arc of this size"),
+      {"/camera/static",
+       FieldType::kBool,
+       false,
+       1,
+       0,
+       "",
+       "Static cameras, as WILDTRACK's and MultiviewX's: the rendered cameras' wearers stand "
+       "still at the same places with the same pose in every frame of a city layout and split "
+       "(city.layouts = 1: one rig for the whole dataset); everyone else changes per frame",
+       {}},
       integer("/appearance/identities", 1266, 1, 100000, "",
               "Distinct reproducible identities (PersonX has 1,266)"),
       num("/appearance/lookalike_share", 0.15, 0, 1, "",
@@ -332,6 +342,7 @@ SceneConfig typed_config(const Json& merged, const std::map<std::string, std::st
   c.camera_band = get("/camera/band").get<double>();
   c.aim_spread_deg = get("/camera/aim_spread_deg").get<double>();
   c.camera_arc_deg = get("/camera/arc_deg").get<double>();
+  c.static_cameras = get("/camera/static").get<bool>();
   c.identities = get("/appearance/identities").get<int>();
   c.lookalike_share = get("/appearance/lookalike_share").get<double>();
   c.train_identity_share = get("/appearance/train_identity_share").get<double>();

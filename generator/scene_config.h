@@ -53,6 +53,7 @@ struct SceneConfig {
 
   double head_turn_deg_max = 15.0, pitch_deg_min = -4.0, pitch_deg_max = 2.0, roll_deg_max = 2.0;
   double camera_band = 0.35, aim_spread_deg = 20.0, camera_arc_deg = 200.0;
+  bool static_cameras = false;  // one camera rig per (layout, split)
 
   int identities = 1266;
   double lookalike_share = 0.15;

@@ -149,5 +149,53 @@ TEST(ExportWildtrack, PositionsAndCalibrationRoundTrip) {
   std::printf("wildtrack re-projection: %d joints, worst %.2e px\n", checked_joints, worst_px);
 }
 
+// camera.static: one calibration serves every frame, as MVDet-style loaders assume; the
+// export then neither warns nor writes per-frame calibration.
+TEST(ExportWildtrack, StaticCamerasNeedOneCalibration) {
+  ConfigRequest r;
+  r.preset = "csrd5";
+  r.frames = 4;
+  r.set = {"camera.static=true", "city.layouts=1"};
+  GenerateOptions g;
+  g.images = false;
+  const fs::path root = csrd::testing::generated_once(resolve_config(r), g, "csrd_static_rig_");
+  const fs::path out = fresh_dir("static");
+  ExportOptions options;
+  options.out = out;
+  const ExportSummary summary = export_wildtrack(root, options);
+  for (const auto& w : summary.warnings) EXPECT_EQ(w.find("cameras move"), std::string::npos) << w;
+  EXPECT_FALSE(fs::exists(out / "calibrations" / "per_frame"));
+  const Json grid_json = read_json_file(out / "csrd_grid.json");
+  const double x0 = grid_json["origin_in_csrd_world_m"][0].get<double>(),
+               y0 = grid_json["origin_in_csrd_world_m"][1].get<double>();
+  const DatasetManifest manifest = read_dataset_manifest(root);
+  int checked = 0;
+  for (const auto& f : read_dataset_frames(root, manifest, std::nullopt))
+    for (const auto& va : f.views) {
+      const std::string name = "Camera" + std::to_string(va.view);
+      const XmlCamera cam =
+          read_xml_camera(out / "calibrations" / "intrinsic" / ("intr_" + name + ".xml"),
+                          out / "calibrations" / "extrinsic" / ("extr_" + name + ".xml"));
+      for (const auto& a : va.annotations) {
+        const SubjectAnnotation* s = f.find_subject(a.id);
+        for (int j = 0; j < kNumCocoJoints; ++j) {
+          if (a.keypoints[j].vis == kOutsideImage) continue;
+          const Vec2 uv = cam.project(s->joints_world[j] - Vec3(x0, y0, 0.0));
+          EXPECT_LT(std::hypot(uv.x() - a.keypoints[j].u, uv.y() - a.keypoints[j].v), 0.01)
+              << "frame " << f.frame;
+          ++checked;
+        }
+      }
+    }
+  EXPECT_GT(checked, 100);
+  // And the moving default warns.
+  ExportOptions moving;
+  moving.out = fresh_dir("moving");
+  bool warned = false;
+  for (const auto& w : export_wildtrack(small_dataset(), moving).warnings)
+    warned |= w.find("cameras move") != std::string::npos;
+  EXPECT_TRUE(warned);
+}
+
 }  // namespace
 }  // namespace csrd
