@@ -3,6 +3,7 @@
 #include <unistd.h>
 #include <cmath>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <vector>
 
@@ -86,11 +87,37 @@ void check_json_depth(const std::string& text, const std::string& source_name, i
 
 Json parse_json_text(const std::string& text, const std::string& source_name) {
   check_json_depth(text, source_name);
+  // A key given twice in one object is an error: JSON leaves its meaning open and
+  // nlohmann would keep the last silently, so an edited file could change without a word.
+  std::vector<std::set<std::string>> keys;
+  std::string duplicate;
+  const Json::parser_callback_t callback = [&](int, Json::parse_event_t event, Json& parsed) {
+    switch (event) {
+      case Json::parse_event_t::object_start:
+        keys.emplace_back();
+        break;
+      case Json::parse_event_t::object_end:
+        keys.pop_back();
+        break;
+      case Json::parse_event_t::key:
+        if (!keys.back().insert(parsed.get<std::string>()).second && duplicate.empty())
+          duplicate = parsed.get<std::string>();
+        break;
+      default:
+        break;
+    }
+    return true;
+  };
+  Json out;
   try {
-    return Json::parse(text);
+    out = Json::parse(text, callback);
   } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range on 1e999
     throw InputError(source_name, "", std::string("invalid JSON: ") + e.what());
   }
+  if (!duplicate.empty())
+    throw InputError(source_name, duplicate,
+                     "the key appears twice in one object (which one is meant is undefined)");
+  return out;
 }
 
 Json read_json_file(const std::filesystem::path& path) {

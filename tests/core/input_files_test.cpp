@@ -90,3 +90,18 @@ TEST(CocoRle, StringsMatchCocosEncodingAndRoundTrip) {
 
 }  // namespace
 }  // namespace csrd
+
+namespace csrd {
+namespace {
+
+TEST(JsonText, ADuplicateKeyIsAnErrorButTheSameKeyInAnotherObjectIsNot) {
+  EXPECT_THROW(parse_json_text(R"({"views": 2, "views": 3})", "f.json"), InputError);
+  EXPECT_THROW(parse_json_text(R"({"a": {"b": 1, "b": 1}})", "f.json"), InputError);
+  const Json ok =
+      parse_json_text(R"({"a": {"b": 1}, "c": {"b": 2}, "d": [{"b": 3}, {"b": 4}]})", "f.json");
+  EXPECT_EQ(ok["c"]["b"], 2);
+  EXPECT_EQ(ok["d"][1]["b"], 4);
+}
+
+}  // namespace
+}  // namespace csrd
