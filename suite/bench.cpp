@@ -453,7 +453,9 @@ std::string stage_table(const std::vector<StageTiming>& stages) {
   std::vector<std::vector<std::string>> rows;
   double total = 0;
   for (const auto& s : stages) {
-    rows.push_back({s.stage, format_value(s.seconds, 1), s.cached ? "cached" : "run", s.detail});
+    // A terminal line: long details (method lists, paths) are cut; bench.json has them whole.
+    const std::string detail = s.detail.size() <= 80 ? s.detail : s.detail.substr(0, 77) + "...";
+    rows.push_back({s.stage, format_value(s.seconds, 1), s.cached ? "cached" : "run", detail});
     total += s.seconds;
   }
   rows.push_back({"total", format_value(total, 1), "", ""});
