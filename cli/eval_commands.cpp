@@ -267,10 +267,7 @@ void add_stats(CLI::App& app) {
       throw InputError("command line", "--against", "needs --detections");
     if (!a->detections.empty()) {
       const DatasetManifest manifest = read_dataset_manifest(a->dir);
-      std::vector<FrameAnnotation> frames;
-      for (const ManifestFrame& f : manifest.frames)
-        if (a->split == "all" || f.split == a->split)
-          frames.push_back(read_frame_annotation(frame_annotation_path(a->dir, f.frame)));
+      const std::vector<FrameAnnotation> frames = read_split_frames(a->dir, manifest, a->split);
       std::vector<DetectionStatistics> columns;
       Json all = Json::array();
       for (const std::string& file : {a->detections, a->against}) {

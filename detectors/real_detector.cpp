@@ -18,6 +18,7 @@
 #include "core/error.h"
 #include "core/json_io.h"
 #include "core/sha256.h"
+#include "generator/export_csrd.h"
 #include "generator/scene_config.h"
 
 extern char** environ;
@@ -114,24 +115,18 @@ std::vector<DetectorImage> dataset_images(const fs::path& dataset_root,
     throw InputError((dataset_root / "dataset.json").string(), "has_images",
                      "the dataset was generated without images (--no-images): a real detector "
                      "needs them");
-  std::map<int, const ManifestFrame*> by_frame;
-  for (const ManifestFrame& mf : manifest.frames) by_frame[mf.frame] = &mf;
   std::vector<DetectorImage> out;
   for (int frame : frames) {
-    auto it = by_frame.find(frame);
-    if (it == by_frame.end())
+    if (!manifest.find_frame(frame))
       throw InputError((dataset_root / "dataset.json").string(), "frames",
                        "frame " + std::to_string(frame) + " is not in the dataset");
     for (int view = 1; view <= manifest.num_views; ++view) {
-      const std::string prefix =
-          "images/view" + std::to_string(view) + "/" + frame_stem(frame) + ".";
-      fs::path image;
-      for (const auto& [rel, sha] : it->second->files_sha256)
-        if (rel.rfind(prefix, 0) == 0) image = dataset_root / rel;
-      if (image.empty())
+      const std::optional<fs::path> image =
+          dataset_image_path(dataset_root, manifest, frame, "view" + std::to_string(view));
+      if (!image)
         throw InputError((dataset_root / "dataset.json").string(), "frame " + std::to_string(frame),
                          "no image of view " + std::to_string(view));
-      out.push_back({frame, view, image});
+      out.push_back({frame, view, *image});
     }
   }
   return out;

@@ -188,11 +188,11 @@ DatasetStatistics compute_dataset_statistics(const DatasetManifest& manifest,
   return s;
 }
 
-DatasetStatistics dataset_statistics(const std::filesystem::path& dataset_dir,
-                                     const std::string& split) {
+std::vector<FrameAnnotation> read_split_frames(const std::filesystem::path& dataset_dir,
+                                               const DatasetManifest& manifest,
+                                               const std::string& split) {
   if (split != "all" && split != "train" && split != "test")
     throw InputError("command line", "--split", "expected all, train or test, got " + split);
-  const DatasetManifest manifest = read_dataset_manifest(dataset_dir);
   std::vector<FrameAnnotation> frames;
   for (const ManifestFrame& f : manifest.frames)
     if (split == "all" || f.split == split)
@@ -200,7 +200,14 @@ DatasetStatistics dataset_statistics(const std::filesystem::path& dataset_dir,
   if (frames.empty())
     throw InputError((dataset_dir / "dataset.json").string(), "frames",
                      "no frame of split " + split);
-  return compute_dataset_statistics(manifest, frames, split);
+  return frames;
+}
+
+DatasetStatistics dataset_statistics(const std::filesystem::path& dataset_dir,
+                                     const std::string& split) {
+  const DatasetManifest manifest = read_dataset_manifest(dataset_dir);
+  return compute_dataset_statistics(manifest, read_split_frames(dataset_dir, manifest, split),
+                                    split);
 }
 
 std::optional<PaperDatasetStatistics> paper_dataset_statistics(const std::string& preset) {

@@ -51,6 +51,12 @@ DatasetStatistics compute_dataset_statistics(const DatasetManifest& manifest,
                                              const std::vector<FrameAnnotation>& frames,
                                              const std::string& split = "all");
 
+// The frames of `split` ("all", "train", "test") of a dataset folder; InputError for
+// another split name or when the split has no frame.
+std::vector<FrameAnnotation> read_split_frames(const std::filesystem::path& dataset_dir,
+                                               const DatasetManifest& manifest,
+                                               const std::string& split);
+
 // Reads the manifest and the frames of `split` ("all", "train", "test") of the dataset
 // folder and computes their statistics.
 DatasetStatistics dataset_statistics(const std::filesystem::path& dataset_dir,
