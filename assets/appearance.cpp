@@ -22,6 +22,7 @@ enum IdentitySubStream : uint64_t {
   kShoesSub,
   kAccessorySub,
   kLookalikeSub,
+  kTrimSub,
 };
 
 struct Swatch {
@@ -174,6 +175,21 @@ Material perturbed(Rng& rng, Material m) {
   return m;
 }
 
+// The front panel of a shirt: mostly a contrast (a white shirt under a dark jacket, a dark
+// zip on a light top), else another street colour or a shade of the garment itself.
+Material front_trim(Rng& rng, const Material& upper) {
+  const Eigen::Vector3f& c = upper.albedo;
+  const float luminance = 0.2126f * c.x() + 0.7152f * c.y() + 0.0722f * c.z();
+  const double u = rng.uniform();
+  if (u < 0.5) {
+    return luminance < 0.12f ? solid(jittered(rng, {0.88f, 0.87f, 0.84f, 1}, 0.08, 0.02))
+                             : solid(jittered(rng, {0.1f, 0.1f, 0.11f, 1}, 0.15, 0.03));
+  }
+  if (u < 0.8) return solid(jittered(rng, pick(rng, upper_palette())));
+  const float k = luminance > 0.05f ? 0.45f : 3.0f;
+  return solid((c * k).cwiseMin(1.0f));
+}
+
 }  // namespace
 
 Eigen::Vector3f srgb_to_linear(float r, float g, float b) {
@@ -257,6 +273,11 @@ Appearance AppearanceModel::draw(int identity) const {
     a.has_bag = rng.bernoulli(0.20);
     a.bag = solid(jittered(rng, pick(rng, bag_palette())));
   }
+  {
+    Rng rng = stream(kTrimSub);
+    a.has_trim = rng.bernoulli(0.85);
+    a.trim = front_trim(rng, a.upper);
+  }
   return a;
 }
 
@@ -283,6 +304,8 @@ Appearance AppearanceModel::appearance(int identity) const {
     a.hat = perturbed(rng, s.hat);
     a.has_bag = s.has_bag;
     a.bag = perturbed(rng, s.bag);
+    a.has_trim = s.has_trim;
+    a.trim = perturbed(rng, s.trim);
   }
   return a;
 }

@@ -34,6 +34,8 @@ struct Appearance {
   Material hat;
   bool has_bag = false;
   Material bag;
+  bool has_trim = false;  // a front panel on the shirt (placket, zip, open jacket's shirt)
+  Material trim;
   double height_m = 1.7;
   double build = 0.0;     // -1 slim .. +1 heavy
   int lookalike_of = -1;  // identity whose clothing this one copies, -1 if none

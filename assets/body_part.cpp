@@ -11,7 +11,7 @@ namespace csrd {
 
 std::string_view body_part_name(BodyPart part) {
   static constexpr std::array<std::string_view, kNumBodyParts> names = {
-      "skin", "hair", "upper", "lower", "shoes", "eyes", "hat", "bag", "other"};
+      "skin", "hair", "upper", "lower", "shoes", "eyes", "hat", "bag", "trim", "other"};
   return names[static_cast<int>(part)];
 }
 
@@ -23,6 +23,7 @@ BodyPart body_part_from_name(std::string_view name) {
   static const std::vector<std::pair<BodyPart, std::vector<std::string>>> rules = {
       {BodyPart::kHat, {"hat", "cap", "helmet"}},
       {BodyPart::kBag, {"bag", "backpack"}},
+      {BodyPart::kTrim, {"trim", "collar", "placket", "zip", "button"}},
       {BodyPart::kHair, {"hair", "brow"}},
       {BodyPart::kEyes, {"eye"}},
       {BodyPart::kShoes, {"shoe", "boot", "sneaker"}},

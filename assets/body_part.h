@@ -15,12 +15,14 @@ enum class BodyPart : int {
   kEyes,
   kHat,    // optional accessory, toggled per identity
   kBag,    // optional accessory (backpack), toggled per identity
+  kTrim,   // the front of a garment (placket, zip, open jacket's shirt), toggled per identity
   kOther,  // keeps the asset's own base colour
 };
-constexpr int kNumBodyParts = 9;
+constexpr int kNumBodyParts = 10;
 
 std::string_view body_part_name(BodyPart part);
-// Case-insensitive keyword match: hat, bag|backpack, hair, eye, shoe|boot|sneaker,
+// Case-insensitive keyword match: hat, bag|backpack, trim|collar|placket|zip|button, hair,
+// eye, shoe|boot|sneaker,
 // lower|pants|trousers|skirt|jeans|shorts, upper|shirt|top|jacket|coat|sweater|hoodie,
 // skin|body|face; anything else is kOther. Accessories are tested first so "hat_hair"
 // is a hat.

@@ -121,6 +121,7 @@ PosedHuman pose_human(const HumanModel& model, const BodyShape& shape, const Gai
   auto shown = [&](BodyPart part) {
     if (part == BodyPart::kHat) return appearance.has_hat;
     if (part == BodyPart::kBag) return appearance.has_bag;
+    if (part == BodyPart::kTrim) return appearance.has_trim;
     return true;
   };
   std::vector<int> remap(nv, -1);
@@ -145,6 +146,8 @@ PosedHuman pose_human(const HumanModel& model, const BodyShape& shape, const Gai
         return appearance.hat;
       case BodyPart::kBag:
         return appearance.bag;
+      case BodyPart::kTrim:
+        return appearance.trim;
       default:
         break;
     }

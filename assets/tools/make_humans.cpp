@@ -368,6 +368,10 @@ Human make_human(const BaseSpec& spec) {
   Part upper("upper", {0.05, 0.08, 0.2}), lower("lower", {0.1, 0.1, 0.12});
   Part shoes("shoes", {0.03, 0.03, 0.03}), eyes("eyes", {0.02, 0.015, 0.01});
   Part hat("hat", {0.5, 0.05, 0.05}), bag("bag", {0.05, 0.05, 0.05});
+  Part trim("trim", {0.7, 0.7, 0.68});
+  // Fixed-colour face details (material names no body-part keyword matches, so they
+  // keep these colours): the whites of the eyes and the lips.
+  Part sclera("sclera", {0.72, 0.7, 0.66}), lips("lips", {0.16, 0.05, 0.045});
 
   const std::vector<int> spine = {kMxHips, kMxSpine, kMxSpine1, kMxSpine2, kMxNeck, kMxHead};
   const Vec3 X = Vec3::UnitX(), Y = Vec3::UnitY(), Z = Vec3::UnitZ();
@@ -392,13 +396,50 @@ Human make_human(const BaseSpec& spec) {
     LoftOptions o;
     o.ref = X, o.ring = 24, o.subdiv = 2, o.exponent = 2.6, o.cap_start = 0, o.cap_end = 0;
     o.v_is_height = true;
-    add_loft(upper, keys, o, [&](const Vec3& p) {
+    auto torso_w = [&](const Vec3& p) {
       Weights w = chain_weights(sk, spine, p, 0.06);
       const int arm = p.y() > 0 ? kMxLeftArm : kMxRightArm;
       const double t =
           0.55 * smoothstep(1.32, 1.43, p.z()) * smoothstep(0.55 * sy, 0.95 * sy, std::abs(p.y()));
       return w.mixed(Weights::one(arm), t);
-    });
+    };
+    add_loft(upper, keys, o, torso_w);
+
+    // The front of the shirt, so a garment's front reads differently from its back: a V
+    // neckline (skin) and below it a panel down the centre front (trim: placket, zip or the
+    // shirt under an open jacket; identities without trim show a plain front). Both ride
+    // just outside the torso's centre-front line, sampled from the same spline.
+    auto front_at = [&](double z) {
+      for (size_t i = 0; i + 1 < keys.size(); ++i) {
+        const LoftKey &k0 = keys[i > 0 ? i - 1 : 0], &k1 = keys[i], &k2 = keys[i + 1];
+        const LoftKey& k3 = keys[std::min(i + 2, keys.size() - 1)];
+        if (z > k2.c.z()) continue;
+        // Invert the spline's z by bisection (z rises monotonically along the torso keys).
+        double lo = 0, hi = 1;
+        for (int it = 0; it < 40; ++it) {
+          const double mid = 0.5 * (lo + hi);
+          (catmull_rom(k0.c, k1.c, k2.c, k3.c, mid).z() < z ? lo : hi) = mid;
+        }
+        const Vec3 c = catmull_rom(k0.c, k1.c, k2.c, k3.c, lo);
+        const double a = catmull_rom(k0.a, k1.a, k2.a, k3.a, lo);
+        return Vec3(c.x() + a, 0, z);
+      }
+      return Vec3(keys.back().c.x() + keys.back().a, 0, z);
+    };
+    const double v_bottom = 1.375, v_top = 1.462;
+    std::vector<LoftKey> neckline, panel;
+    for (double z = v_bottom; z <= v_top + 1e-9; z += (v_top - v_bottom) / 6) {
+      const double t = (z - v_bottom) / (v_top - v_bottom);
+      neckline.push_back({front_at(z) + Vec3(0.004, 0, 0), 0.004, 0.004 + 0.05 * t});
+    }
+    for (double z = 0.935; z <= v_bottom + 0.012; z += 0.025) {
+      panel.push_back({front_at(z) + Vec3(0.003, 0, 0), 0.003, 0.034});
+    }
+    LoftOptions f;
+    f.ref = X, f.ring = 12, f.subdiv = 1, f.exponent = 4.0, f.cap_start = 0, f.cap_end = 0;
+    f.v_is_height = true;
+    add_loft(skin, neckline, f, torso_w);
+    add_loft(trim, panel, f, torso_w);
   }
   // Pelvis (trousers): from under the shirt to the crotch; the sides blend into the thighs.
   {
@@ -439,11 +480,17 @@ Human make_human(const BaseSpec& spec) {
   for (int side : {1, -1}) {
     add_ellipsoid(skin, {-0.008, side * 0.077, 1.628}, axes_of(-X, Y, Z), {0.024, 0.013, 0.033},
                   head_w, 6, 8);
-    add_ellipsoid(eyes, {0.082, side * 0.033, 1.648}, axes_of(-X, Y, Z), {0.011, 0.012, 0.009},
+    // An eye: the white, wider than tall, and the iris standing slightly out of it, so
+    // a face shows two dark dots on light patches at any skin tone.
+    add_ellipsoid(sclera, {0.08, side * 0.034, 1.648}, axes_of(-X, Y, Z), {0.011, 0.017, 0.0085},
+                  head_w, 4, 10);
+    add_ellipsoid(eyes, {0.0835, side * 0.034, 1.648}, axes_of(-X, Y, Z), {0.0095, 0.0085, 0.008},
                   head_w, 4, 8);
-    add_ellipsoid(hair, {0.088, side * 0.035, 1.668}, axes_of(-X, Y, Z), {0.006, 0.02, 0.004},
+    add_ellipsoid(hair, {0.087, side * 0.036, 1.666}, axes_of(-X, Y, Z), {0.007, 0.022, 0.0055},
                   head_w, 4, 6);
   }
+  // Mouth: a dark lip line on the front of the jaw, between nose and chin.
+  add_ellipsoid(lips, {0.0935, 0, 1.58}, axes_of(-X, Y, Z), {0.0065, 0.021, 0.0055}, head_w, 4, 10);
   // Hair: a shell over the skull whose edge is the hairline: low at the nape, above the
   // ears at the sides, high on the forehead (so front and back of the head differ).
   {
@@ -573,7 +620,7 @@ Human make_human(const BaseSpec& spec) {
                LoftOptions{Y.cross(Vec3(1, 0, 0.3)).cross(Y), 8, 2, 2.0, 0.5, 0.5, false, 2}, bw);
     }
   }
-  return Human{sk, {skin, hair, upper, lower, shoes, eyes, hat, bag}};
+  return Human{sk, {skin, hair, upper, lower, shoes, eyes, hat, bag, trim, sclera, lips}};
 }
 
 // ---- glTF writing --------------------------------------------------------------------

@@ -63,12 +63,15 @@ TEST(Appearance, ManyDistinctIdentitiesInRange) {
 TEST(Appearance, RealisticDistribution) {
   const AppearanceModel model(AppearanceConfig{});
   const int n = model.num_identities();
+  int trims = 0, contrast_trims = 0;
   int hats = 0, bags = 0, dark_upper = 0, bright_upper = 0, denim = 0, solid = 0, patterned = 0;
   double skin_lo = 1, skin_hi = 0;
   std::set<int> bases;
   for (int i = 0; i < n; ++i) {
     const Appearance a = model.appearance(i);
     hats += a.has_hat, bags += a.has_bag;
+    trims += a.has_trim;
+    contrast_trims += a.has_trim && std::abs(luminance(a.trim) - luminance(a.upper)) > 0.15;
     dark_upper += luminance(a.upper) < 0.06;
     const Eigen::Vector3f c = a.upper.albedo;
     bright_upper += (c.maxCoeff() - c.minCoeff()) > 0.4;  // saturated and light
@@ -81,6 +84,8 @@ TEST(Appearance, RealisticDistribution) {
   }
   EXPECT_NEAR(hats / double(n), 0.15, 0.05);
   EXPECT_NEAR(bags / double(n), 0.20, 0.05);
+  EXPECT_NEAR(trims / double(n), 0.85, 0.04);
+  EXPECT_GT(contrast_trims / double(trims), 0.3);  // a front panel that shows
   EXPECT_GT(dark_upper / double(n), 0.3);
   EXPECT_LT(bright_upper / double(n), 0.15);
   EXPECT_GT(denim / double(n), 0.2);

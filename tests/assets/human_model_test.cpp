@@ -69,10 +69,35 @@ TEST(HumanModel, ShippedFilesLoad) {
     // Every body part is present and named after its material.
     std::set<BodyPart> parts;
     for (const auto& s : m.surfaces()) parts.insert(s.part);
-    for (BodyPart p : {BodyPart::kSkin, BodyPart::kHair, BodyPart::kUpper, BodyPart::kLower,
-                       BodyPart::kShoes, BodyPart::kEyes, BodyPart::kHat, BodyPart::kBag}) {
+    for (BodyPart p :
+         {BodyPart::kSkin, BodyPart::kHair, BodyPart::kUpper, BodyPart::kLower, BodyPart::kShoes,
+          BodyPart::kEyes, BodyPart::kHat, BodyPart::kBag, BodyPart::kTrim}) {
       EXPECT_TRUE(parts.count(p)) << body_part_name(p);
     }
+    // Front and back differ: the garment trim lies on the chest (+x), facing forward, and
+    // the face's fixed-colour details (whites of the eyes, lips) sit on the front of the head.
+    size_t trim = 0, face_details = 0;
+    for (size_t t = 0; t < m.num_triangles(); ++t) {
+      const HumanSurface& s = m.surfaces()[m.triangle_surface()[t]];
+      Eigen::Vector3f c = Eigen::Vector3f::Zero(), n = Eigen::Vector3f::Zero();
+      for (int k = 0; k < 3; ++k) {
+        c += m.positions()[m.indices()[3 * t + k]] / 3.0f;
+        n += m.normals()[m.indices()[3 * t + k]];
+      }
+      if (s.part == BodyPart::kTrim) {
+        ++trim;
+        ASSERT_GT(c.x(), 0.04f) << "trim triangle behind the chest";
+        ASSERT_GT(c.z(), 0.85f);
+        ASSERT_LT(c.z(), 1.5f);
+      }
+      if (s.part == BodyPart::kOther) {
+        ++face_details;
+        ASSERT_GT(c.x(), 0.05f) << "face detail behind the face";
+        ASSERT_GT(c.z(), 1.5f);
+      }
+    }
+    EXPECT_GT(trim, 100u);
+    EXPECT_GT(face_details, 100u);
     for (size_t v = 0; v < m.num_vertices(); ++v) {
       const auto& w = m.skin_weights()[v];
       ASSERT_NEAR(w[0] + w[1] + w[2] + w[3], 1.0, 1e-5);
@@ -91,6 +116,9 @@ TEST(HumanModel, BodyPartNames) {
   EXPECT_EQ(body_part_from_name("Eyelashes"), BodyPart::kEyes);
   EXPECT_EQ(body_part_from_name("BaseballHat"), BodyPart::kHat);
   EXPECT_EQ(body_part_from_name("Backpack"), BodyPart::kBag);
+  EXPECT_EQ(body_part_from_name("Shirt_Collar"), BodyPart::kTrim);  // before "shirt"
+  EXPECT_EQ(body_part_from_name("zipper"), BodyPart::kTrim);
+  EXPECT_EQ(body_part_from_name("sclera"), BodyPart::kOther);
   EXPECT_EQ(body_part_from_name("Belt"), BodyPart::kOther);
   EXPECT_EQ(strip_joint_prefix("mixamorig:LeftArm"), "LeftArm");
   EXPECT_EQ(strip_joint_prefix("mixamorig1:LeftArm"), "LeftArm");

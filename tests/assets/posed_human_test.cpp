@@ -166,5 +166,25 @@ TEST(PosedHuman, AccessoriesToggle) {
             hat.mesh.materials.end());
 }
 
+TEST(PosedHuman, TrimToggles) {
+  const HumanModel& m = models()[0];
+  Appearance a = plain();
+  a.trim = Material{};
+  a.trim.albedo = Eigen::Vector3f(0.9f, 0.1f, 0.1f);
+  a.has_trim = false;
+  const PosedHuman plain_front = pose_human(m, BodyShape{}, GaitState{}, a);
+  a.has_trim = true;
+  const PosedHuman trimmed = pose_human(m, BodyShape{}, GaitState{}, a);
+  EXPECT_GT(trimmed.mesh.num_triangles(), plain_front.mesh.num_triangles());
+  auto trim_triangles = [&](const PosedHuman& h) {
+    size_t n = 0;
+    for (uint16_t m : h.mesh.triangle_material) n += h.mesh.materials[m] == a.trim;
+    return n;
+  };
+  EXPECT_EQ(trim_triangles(plain_front), 0u);
+  EXPECT_EQ(trim_triangles(trimmed),
+            trimmed.mesh.num_triangles() - plain_front.mesh.num_triangles());
+}
+
 }  // namespace
 }  // namespace csrd
