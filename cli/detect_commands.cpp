@@ -9,6 +9,7 @@
 #include "core/dataset_manifest.h"
 #include "core/detections.h"
 #include "core/error.h"
+#include "core/output_paths.h"
 #include "detectors/real_detector.h"
 #include "generator/detections_import.h"
 #include "generator/detector_model.h"
@@ -74,6 +75,17 @@ void add_detect(CLI::App& app) {
     const DatasetManifest manifest = read_dataset_manifest(root);
     std::optional<std::string> split;
     if (!args->split.empty()) split = args->split;
+    const std::filesystem::path out =
+        args->out.empty()
+            ? root / ("detections_" + (args->from.empty() ? args->model : std::string("from")) +
+                      ".jsonl")
+            : std::filesystem::path(args->out);
+    const std::filesystem::path ids_path = default_detection_ids_path(out);
+    check_outputs_avoid_inputs(
+        {{out, "--out", true},
+         {ids_path, "--out (its id sidecar)", true},
+         {args->cache, "--cache"}},
+        {{root, "--dataset", InputKind::kDataset}, {args->from, "--from", InputKind::kFile}});
     // Everything is read and checked before anything is written.
     const std::vector<FrameAnnotation> frames = read_dataset_frames(root, manifest, split);
     DetectionSet detections;
@@ -118,12 +130,6 @@ void add_detect(CLI::App& app) {
       stats = r.stats;
       what = "model " + args->model + ", seed " + std::to_string(seed);
     }
-    const std::filesystem::path out =
-        args->out.empty()
-            ? root / ("detections_" + (args->from.empty() ? args->model : std::string("from")) +
-                      ".jsonl")
-            : std::filesystem::path(args->out);
-    const std::filesystem::path ids_path = default_detection_ids_path(out);
     if (!out.parent_path().empty()) std::filesystem::create_directories(out.parent_path());
     write_detections_jsonl(out, detections);
     write_detection_ids_jsonl(ids_path, ids);

@@ -7,6 +7,7 @@
 #include "cli/command_registry.h"
 #include "core/error.h"
 #include "core/json_io.h"
+#include "core/output_paths.h"
 #include "eval/dataset_statistics.h"
 #include "eval/detection_statistics.h"
 #include "eval/evaluation.h"
@@ -37,6 +38,17 @@ void add_input_options(CLI::App* c, EvalArgs& a) {
 
 EvalPaths paths_of(const EvalArgs& a) { return {a.dataset, a.detections, a.detections_gt, a.pred}; }
 
+// The report folder must not be, or lie inside, anything eval reads.
+void check_report_folder(const std::filesystem::path& out, const EvalArgs& a) {
+  const bool folder = std::filesystem::is_directory(a.detections);
+  check_outputs_avoid_inputs(
+      {{out, "--out"}},
+      {{a.dataset, "--dataset", InputKind::kDataset},
+       {a.detections, "--detections", folder ? InputKind::kFolder : InputKind::kFile},
+       {a.detections_gt, "--detections-gt", InputKind::kFile},
+       {a.pred, "--pred", InputKind::kFile}});
+}
+
 std::string eval_command_line(const EvalArgs& a) {
   std::ostringstream c;
   c << "csrd eval --dataset " << a.dataset << " --detections " << a.detections;
@@ -52,14 +64,15 @@ void run_eval(const EvalArgs& a) {
   o.protocol = parse_protocol(a.protocol);
   o.match_gate_m = a.gate_m;
   if (!(a.gate_m > 0)) throw InputError("command line", "--gate", "must be positive");
-  // Everything is read and validated before the output folder is touched.
-  const EvalData data = load_eval_data(paths_of(a), a.split);
-  const EvalResult result = evaluate(data, o);
   std::filesystem::path out = a.out;
   if (out.empty()) {
     const std::filesystem::path p(a.pred);
     out = p.parent_path() / (p.stem().string() + "_eval");
   }
+  check_report_folder(out, a);
+  // Everything is read and validated before the output folder is touched.
+  const EvalData data = load_eval_data(paths_of(a), a.split);
+  const EvalResult result = evaluate(data, o);
   ReportOptions ro;
   ro.per_frame = a.per_frame;
   ro.per_pair = a.per_pair;
@@ -213,6 +226,7 @@ void run_viz(const VizArgs& a) {
                      "frame " + std::to_string(a.frame) + " is not in the dataset");
   EvalOptions o;
   o.split = mf->split;  // the frame's split, so only that split must be covered
+  check_report_folder(a.out, a.eval);
   const EvalData data = load_eval_data(paths_of(a.eval), o.split);
   const EvalResult result = evaluate(data, o);
   auto files = write_frame_figures(data, result, a.frame, a.eval.dataset, a.out);
@@ -265,6 +279,15 @@ void add_stats(CLI::App& app) {
   cmd->callback([a] {
     if (!a->against.empty() && a->detections.empty())
       throw InputError("command line", "--against", "needs --detections");
+    auto sidecar = [](const std::string& f) {
+      return f.empty() ? std::filesystem::path() : default_detection_ids_path(f);
+    };
+    check_outputs_avoid_inputs({{a->json, "--json", /*beside_dataset=*/true}},
+                               {{a->dir, "DIR", InputKind::kDataset},
+                                {a->detections, "--detections", InputKind::kFile},
+                                {sidecar(a->detections), "--detections (its id sidecar)"},
+                                {a->against, "--against", InputKind::kFile},
+                                {sidecar(a->against), "--against (its id sidecar)"}});
     if (!a->detections.empty()) {
       const DatasetManifest manifest = read_dataset_manifest(a->dir);
       const std::vector<FrameAnnotation> frames = read_split_frames(a->dir, manifest, a->split);

@@ -8,6 +8,7 @@
 
 #include "cli/command_registry.h"
 #include "core/json_io.h"
+#include "core/output_paths.h"
 #include "generator/dataset_writer.h"
 #include "generator/scene_config.h"
 
@@ -67,6 +68,11 @@ void add_generate(CLI::App& app) {
   cmd->callback([args, cmd] {
     if (cmd->count("--frames")) args->request.frames = args->frames;
     if (cmd->count("--seed")) args->request.seed = args->seed;
+    const std::string& preset = args->request.preset;
+    check_outputs_avoid_inputs(
+        {{args->out, "--out", false, /*replaces_contents=*/true}},
+        {{args->request.scene_file, "--scene", InputKind::kFile},
+         {std::filesystem::is_regular_file(preset) ? preset : "", "--preset", InputKind::kFile}});
     const SceneConfig config = resolve_config(args->request);
     GenerateOptions options;
     options.out = args->out;

@@ -8,6 +8,7 @@
 #include "core/detections.h"
 #include "core/error.h"
 #include "core/geometry.h"
+#include "core/output_paths.h"
 #include "core/predictions.h"
 #include "pipeline/pipeline.h"
 
@@ -54,6 +55,16 @@ void add_register(CLI::App& app) {
                                       {"--detections", a->detections},
                                       {"--out", a->out}})
       if (value.empty()) throw InputError("command line", flag, "required");
+    const bool detections_folder = std::filesystem::is_directory(a->detections);
+    check_outputs_avoid_inputs(
+        {{a->out, "--out", /*beside_dataset=*/true}},
+        {{a->dataset, "--dataset", InputKind::kDataset},
+         {a->detections, "--detections", detections_folder ? InputKind::kFolder : InputKind::kFile},
+         {detections_folder ? std::filesystem::path() : default_detection_ids_path(a->detections),
+          "--detections (its id sidecar)", InputKind::kFile},
+         {a->detections_gt, "--detections-gt", InputKind::kFile},
+         {a->loconet, "--loconet", InputKind::kFile},
+         {a->params, "--params", InputKind::kFile}});
     RegisterRequest r;
     r.dataset = a->dataset;
     r.detections = a->detections;

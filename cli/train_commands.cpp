@@ -16,6 +16,7 @@
 #include "core/detections.h"
 #include "core/error.h"
 #include "core/geometry.h"
+#include "core/output_paths.h"
 #include "generator/scene_config.h"
 #include "pipeline/appearance_metric.h"
 #include "pipeline/camera_loss_training.h"
@@ -129,6 +130,14 @@ void add_train(CLI::App& app) {
       throw InputError("command line", "--evaluate-only", "needs --init WEIGHTS");
     if (a->datasets.size() != a->detections.size())
       throw InputError("command line", "--detections", "one --detections per --dataset");
+    {
+      std::vector<InputPath> inputs = {{a->init, "--init", InputKind::kFile}};
+      for (size_t d = 0; d < a->datasets.size(); ++d) {
+        inputs.push_back({a->datasets[d], "--dataset", InputKind::kDataset});
+        inputs.push_back({a->detections[d], "--detections", InputKind::kFile});
+      }
+      check_outputs_avoid_inputs({{a->out, "--out"}}, inputs);
+    }
     std::vector<LocoNetSample> train, val;
     std::vector<CameraLossPair> train_pairs, val_pairs;  // same-subject cross-view pairs
     std::string preset;
@@ -367,6 +376,14 @@ void add_tune(CLI::App& app) {
   cmd->add_option("--heldout-detections", a->heldout_detections,
                   "Its detections (sidecar beside; default <dataset>/detections.jsonl)");
   cmd->callback([a] {
+    check_outputs_avoid_inputs(
+        {{a->out, "--out"}}, {{a->dataset, "--dataset", InputKind::kDataset},
+                              {a->detections, "--detections", InputKind::kFile},
+                              {a->loconet, "--loconet", InputKind::kFile},
+                              {a->multiview_dataset, "--multiview-dataset", InputKind::kDataset},
+                              {a->multiview_detections, "--multiview-detections", InputKind::kFile},
+                              {a->heldout_dataset, "--heldout-dataset", InputKind::kDataset},
+                              {a->heldout_detections, "--heldout-detections", InputKind::kFile}});
     const DatasetManifest manifest = read_dataset_manifest(a->dataset);
     const std::string preset = manifest.preset.empty() ? "csrd2" : manifest.preset;
     // The multi-view tuning set is checked before the long work: never the test data.

@@ -15,6 +15,7 @@ add_library(csrd_core
   error.cpp
   geometry.cpp
   json_io.cpp
+  output_paths.cpp
   rng.cpp
   safe_name.cpp
   triangle_mesh.cpp

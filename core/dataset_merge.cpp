@@ -1,4 +1,5 @@
 #include "core/dataset_merge.h"
+#include "core/output_paths.h"
 
 #include <map>
 
@@ -48,6 +49,13 @@ bool same_folder(const fs::path& a, const fs::path& b) {
 MergeSummary merge_datasets(const fs::path& out, const std::vector<fs::path>& shards,
                             bool allow_partial, const std::function<void(int, int)>& progress) {
   if (shards.empty()) throw InputError("csrd merge", "", "name at least one shard folder");
+  // OUT may be one of the shards (merging into it is documented), never a folder inside a
+  // shard or one holding a shard.
+  for (const auto& s : shards) {
+    if (resolved_path(s) == resolved_path(out)) continue;
+    check_outputs_avoid_inputs({{out, "OUT", false, /*replaces_contents=*/true}},
+                               {{s, "SHARD", InputKind::kDataset}});
+  }
   std::vector<DatasetManifest> manifests;
   for (const auto& s : shards) manifests.push_back(read_shard(s));
 

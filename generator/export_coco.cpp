@@ -146,7 +146,7 @@ ExportSummary export_coco(const fs::path& root, const ExportOptions& options) {
     summary.warnings.push_back(
         "the dataset has no images (--no-images): images/ is empty, file_name points nowhere, "
         "and without id buffers there are no segmentation masks (area is the box area)");
-  prepare_export_dir(options);
+  prepare_export_dir(root, options);
   fs::create_directories(options.out / "annotations");
   for (const auto& [name, json] : files) {
     write_json_atomic(options.out / "annotations" / name, json);

@@ -7,6 +7,7 @@
 #include "core/error.h"
 #include "core/geometry.h"
 #include "core/json_io.h"
+#include "core/output_paths.h"
 #include "generator/detector_model.h"
 
 namespace csrd {
@@ -53,8 +54,12 @@ CsrdPose csrd_pose_in_camera1(const Pose2& camera1, const Vec2& position, double
   return p;
 }
 
-void prepare_export_dir(const ExportOptions& options) {
+void prepare_export_dir(const fs::path& dataset, const ExportOptions& options) {
   if (options.out.empty()) throw InputError("command line", "--out", "required");
+  check_outputs_avoid_inputs(
+      {{options.out, "--out", false, /*replaces_contents=*/true}},
+      {{dataset, "--dataset", InputKind::kDataset},
+       {options.detections.value_or(fs::path()), "--detections", InputKind::kFile}});
   if (fs::exists(options.out)) {
     if (!fs::is_directory(options.out))
       throw InputError(options.out.string(), "--out", "exists and is not a folder");
@@ -178,7 +183,7 @@ ExportSummary export_csrd(const fs::path& root, const ExportOptions& options) {
     summary.warnings.push_back(
         "the dataset has no images (--no-images): hor<k>_video/ and top_video/ are empty");
 
-  prepare_export_dir(options);
+  prepare_export_dir(root, options);
   const fs::path ann = options.out / "annotation";
   fs::create_directories(ann);
   fs::create_directories(options.out / "log");

@@ -58,8 +58,9 @@ ExportSummary export_csrd(const std::filesystem::path& dataset, const ExportOpti
 
 // --- helpers shared by the exporters ---
 
-// Refuses a non-empty out folder unless overwrite; creates it.
-void prepare_export_dir(const ExportOptions& options);
+// Refuses an out folder that is, lies inside or holds the dataset or the detections file
+// (even with overwrite), and a non-empty one unless overwrite; creates it.
+void prepare_export_dir(const std::filesystem::path& dataset, const ExportOptions& options);
 // The dataset's image of (frame, folder) where folder is "view<k>" or "top", or nullopt
 // when the dataset has no images. Its extension comes from the manifest's file list.
 std::optional<std::filesystem::path> dataset_image_path(const std::filesystem::path& root,

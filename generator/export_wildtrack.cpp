@@ -151,7 +151,7 @@ ExportSummary export_wildtrack(const fs::path& root, const ExportOptions& option
         "hold every frame's. MVDet-style loaders read one calibration per camera: generate with "
         "--set camera.static=true --set city.layouts=1 for cameras that stay put");
 
-  prepare_export_dir(options);
+  prepare_export_dir(root, options);
   fs::create_directories(options.out / "annotations_positions");
   for (const auto& [name, json] : positions) {
     write_json_atomic(options.out / "annotations_positions" / name, json);

@@ -10,6 +10,7 @@
 
 #include "core/cache_dir.h"
 #include "core/error.h"
+#include "core/output_paths.h"
 #include "core/safe_name.h"
 #include "core/sha256.h"
 #include "detectors/real_detector.h"
@@ -137,6 +138,15 @@ BenchResult run_bench(const BenchRequest& req) {
   const StageLog log(req.quiet);
   const fs::path cache = req.cache.empty() ? default_bench_cache() : req.cache;
   BenchResult result;
+  {
+    // The report tree and the cache never land on what the bench reads.
+    std::vector<InputPath> inputs = {{req.dataset, "--dataset", InputKind::kDataset},
+                                     {req.scene_file, "--scene", InputKind::kFile}};
+    for (const auto& [name, file] : req.user_predictions)
+      inputs.push_back({file, "--pred " + name, InputKind::kFile});
+    check_outputs_avoid_inputs(
+        {{req.out, "--out", false, /*replaces_contents=*/true}, {cache, "--cache"}}, inputs);
+  }
 
   // Everything a request can get wrong is checked before the first expensive stage.
   const std::vector<std::string> method_names_run =

@@ -31,6 +31,7 @@ endif()
 # through the library parsers and, for a few cases, through the csrd binary.
 if(TARGET csrd_eval AND TARGET csrd_pipeline)
   csrd_add_test_binary(bad_inputs_tests SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs/bad_inputs_test.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs/output_paths_cli_test.cpp
     LIBS csrd_generator csrd_eval csrd_pipeline)
   target_compile_definitions(bad_inputs_tests PRIVATE
     CSRD_BAD_INPUTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs" CSRD_BINARY="$<TARGET_FILE:csrd>")
