@@ -5,6 +5,7 @@
 #include "cli/command_registry.h"
 #include "core/dataset_merge.h"
 #include "core/dataset_verify.h"
+#include "generator/dataset_writer.h"
 
 namespace csrd::cli {
 namespace {
@@ -17,7 +18,8 @@ void add_verify(CLI::App& app) {
       "files' schema; prints each problem, exit 1 if there is any");
   cmd->add_option("DIR", *dir, "Dataset folder")->required();
   cmd->callback([dir] {
-    const VerifyReport r = verify_dataset(*dir);
+    VerifyReport r = verify_dataset(*dir);
+    const bool id_checked = check_dataset_id(*dir, r);
     for (const auto& p : r.problems)
       std::printf("%s/%s: %s: %s\n", dir->c_str(), p.file.c_str(), p.check.c_str(),
                   p.detail.c_str());
@@ -25,8 +27,10 @@ void add_verify(CLI::App& app) {
       std::printf("csrd verify: %s: %zu problem(s)\n", dir->c_str(), r.problems.size());
       throw CLI::RuntimeError(1);
     }
-    std::printf("csrd verify: %s: OK (%s, complete, %d frames, %d files, all checksums match)\n",
-                dir->c_str(), r.dataset_id.c_str(), r.frames, r.files);
+    std::printf("csrd verify: %s: OK (%s, complete, %d frames, %d files, all checksums match%s)\n",
+                dir->c_str(), r.dataset_id.c_str(), r.frames, r.files,
+                id_checked ? ", id recomputed from the config"
+                           : "; id not recomputed: made by another csrd version");
   });
 }
 

@@ -86,6 +86,12 @@ void check_json_depth(const std::string& text, const std::string& source_name, i
 }
 
 Json parse_json_text(const std::string& text, const std::string& source_name) {
+  // No JSON text holds a raw NUL byte, and the parser would stop at one silently, accepting
+  // a file padded or overwritten with zeros.
+  if (const size_t nul = text.find('\0'); nul != std::string::npos)
+    throw InputError(source_name, "",
+                     "invalid JSON: NUL byte at offset " + std::to_string(nul) +
+                         " (a file padded with zeros or not a text file)");
   check_json_depth(text, source_name);
   // A key given twice in one object is an error: JSON leaves its meaning open and
   // nlohmann would keep the last silently, so an edited file could change without a word.

@@ -170,13 +170,12 @@ Predictions read_predictions(const std::filesystem::path& path) {
 }
 
 Predictions parse_predictions_text(const std::string& text, const std::string& file) {
-  check_json_depth(text, file);
   Json json;
   try {
-    json = Json::parse(text);
-  } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range on overflow
-    fail_on_non_finite_literal(text, file);
-    throw InputError(file, "", std::string("invalid JSON: ") + e.what());
+    json = parse_json_text(text, file);  // depth, NUL bytes, duplicate keys, syntax
+  } catch (const InputError&) {
+    fail_on_non_finite_literal(text, file);  // a clearer message for NaN / Infinity
+    throw;
   }
   return predictions_from_json(json, file);
 }

@@ -47,6 +47,30 @@ std::string dataset_id(const SceneConfig& config, bool images) {
   return config.name + "-" + sha256_hex(key).substr(0, 12);
 }
 
+bool check_dataset_id(const std::filesystem::path& root, VerifyReport& report) {
+  DatasetManifest m;
+  try {
+    m = read_dataset_manifest(root);
+  } catch (const InputError&) {
+    return false;  // verify_dataset already reports an unreadable manifest
+  }
+  if (m.generator_version != CSRD_VERSION) return false;
+  try {
+    const std::string file = (root / "dataset.json").string();
+    SceneConfig config = config_from_json(m.config, file + " /config");
+    const std::string id = dataset_id(config, m.has_images);
+    if (id != m.dataset_id)
+      report.problems.push_back({"dataset.json", "dataset id",
+                                 "the manifest's config, seed and image mode give " + id +
+                                     ", not " + m.dataset_id +
+                                     ": dataset.json was edited after generation"});
+  } catch (const InputError& e) {
+    report.problems.push_back({"dataset.json", "dataset id",
+                               std::string("the manifest's config is not valid: ") + e.what()});
+  }
+  return true;
+}
+
 std::pair<int, int> parse_frame_range(const std::string& text) {
   const auto colon = text.find(':');
   try {

@@ -12,6 +12,7 @@
 
 #include "core/dataset_manifest.h"
 #include "core/dataset_progress.h"
+#include "core/dataset_verify.h"
 #include "generator/scene_config.h"
 
 namespace csrd {
@@ -44,6 +45,12 @@ struct GenerateSummary {
 std::string dataset_id(const SceneConfig& config, bool images);
 // SHA-256 of each human glTF named by the config and of its external buffers.
 std::map<std::string, std::string> human_asset_checksums(const SceneConfig& config);
+
+// Recomputes the id of a dataset made by this generator version from its manifest's config,
+// seed and image mode (and the human assets on disk), so an edited config cannot pass as
+// the dataset its id names. Adds a "dataset id" problem to `report` on a mismatch or an
+// invalid config; returns false (nothing checked) when another csrd version made the dataset.
+bool check_dataset_id(const std::filesystem::path& root, VerifyReport& report);
 
 // progress(done, total) is called from worker threads, serialised.
 GenerateSummary generate_dataset(const SceneConfig& config, const GenerateOptions& options,

@@ -32,7 +32,9 @@ const std::vector<ConfigField>& config_schema() {
   static const std::vector<ConfigField> schema = {
       text("/name", "custom", "Name of the scene config (presets: csrd2, csrd5)"),
       text("/description", "", "Free text"),
-      text("/preset", "", "Base preset this file extends (user scene files only)"),
+      text("/preset", "",
+           "Base preset this file extends (a preset name or a JSON file; presets may extend "
+           "presets, no cycles)"),
       {"/seed",
        FieldType::kInt,
        2024,
@@ -431,9 +433,41 @@ SceneConfig resolve_config(const ConfigRequest& request) {
     }
   }
   if (!preset.empty()) {
-    const auto path = preset_path(preset);
-    const Json base = read_json_file(path);
-    merge_checked(merged, base, path.string(), "", origin);
+    // A preset may extend another ("preset": "<name or file>"): the deepest base merges
+    // first. Following the chain from the scene file, a file seen twice is a cycle.
+    namespace fs = std::filesystem;
+    auto identity = [](const fs::path& p) {
+      std::error_code ec;
+      const fs::path c = fs::weakly_canonical(fs::absolute(p), ec);
+      return (ec ? p : c).string();
+    };
+    std::vector<std::string> seen;
+    std::string trail;
+    if (!scene_source.empty()) seen.push_back(identity(scene_source)), trail = scene_source;
+    std::vector<std::pair<std::string, Json>> chain;
+    for (std::string next = preset; !next.empty();) {
+      const fs::path path = preset_path(next);
+      trail += (trail.empty() ? "" : " -> ") + path.string();
+      const std::string referrer = chain.empty() ? scene_source : chain.back().first;
+      if (std::find(seen.begin(), seen.end(), identity(path)) != seen.end())
+        throw InputError(referrer.empty() ? "--preset" : referrer, "/preset",
+                         "preset cycle: " + trail);
+      if (chain.size() >= 16)
+        throw InputError(path.string(), "/preset", "presets extend each other more than 16 deep");
+      seen.push_back(identity(path));
+      Json base = read_json_file(path);
+      if (!base.is_object()) throw InputError(path.string(), "/", "expected a JSON object");
+      next.clear();
+      if (base.contains("preset")) {
+        if (!base["preset"].is_string())
+          throw InputError(path.string(), "/preset", "expected a string");
+        next = base["preset"].get<std::string>();
+        base.erase("preset");
+      }
+      chain.emplace_back(path.string(), std::move(base));
+    }
+    for (auto it = chain.rbegin(); it != chain.rend(); ++it)
+      merge_checked(merged, it->second, it->first, "", origin);
   }
   if (!scene.is_null()) merge_checked(merged, scene, scene_source, "", origin);
   merged.erase("preset");
@@ -460,10 +494,13 @@ SceneConfig resolve_config(const ConfigRequest& request) {
     const std::string fallback = preset.empty() ? "config" : preset_path(preset).string();
     auto split = [&](const std::string& name) {
       const std::string path = "/splits/" + name;
-      return JsonView(merged.at(Json::json_pointer(path)), source_of(origin, path, fallback), path)
-          .as_int();
+      const std::string source = source_of(origin, path, fallback);
+      const int n = JsonView(merged.at(Json::json_pointer(path)), source, path).as_int();
+      // --frames replaces the sizes, so typed_config would never see a negative one.
+      if (n < 0) throw InputError(source, path, "must not be negative, got " + std::to_string(n));
+      return n;
     };
-    const int train = std::max(0, split("train")), test = std::max(0, split("test"));
+    const int train = split("train"), test = split("test");
     const double total = double(train) + double(test);
     const double train_share = total > 0 ? train / total : 0.0;
     const int new_train = static_cast<int>(std::lround(*request.frames * train_share));

@@ -174,3 +174,41 @@ TEST(SceneConfig, ScenesReadmeHoldsTheCurrentFieldTable) {
 
 }  // namespace
 }  // namespace csrd
+
+namespace csrd {
+namespace {
+
+TEST(SceneConfig, PresetsExtendPresetsAndACycleIsAnError) {
+  // A chain: scene -> ext2 -> ext1 -> csrd5; the deepest base merges first.
+  const auto ext1 =
+      write_temp("chain_ext1.json", R"({"preset": "csrd5", "people": {"walkers_max": 12}})");
+  const auto ext2 =
+      write_temp("chain_ext2.json", "{\"preset\": \"" + ext1.string() + "\", \"name\": \"deep\"}");
+  ConfigRequest r;
+  r.preset = ext2.string();
+  const SceneConfig c = resolve_config(r);
+  EXPECT_EQ(c.name, "deep");
+  EXPECT_EQ(c.views, 5);  // from csrd5, two levels down
+  EXPECT_EQ(c.walkers_max, 12);
+
+  const auto a = std::filesystem::temp_directory_path() / "csrd_config_test_cycle_a.json";
+  const auto b = std::filesystem::temp_directory_path() / "csrd_config_test_cycle_b.json";
+  write_temp("cycle_a.json", "{\"preset\": \"" + b.string() + "\"}");
+  write_temp("cycle_b.json", "{\"preset\": \"" + a.string() + "\"}");
+  const auto self = std::filesystem::temp_directory_path() / "csrd_config_test_self.json";
+  write_temp("self.json", "{\"preset\": \"" + self.string() + "\"}");
+  for (const auto& scene : {a, self}) {
+    ConfigRequest s;
+    s.scene_file = scene.string();
+    try {
+      resolve_config(s);
+      ADD_FAILURE() << scene << ": a preset cycle was accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.field(), "/preset");
+      EXPECT_NE(std::string(e.what()).find("preset cycle"), std::string::npos) << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace csrd

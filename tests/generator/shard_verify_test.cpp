@@ -221,5 +221,32 @@ TEST(Verify, FindsAFlippedByteAMissingFileAMissingFrameAndStrays) {
   EXPECT_TRUE(has_problem(verify_dataset(dir), "dataset.json", "manifest"));
 }
 
+TEST(Verify, AConfigEditedAfterGenerationNoLongerMatchesTheId) {
+  const fs::path dir = fresh_dir("verify", "edited_config");
+  fs::copy(shards().full, dir, fs::copy_options::recursive);
+  VerifyReport clean;
+  EXPECT_TRUE(check_dataset_id(dir, clean));
+  EXPECT_TRUE(clean.ok()) << problems(clean);
+
+  Json m = read_json_file(dir / "dataset.json");
+  m["config"]["people"]["walkers_max"] = m["config"]["people"]["walkers_max"].get<int>() + 1;
+  write_json_atomic(dir / "dataset.json", m);
+  VerifyReport edited;
+  EXPECT_TRUE(check_dataset_id(dir, edited));
+  EXPECT_TRUE(has_problem(edited, "dataset.json", "dataset id")) << problems(edited);
+
+  m["config"]["people"]["walkers_max"] = "many";  // not a config at all
+  write_json_atomic(dir / "dataset.json", m);
+  VerifyReport invalid;
+  check_dataset_id(dir, invalid);
+  EXPECT_TRUE(has_problem(invalid, "dataset.json", "dataset id")) << problems(invalid);
+
+  m["generator_version"] = "0.0.1";  // another version's hash cannot be recomputed here
+  write_json_atomic(dir / "dataset.json", m);
+  VerifyReport other;
+  EXPECT_FALSE(check_dataset_id(dir, other));
+  EXPECT_TRUE(other.ok());
+}
+
 }  // namespace
 }  // namespace csrd
