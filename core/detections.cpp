@@ -18,8 +18,15 @@ void for_each_frame_object(const std::filesystem::path& path, F per_object) {
   namespace fs = std::filesystem;
   if (fs::is_directory(path)) {
     std::vector<fs::path> files;
-    for (const auto& e : fs::directory_iterator(path))
-      if (e.is_regular_file() && e.path().extension() == ".json") files.push_back(e.path());
+    for (const auto& e : fs::directory_iterator(path)) {
+      if (e.path().extension() != ".json") continue;
+      // A folder or device named like a frame file is a broken folder, not one to skip.
+      if (!e.is_regular_file())
+        throw InputError(e.path().string(), "",
+                         "not a regular file: a detections folder holds one <frame>.json file "
+                         "per frame");
+      files.push_back(e.path());
+    }
     std::sort(files.begin(), files.end());  // deterministic order of errors
     for (const auto& f : files) per_object(read_json_file(f), f.string());
     return;
@@ -87,6 +94,9 @@ FrameDetections frame_detections_from_json(const Json& json, const std::string& 
     v.view = view_number(vj.at("view"));
     if (f.find_view(v.view)) vj.at("view").fail("view " + std::to_string(v.view) + " listed twice");
     const JsonView dets = vj.at("detections");
+    if (dets.size() > kMaxDetectionsPerView)
+      dets.fail(std::to_string(dets.size()) + " detections in one view; at most " +
+                std::to_string(kMaxDetectionsPerView));
     for (size_t k = 0; k < dets.size(); ++k) {
       const JsonView dj = dets.at(k);
       Detection d;

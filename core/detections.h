@@ -20,6 +20,10 @@
 
 namespace csrd {
 
+// Most detections one view may hold (real detectors keep ~100 per image; a crowded csrd
+// frame has under 60 people per view): a larger file is refused before it is expanded.
+constexpr size_t kMaxDetectionsPerView = 1000;
+
 struct DetectedKeypoint {
   double u = 0.0, v = 0.0;  // pixels
   double conf = 0.0;        // [0, 1]; 0 = not detected

@@ -126,8 +126,8 @@ Json parse_json_text(const std::string& text, const std::string& source_name) {
   return out;
 }
 
-Json read_json_file(const std::filesystem::path& path) {
-  return parse_json_text(read_file_bytes(path, kMaxJsonFileBytes), path.string());
+Json read_json_file(const std::filesystem::path& path, size_t max_bytes) {
+  return parse_json_text(read_file_bytes(path, max_bytes), path.string());
 }
 
 void for_each_json_line(const std::filesystem::path& path,

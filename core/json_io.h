@@ -26,7 +26,9 @@ constexpr size_t kMaxJsonLineBytes = size_t{64} << 20;  // 64 MiB per JSON Lines
 // deeper than max_depth (strings are skipped, so brackets inside them do not count).
 void check_json_depth(const std::string& text, const std::string& source_name,
                       int max_depth = kMaxJsonDepth);
-Json read_json_file(const std::filesystem::path& path);
+constexpr size_t kMaxConfigFileBytes = size_t{16} << 20;  // scene configs and presets: 16 MiB
+
+Json read_json_file(const std::filesystem::path& path, size_t max_bytes = kMaxJsonFileBytes);
 // Depth-checked parse; `source_name` names the file (and line) in errors.
 Json parse_json_text(const std::string& text, const std::string& source_name);
 // Calls per_line(text, line_number) for every non-blank line of a JSON Lines file,

@@ -295,6 +295,9 @@ void validate_detector_params(const DetectorParams& p, const std::string& source
   prob(p.keypoint_threshold, "keypoint_threshold"),
       prob(p.min_visible_fraction, "min_visible_fraction");
   prob(p.miss_prob, "miss_prob"), prob(p.instance_threshold, "instance_threshold");
+  // A detections file holds at most kMaxDetectionsPerView per view (core/detections.h).
+  if (p.false_positives_per_image > 100.0)
+    throw InputError(source, "false_positives_per_image", "at most 100 per image");
   if (p.visible_conf_min > p.visible_conf_max)
     throw InputError(source, "visible_conf_min", "must not exceed visible_conf_max");
   if (p.occluded_conf_min > p.occluded_conf_max)

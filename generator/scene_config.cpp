@@ -368,6 +368,17 @@ SceneConfig typed_config(const Json& merged, const std::map<std::string, std::st
   if (c.views > c.camera_wearers)
     fail("/views", "views (" + std::to_string(c.views) + ") exceed camera_wearers (" +
                        std::to_string(c.camera_wearers) + "): every view is worn by a person");
+  {
+    // Render buffers cost about 23 bytes per pixel per worker thread: cap a frame's pixels
+    // (first-person views and the top view) before anything is allocated.
+    const double frame_pixels = double(c.views + 1) * c.width * c.height;
+    if (frame_pixels > double(kMaxFramePixels))
+      fail("/image/width", std::to_string(c.views) + " views + the top view at " +
+                               std::to_string(c.width) + "x" + std::to_string(c.height) + " are " +
+                               std::to_string(static_cast<int64_t>(frame_pixels)) +
+                               " pixels per frame; at most " + std::to_string(kMaxFramePixels) +
+                               " (about 3 GB of render buffers per thread)");
+  }
   if (c.height_min_m > c.height_max_m) fail("/people/height_min_m", "height_min_m > height_max_m");
   if (c.pitch_deg_min > c.pitch_deg_max)
     fail("/camera/pitch_deg_min", "pitch_deg_min > pitch_deg_max");
@@ -424,7 +435,7 @@ SceneConfig resolve_config(const ConfigRequest& request) {
   std::string scene_source;
   if (!request.scene_file.empty()) {
     scene_source = request.scene_file;
-    scene = read_json_file(request.scene_file);
+    scene = read_json_file(request.scene_file, kMaxConfigFileBytes);
     if (!scene.is_object()) throw InputError(scene_source, "/", "expected a JSON object");
     if (scene.contains("preset")) {
       if (!scene["preset"].is_string())
@@ -455,7 +466,7 @@ SceneConfig resolve_config(const ConfigRequest& request) {
       if (chain.size() >= 16)
         throw InputError(path.string(), "/preset", "presets extend each other more than 16 deep");
       seen.push_back(identity(path));
-      Json base = read_json_file(path);
+      Json base = read_json_file(path, kMaxConfigFileBytes);
       if (!base.is_object()) throw InputError(path.string(), "/", "expected a JSON object");
       next.clear();
       if (base.contains("preset")) {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -13,6 +14,9 @@
 #include "core/json_io.h"
 
 namespace csrd {
+
+// Most pixels one frame may render over its first-person views and the top view.
+constexpr int64_t kMaxFramePixels = int64_t{1} << 27;
 
 enum class FieldType { kInt, kNumber, kBool, kString, kStringList };
 

@@ -199,20 +199,26 @@ TEST(BadInputCorpus, HugeFilesAreRefusedWithoutReadingThemWhole) {
     return p;
   };
   const uintmax_t two_gib = uintmax_t{2} << 30;
-  const std::vector<std::pair<std::string, fs::path>> cases = {
-      {"predictions", sparse("predictions.json", two_gib)},
-      {"scene_config", sparse("scene.json", two_gib)},
-      {"frame_annotation", sparse("000000.json", two_gib)},
-      {"leaderboard", sparse("board.json", two_gib)},
-      {"gltf", sparse("human.gltf", two_gib)},
+  struct SizeCase {
+    std::string kind;
+    fs::path path;
+    std::string limit;
   };
-  for (const auto& [kind, path] : cases) {
+  const std::vector<SizeCase> cases = {
+      {"predictions", sparse("predictions.json", two_gib), "up to 1024 MiB"},
+      // Scene configs are a few kB: a 20 MiB one is refused before it is parsed.
+      {"scene_config", sparse("scene.json", uintmax_t{20} << 20), "up to 16 MiB"},
+      {"frame_annotation", sparse("000000.json", two_gib), "up to 1024 MiB"},
+      {"leaderboard", sparse("board.json", two_gib), "up to 1024 MiB"},
+      {"gltf", sparse("human.gltf", two_gib), "up to 1024 MiB"},
+  };
+  for (const auto& [kind, path, limit] : cases) {
     try {
       run_parser(kind, path);
       ADD_FAILURE() << kind << ": accepted a 2 GiB file";
     } catch (const InputError& e) {
       EXPECT_EQ(e.file(), path.string());
-      EXPECT_NE(std::string(e.what()).find("up to 1024 MiB"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(limit), std::string::npos) << e.what();
     }
   }
   // JSON Lines stream, so the limit is per line: 100 MiB without a newline.

@@ -195,6 +195,10 @@ TEST(DetectModel, ParametersAreCheckedAndDocumented) {
   EXPECT_THROW(detector_params_for_model("openpose", "test"), InputError);
   p.miss_prob = 1.5;
   EXPECT_THROW(validate_detector_params(p, "--set"), InputError);
+  p.miss_prob = 0.1;
+  EXPECT_NO_THROW(validate_detector_params(p, "--set"));
+  p.false_positives_per_image = 1e9;  // would write files no reader accepts
+  EXPECT_THROW(validate_detector_params(p, "--set"), InputError);
   const std::string md = detector_params_markdown();
   for (const auto& info : detector_param_infos())
     EXPECT_NE(md.find("`" + info.name + "`"), std::string::npos);
