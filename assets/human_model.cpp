@@ -24,6 +24,25 @@ bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, in
   return true;
 }
 
+// External buffers are read through csrd's reader: regular files only and at most
+// kMaxGltfBufferBytes, so a URI naming /dev/zero, a FIFO or a huge file is an error rather
+// than a hang or exhausted memory. Paths are used as written (no shell-style expansion).
+constexpr size_t kMaxGltfBufferBytes = size_t{512} << 20;
+
+bool read_buffer_file(std::vector<unsigned char>* out, std::string* err, const std::string& path,
+                      void*) {
+  try {
+    const std::string bytes = read_file_bytes(path, kMaxGltfBufferBytes);
+    out->assign(bytes.begin(), bytes.end());
+    return true;
+  } catch (const InputError& e) {
+    if (err) *err += std::string("buffer file ") + e.what();
+    return false;
+  }
+}
+std::string path_as_written(const std::string& path, void*) { return path; }
+bool file_exists(const std::string& path, void*) { return std::filesystem::exists(path); }
+
 Mat4 node_local_matrix(const tinygltf::Node& n) {
   Mat4 m = Mat4::Identity();
   if (n.matrix.size() == 16) {
@@ -336,6 +355,7 @@ void HumanModelLoader::add_primitive(const tinygltf::Primitive& prim,
 HumanModel HumanModelLoader::load() {
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(skip_image, nullptr);
+  loader.SetFsCallbacks({&file_exists, &path_as_written, &read_buffer_file, nullptr, nullptr});
   std::string err, warn;
   // tinygltf reads the JSON recursively ("extras"); refuse absurd nesting first. A GLB
   // holds its JSON in the first chunk, after a 20-byte header.
@@ -356,8 +376,9 @@ HumanModel HumanModelLoader::load() {
           : loader.LoadASCIIFromString(&gltf_, &err, &warn, bytes_.data(),
                                        static_cast<unsigned int>(bytes_.size()), base_dir);
   if (!ok) {
-    const bool buffer =
-        err.find("buffer") != std::string::npos || err.find(".bin") != std::string::npos;
+    const bool buffer = err.find("buffer") != std::string::npos ||
+                        err.find(".bin") != std::string::npos ||
+                        err.find("File not found") != std::string::npos;
     fail(buffer ? "buffers" : "",
          std::string(buffer ? "missing or unreadable buffer: " : "invalid glTF: ") +
              (err.empty() ? warn : err));

@@ -1,6 +1,7 @@
 // csrd: synthetic CSRD-style datasets, the registration pipeline and its benchmark.
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <new>
 
 #include "cli/command_registry.h"
 #include "core/error.h"
@@ -19,6 +20,12 @@ int main(int argc, char** argv) {
   } catch (const csrd::InputError& e) {
     std::cerr << "csrd: error: " << e.what() << "\n";
     return 2;
+  } catch (const std::bad_alloc&) {
+    // Inputs are size-checked before allocation (docs/testing.md); reaching this means a
+    // request within the limits still needs more memory than this machine has.
+    std::cerr << "csrd: error: out of memory: the request needs more memory than this machine "
+                 "has (fewer --threads, smaller images or fewer frames per run)\n";
+    return 3;
   } catch (const std::exception& e) {
     std::cerr << "csrd: " << e.what() << "\n";
     return 3;

@@ -275,6 +275,7 @@ def model(names, with_skin=True, uri=None, buffer_len=None):
     return doc
 g = "gltf/"
 w(g+"missing_buffer.gltf", gltf(model(["Hips"], uri="missing.bin")), "gltf", "missing or unreadable buffer", "buffers")
+w(g+"buffer_is_a_device.gltf", gltf(model(["Hips"], uri="../" * 40 + "dev/zero")), "gltf", ["missing or unreadable buffer", "is a character device"], "buffers")
 w(g+"no_skin.gltf", gltf(model(["Hips"], with_skin=False)), "gltf", "no skin", "skins")
 w(g+"wrong_joint_names.gltf", gltf(model(["Root", "Spine_1", "Head_1"])), "gltf", ["missing required joints", "Hips", "Mixamo names"], "skins/0/joints")
 w(g+"truncated.gltf", gltf(model(["Hips"]))[:500], "gltf", "invalid glTF")
