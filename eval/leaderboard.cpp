@@ -205,8 +205,12 @@ void add_measured_row(Leaderboard& b, const Json& metrics_json, const std::strin
   r.kind = "measured";
   r.method = name.empty() ? root.at("method").as_string() : name;
   r.dataset = root.at("dataset_id").as_string();
-  r.source = "measured on " + r.dataset + " (split " + root.at("split").as_string() +
-             ", protocol " + root.at("protocol").as_string() + ")";
+  // The csrd version says which generator and pipeline the numbers belong to: a dataset id
+  // from another version names data the current code does not make.
+  const std::string version =
+      root.has("csrd_version") ? "csrd " + root.at("csrd_version").as_string() + ", " : "";
+  r.source = "measured on " + r.dataset + " (" + version + "split " +
+             root.at("split").as_string() + ", protocol " + root.at("protocol").as_string() + ")";
   r.command = !command.empty()      ? command
               : root.has("command") ? root.at("command").as_string()
                                     : "";
