@@ -229,6 +229,18 @@ void HumanModelLoader::add_primitive(const tinygltf::Primitive& prim,
     return it == prim.attributes.end() ? -1 : it->second;
   };
   if (attr("POSITION") < 0) fail(field + "/attributes", "primitive has no POSITION");
+  {
+    // glTF positions are floats unless KHR_mesh_quantization says otherwise; integer
+    // positions read as normalised values would make a human a few units tall and fail
+    // much later with a misleading message.
+    const int index = attr("POSITION");
+    if (index < static_cast<int>(gltf_.accessors.size()) &&
+        gltf_.accessors[index].componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
+      fail(field + "/attributes/POSITION",
+           "positions must be FLOAT (componentType 5126), got componentType " +
+               std::to_string(gltf_.accessors[index].componentType) +
+               " (quantized meshes, KHR_mesh_quantization, are not supported)");
+  }
   const std::vector<float> pos = read_accessor(attr("POSITION"), 3, field + "/attributes/POSITION");
   const size_t nv = pos.size() / 3;
   if (!std::all_of(pos.begin(), pos.end(), [](float x) { return std::isfinite(x); }))

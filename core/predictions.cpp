@@ -199,6 +199,11 @@ void validate_predictions(const Predictions& p, const DatasetManifest& manifest,
     auto fail = [&](const std::string& path, const std::string& msg) {
       throw InputError(file, field(f.frame, fp + path), msg);
     };
+    auto check_coordinate = [&](double v, const std::string& path) {
+      if (std::abs(v) > kMaxAbsCoordinateM)
+        fail(path,
+             "position " + std::to_string(v) + " m is farther than 1e5 m from the ego camera");
+    };
     if (!seen_frames.emplace(f.frame, i).second) fail("/frame", "frame listed twice");
     if (!manifest.find_frame(f.frame)) fail("/frame", "unknown frame (not in dataset.json)");
     auto vit = views_by_frame.find(f.frame);
@@ -222,6 +227,7 @@ void validate_predictions(const Predictions& p, const DatasetManifest& manifest,
       cam_views.push_back(cam.view);
       if (!std::isfinite(cam.x)) fail(cp + "/x", "expected a finite number");
       if (!std::isfinite(cam.y)) fail(cp + "/y", "expected a finite number");
+      check_coordinate(cam.x, cp + "/x"), check_coordinate(cam.y, cp + "/y");
       if (!std::isfinite(cam.yaw_deg)) fail(cp + "/yaw_deg", "expected a finite number");
       if (std::abs(cam.yaw_deg) > kMaxAbsYawDeg) fail(cp + "/yaw_deg", "yaw outside [-360, 360]");
     }
@@ -233,6 +239,7 @@ void validate_predictions(const Predictions& p, const DatasetManifest& manifest,
       const std::string sp = "/subjects/" + std::to_string(s);
       if (!std::isfinite(sub.x)) fail(sp + "/x", "expected a finite number");
       if (!std::isfinite(sub.y)) fail(sp + "/y", "expected a finite number");
+      check_coordinate(sub.x, sp + "/x"), check_coordinate(sub.y, sp + "/y");
       if (!std::isfinite(sub.yaw_deg)) fail(sp + "/yaw_deg", "expected a finite number");
       if (std::abs(sub.yaw_deg) > kMaxAbsYawDeg) fail(sp + "/yaw_deg", "yaw outside [-360, 360]");
       for (size_t d = 0; d < sub.detections.size(); ++d) {

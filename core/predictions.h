@@ -55,6 +55,9 @@ struct Predictions {
 
 // Yaw values must lie in [-360, 360] (any wrap convention is accepted inside it).
 constexpr double kMaxAbsYawDeg = 360.0;
+// Positions must lie within 100 km of the ego camera: farther is a unit or sign bug, and
+// squaring 1e308 m would overflow the error statistics to infinity.
+constexpr double kMaxAbsCoordinateM = 1e5;
 
 Json to_json(const Predictions& predictions);
 // Structural checks: required fields, types, finite numbers, yaw range, frames and

@@ -226,6 +226,8 @@ void merge_checked(Json& base, const Json& overlay, const std::string& source,
   }
 }
 
+constexpr size_t kMaxStringListEntries = 64;
+
 Json defaults_json() {
   Json j = Json::object();
   for (const auto& f : config_schema()) {
@@ -296,7 +298,12 @@ SceneConfig typed_config(const Json& merged, const std::map<std::string, std::st
       case FieldType::kStringList:
         v.expect_array();
         if (v.size() == 0) v.fail("expected at least one entry");
-        for (size_t i = 0; i < v.size(); ++i) v.at(i).as_string();
+        // Each entry is a file to load (a glTF human): a handful, each a real path.
+        if (v.size() > kMaxStringListEntries)
+          v.fail(std::to_string(v.size()) + " entries; at most " +
+                 std::to_string(kMaxStringListEntries));
+        for (size_t i = 0; i < v.size(); ++i)
+          if (v.at(i).as_string().empty()) v.at(i).fail("empty path: name a file");
         break;
     }
   }

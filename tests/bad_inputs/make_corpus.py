@@ -44,6 +44,8 @@ w(sc+"unknown_preset.json", j({"preset": "csrd9"}), "scene_config", "unknown pre
 w(sc+"truncated.json", '{"people": {"walkers_max": 1', "scene_config", "invalid JSON")
 w(sc+"trailing_garbage.json", '{"views": 2} x', "scene_config", "invalid JSON")
 w(sc+"too_many_pixels.json", j({"views": 5, "people": {"camera_wearers": 5}, "image": {"width": 8192, "height": 8192}}), "scene_config", "pixels per frame; at most 134217728", "/image/width")
+w(sc+"human_path_empty.json", j({"appearance": {"humans": [""]}}), "scene_config", "empty path", "/appearance/humans/0")
+w(sc+"humans_too_many.json", j({"appearance": {"humans": ["assets/humans/human_slim_short.gltf"] * 20000}}), "scene_config", "20000 entries; at most 64", "/appearance/humans")
 w(sc+"trailing_nul_bytes.json", b'{"views": 2}\n' + b'\0' * 64, "scene_config", "NUL byte at offset 13")
 w(sc+"splits_negative_with_frames.json", j({"splits": {"test": -5}}), "scene_config_frames", "must not be negative", "/splits/test")
 w(sc+"overflow_number.json", '{"image": {"focal_mm": 1e999}}', "scene_config", "invalid JSON")
@@ -144,6 +146,7 @@ pred("detection_ref_shape", pmod(lambda p: p["frames"][0]["subjects"][0].update(
 pred("x_string", pmod(lambda p: p["frames"][0]["subjects"][0].update(x="3")), "expected a number", "/frames/0/subjects/0/x", file="{case} (frame 0)")
 pred("deep_nesting", '{"method": "m", "frames": ' + '[' * 3000 + ']' * 3000 + '}', "nests deeper than 64")
 # against the dataset (frames 0 and 1, views 1 and 2) and valid/detections.jsonl
+pred("subject_far_away", pmod(lambda p: p["frames"][0]["subjects"][0].update(x=1e308)), "farther than 1e5 m", "frame 0: /frames/0/subjects/0/x", parser="predictions_validate")
 pred("unknown_dataset", pmod(lambda p: p.update(dataset="other-123")), "but the dataset is 'tiny-000000000000'", "/dataset", parser="predictions_validate")
 pred("unknown_frame", pmod(lambda p: p["frames"][0].update(frame=5)), "unknown frame", "frame 5: /frames/0/frame", parser="predictions_validate")
 pred("unknown_view", pmod(lambda p: p["frames"][0]["cameras"][0].update(view=9)), "unknown view 9", "frame 0: /frames/0/cameras/0/view", parser="predictions_validate")
@@ -288,6 +291,8 @@ mixamo = ["Hips", "Spine", "Spine1", "Spine2", "Neck", "Head", "HeadTop_End", "L
 acc_big = model(mixamo); acc_big["accessors"][0]["count"] = 4000000000
 w(g+"huge_accessor_count.gltf", gltf(acc_big), "gltf", "accessor count 4000000000 is implausibly large", "meshes/0/primitives/0/attributes/POSITION")
 w(g+"deep_extras.gltf", '{"asset": {"version": "2.0", "extras": ' + '[' * 20000 + ']' * 20000 + '}}', "gltf", "nests deeper than 64")
+ubyte = model(mixamo); ubyte["accessors"][0]["componentType"] = 5121; ubyte["accessors"][0]["normalized"] = True
+w(g+"ubyte_positions.gltf", gltf(ubyte), "gltf", "positions must be FLOAT", "meshes/0/primitives/0/attributes/POSITION")
 cyc = model(["Hips"]); cyc["nodes"][1]["children"] = [1]
 w(g+"node_cycle.gltf", gltf(cyc), "gltf", "node hierarchy has a cycle", "nodes")
 w(g+"truncated.glb", b"glTF\x02\x00\x00\x00\x40\x00\x00\x00\x20\x00\x00\x00JSON{\"asset\":", "gltf", "invalid glTF")
