@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <fstream>
+#include <string>
 
 #include "core/error.h"
 
@@ -14,7 +17,11 @@ namespace fs = std::filesystem;
 class OutputPaths : public ::testing::Test {
  protected:
   void SetUp() override {
-    root_ = fs::temp_directory_path() / "csrd_output_paths_test";
+    // One folder per test and process: ctest runs the tests of this fixture in parallel.
+    root_ = fs::temp_directory_path() /
+            ("csrd_output_paths_test_" +
+             std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+             std::to_string(::getpid()));
     fs::remove_all(root_);
     fs::create_directories(root_ / "D" / "frames");
     std::ofstream(root_ / "D" / "dataset.json") << "{}";
