@@ -12,24 +12,21 @@ fs::path resolved_path(const fs::path& p) {
   std::error_code ec;
   fs::path abs = fs::absolute(p, ec);
   if (ec) abs = p;
-  fs::path out = fs::weakly_canonical(abs, ec);
-  return (ec ? abs.lexically_normal() : out).lexically_normal();
+  const fs::path canonical = fs::weakly_canonical(abs, ec);
+  fs::path out = (ec ? abs : canonical).lexically_normal();
+  // "a/b/" and "a/b" name one folder: drop the empty last component of a trailing separator.
+  if (!out.has_filename() && out.has_relative_path()) out = out.parent_path();
+  return out;
 }
 
 namespace {
 
-// Component-wise prefix test on resolved paths (a trailing separator is an empty last
-// component, which would otherwise make "a/b/" differ from "a/b").
-std::vector<fs::path> components(const fs::path& p) {
-  std::vector<fs::path> parts;
-  for (const fs::path& c : p)
-    if (!c.empty() && c != ".") parts.push_back(c);
-  return parts;
-}
-
+// Component-wise prefix test on resolved paths ("a/bc" is not inside "a/b").
 bool within(const fs::path& p_resolved, const fs::path& folder_resolved) {
-  const auto p = components(p_resolved), f = components(folder_resolved);
-  return f.size() <= p.size() && std::equal(f.begin(), f.end(), p.begin());
+  auto p = p_resolved.begin();
+  for (auto f = folder_resolved.begin(); f != folder_resolved.end(); ++f, ++p)
+    if (p == p_resolved.end() || *p != *f) return false;
+  return true;
 }
 
 std::string kind_name(InputKind k) {
@@ -37,10 +34,6 @@ std::string kind_name(InputKind k) {
 }
 
 }  // namespace
-
-bool is_same_or_within(const fs::path& p, const fs::path& folder) {
-  return within(resolved_path(p), resolved_path(folder));
-}
 
 void check_outputs_avoid_inputs(const std::vector<OutputPath>& outputs,
                                 const std::vector<InputPath>& inputs) {
@@ -56,11 +49,10 @@ void check_outputs_avoid_inputs(const std::vector<OutputPath>& outputs,
                              " '" + in.path.string() + "' (" + in.field +
                              "): csrd never writes over what it reads; choose another " + o.field);
       };
-      if (components(out) == components(src)) refuse("is");
+      if (out == src) refuse("is");
       if (in.kind != InputKind::kFile && within(out, src)) {
         const bool allowed = o.beside_dataset && in.kind == InputKind::kDataset &&
-                             components(out.parent_path()) == components(src) &&
-                             out.filename() != "dataset.json";
+                             out.parent_path() == src && out.filename() != "dataset.json";
         if (!allowed) refuse("is inside");
       }
       if (o.replaces_contents && within(src, out)) refuse("holds");

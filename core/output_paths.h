@@ -34,11 +34,9 @@ struct OutputPath {
 };
 
 // `p` made absolute with symlinks of its existing prefix followed (the path that will be
-// opened), so a symlink or a "../" spelling cannot hide an overlap.
+// opened) and no trailing separator, so a symlink, a "../" or a "dir/" spelling cannot hide
+// an overlap; equal resolved paths name the same file.
 std::filesystem::path resolved_path(const std::filesystem::path& p);
-
-// True when `p` equals `folder` or lies under it (both resolved).
-bool is_same_or_within(const std::filesystem::path& p, const std::filesystem::path& folder);
 
 // Throws InputError("command line", output field, ...) naming both paths and options when an
 // output resolves to an input, lies inside an input folder or dataset (apart from what

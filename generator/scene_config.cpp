@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/output_paths.h"
 #include "core/safe_name.h"
 
 namespace csrd {
@@ -376,15 +377,14 @@ SceneConfig typed_config(const Json& merged, const std::map<std::string, std::st
     fail("/views", "views (" + std::to_string(c.views) + ") exceed camera_wearers (" +
                        std::to_string(c.camera_wearers) + "): every view is worn by a person");
   {
-    // Render buffers cost about 23 bytes per pixel per worker thread: cap a frame's pixels
-    // (first-person views and the top view) before anything is allocated.
+    // Render buffers grow with the pixels, per worker thread (about 23 bytes each at csrd2's
+    // settings): cap a frame's pixels (views and top view) before anything is allocated.
     const double frame_pixels = double(c.views + 1) * c.width * c.height;
     if (frame_pixels > double(kMaxFramePixels))
       fail("/image/width", std::to_string(c.views) + " views + the top view at " +
                                std::to_string(c.width) + "x" + std::to_string(c.height) + " are " +
                                std::to_string(static_cast<int64_t>(frame_pixels)) +
-                               " pixels per frame; at most " + std::to_string(kMaxFramePixels) +
-                               " (about 3 GB of render buffers per thread)");
+                               " pixels per frame; at most " + std::to_string(kMaxFramePixels));
   }
   if (c.height_min_m > c.height_max_m) fail("/people/height_min_m", "height_min_m > height_max_m");
   if (c.pitch_deg_min > c.pitch_deg_max)
@@ -454,25 +454,20 @@ SceneConfig resolve_config(const ConfigRequest& request) {
     // A preset may extend another ("preset": "<name or file>"): the deepest base merges
     // first. Following the chain from the scene file, a file seen twice is a cycle.
     namespace fs = std::filesystem;
-    auto identity = [](const fs::path& p) {
-      std::error_code ec;
-      const fs::path c = fs::weakly_canonical(fs::absolute(p), ec);
-      return (ec ? p : c).string();
-    };
-    std::vector<std::string> seen;
+    std::vector<fs::path> seen;
     std::string trail;
-    if (!scene_source.empty()) seen.push_back(identity(scene_source)), trail = scene_source;
+    if (!scene_source.empty()) seen.push_back(resolved_path(scene_source)), trail = scene_source;
     std::vector<std::pair<std::string, Json>> chain;
     for (std::string next = preset; !next.empty();) {
       const fs::path path = preset_path(next);
       trail += (trail.empty() ? "" : " -> ") + path.string();
       const std::string referrer = chain.empty() ? scene_source : chain.back().first;
-      if (std::find(seen.begin(), seen.end(), identity(path)) != seen.end())
+      if (std::find(seen.begin(), seen.end(), resolved_path(path)) != seen.end())
         throw InputError(referrer.empty() ? "--preset" : referrer, "/preset",
                          "preset cycle: " + trail);
       if (chain.size() >= 16)
         throw InputError(path.string(), "/preset", "presets extend each other more than 16 deep");
-      seen.push_back(identity(path));
+      seen.push_back(resolved_path(path));
       Json base = read_json_file(path, kMaxConfigFileBytes);
       if (!base.is_object()) throw InputError(path.string(), "/", "expected a JSON object");
       next.clear();

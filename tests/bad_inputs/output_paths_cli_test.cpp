@@ -7,11 +7,11 @@
 
 #include <cstdlib>
 #include <filesystem>
-#include <map>
 #include <string>
 #include <vector>
 
 #include "core/json_io.h"
+#include "tests/generator/small_dataset.h"
 
 namespace csrd {
 namespace {
@@ -34,15 +34,6 @@ CliRun csrd(const std::vector<std::string>& args, const fs::path& scratch) {
   return r;
 }
 
-// Every regular file under `dir` with its bytes.
-std::map<std::string, std::string> snapshot(const fs::path& dir) {
-  std::map<std::string, std::string> files;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    if (e.is_regular_file())
-      files[fs::relative(e.path(), dir).string()] = read_file_bytes(e.path());
-  return files;
-}
-
 TEST(OutputPathsCli, NoCommandWritesOverItsInputs) {
   const fs::path t = fs::temp_directory_path() / "csrd_output_paths_cli";
   fs::remove_all(t);
@@ -55,7 +46,7 @@ TEST(OutputPathsCli, NoCommandWritesOverItsInputs) {
   ASSERT_EQ(csrd({"detect", "--dataset", d}, t).exit_code, 0);
   const std::string dets = d + "/detections_pifpaf.jsonl";
   fs::create_directory_symlink(t / "D", t / "link");
-  const auto before = snapshot(t / "D");
+  const auto before = testing::tree_bytes(t / "D");
   std::string frame;  // any frame annotation
   for (const auto& [rel, bytes] : before)
     if (rel.rfind("frames/", 0) == 0) frame = d + "/" + rel;
@@ -102,7 +93,7 @@ TEST(OutputPathsCli, NoCommandWritesOverItsInputs) {
     EXPECT_NE(r.err.find(c.field), std::string::npos) << line << "\n" << r.err;
     EXPECT_NE(r.err.find(c.expect), std::string::npos) << line << "\n" << r.err;
   }
-  EXPECT_EQ(snapshot(t / "D"), before) << "a refused command changed the dataset";
+  EXPECT_EQ(testing::tree_bytes(t / "D"), before) << "a refused command changed the dataset";
   EXPECT_FALSE(fs::exists(t / "D" / "coco"));
   EXPECT_EQ(csrd({"verify", d}, t).exit_code, 0);
   fs::remove_all(t);

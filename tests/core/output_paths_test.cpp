@@ -55,6 +55,10 @@ TEST_F(OutputPaths, AnOutputOverOrInsideAnInputIsRefused) {
   EXPECT_EQ(refusal({root_ / "elsewhere" / "out.json", "--out"}, {dataset()}), "");
   // A sibling whose name starts like the dataset's is not inside it.
   EXPECT_EQ(refusal({root_ / "D2" / "x.json", "--out"}, {dataset()}), "");
+  // A trailing separator names the same folder.
+  EXPECT_NE(refusal({(root_ / "D").string() + "/", "--out"}, {dataset()}).find("is the input"),
+            std::string::npos);
+  EXPECT_EQ(resolved_path((root_ / "D").string() + "/"), resolved_path(root_ / "D"));
 }
 
 TEST_F(OutputPaths, SymlinksAndDotDotSpellingsDoNotHideAnOverlap) {
