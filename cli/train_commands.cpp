@@ -80,7 +80,7 @@ void add_train(CLI::App& app) {
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   cmd->add_option("--hidden", a->hidden, "Hidden width")
-      ->check(CLI::Range(1, 8192))
+      ->check(CLI::Range(1, kMaxMlpHidden))
       ->capture_default_str();
   cmd->add_option("--batch", a->batch, "Batch size")
       ->check(CLI::Range(1, 1 << 20))

@@ -11,19 +11,18 @@ add_link_options(${csrd_fuzz_sanitizers})
 add_subdirectory(${CMAKE_SOURCE_DIR}/core ${CMAKE_BINARY_DIR}/core)
 add_subdirectory(${CMAKE_SOURCE_DIR}/assets ${CMAKE_BINARY_DIR}/assets)
 add_subdirectory(${CMAKE_SOURCE_DIR}/eval ${CMAKE_BINARY_DIR}/eval)
-# The generator's parsers without the renderer (Embree, OpenImageIO), which they do not use.
-add_library(csrd_generator_parsers STATIC
-  ${CMAKE_SOURCE_DIR}/generator/scene_config.cpp
-  ${CMAKE_SOURCE_DIR}/generator/detections_import.cpp
-  ${CMAKE_SOURCE_DIR}/generator/detector_model.cpp)
-target_link_libraries(csrd_generator_parsers PUBLIC csrd_core)
-
+add_subdirectory(${CMAKE_SOURCE_DIR}/pipeline ${CMAKE_BINARY_DIR}/pipeline)
+# The baseline reader lives in the bench suite, which links every module.
+add_subdirectory(${CMAKE_SOURCE_DIR}/generator ${CMAKE_BINARY_DIR}/generator)
+add_subdirectory(${CMAKE_SOURCE_DIR}/detectors ${CMAKE_BINARY_DIR}/detectors)
+add_subdirectory(${CMAKE_SOURCE_DIR}/suite ${CMAKE_BINARY_DIR}/suite)
 # target:library pairs; each target links only what its parser needs.
 set(csrd_fuzz_targets)
-foreach(pair scene_config:csrd_generator_parsers gltf_human:csrd_assets detections:csrd_core
+foreach(pair scene_config:csrd_generator gltf_human:csrd_assets detections:csrd_core
         detection_ids:csrd_core predictions:csrd_core frame_annotation:csrd_core
         dataset_manifest:csrd_core leaderboard:csrd_eval
-        detections_import:csrd_generator_parsers)
+        detections_import:csrd_generator registration_params:csrd_pipeline
+        loconet:csrd_pipeline baseline:csrd_suite)
   string(REPLACE ":" ";" pair "${pair}")
   list(GET pair 0 name)
   list(GET pair 1 lib)

@@ -11,7 +11,10 @@ kinds = {"scene_config": ["scene_config/*.json"], "gltf_human": ["gltf/*"],
          "detection_ids": ["detection_ids/*.jsonl", "ids_cover/*.jsonl"],
          "predictions": ["predictions/*.json"], "frame_annotation": ["frame_annotation/*.json", "valid/frame_annotation.json"],
          "dataset_manifest": ["manifest/*.json"], "leaderboard": ["leaderboard/*.json"],
-         "detections_import": ["detections_import/*.json"]}
+         "detections_import": ["detections_import/*.json"],
+         "registration_params": ["registration_params/*.json", "valid/registration_params.json"],
+         "loconet": ["loconet/*.bin", "valid/loconet.bin"],
+         "baseline": ["baseline/*.json", "valid/baseline.json"]}
 for target, patterns in kinds.items():
     os.makedirs(os.path.join(out, target))
     for pat in patterns:
@@ -25,6 +28,15 @@ for f in glob.glob(os.path.join(scenes, "*.json")):
 for kind, src in [("leaderboard", "eval/leaderboards/csrd2.json")]:
     p = os.path.join(here, "..", src)
     if os.path.exists(p) and os.path.getsize(p) <= 65536: shutil.copy(p, os.path.join(out, kind, "valid.json"))
+# The committed baselines, cut below the length limit: two methods, their first metrics.
+for src in sorted(glob.glob(os.path.join(here, "..", "baselines", "*.json"))):
+    b = json.load(open(src))
+    methods = sorted(b["metrics"])[:2]
+    b["metrics"] = {m: dict(list(b["metrics"][m].items())[:6]) for m in methods}
+    b["tolerances"] = {m: dict(list(b["tolerances"].get(m, {}).items())[:6]) for m in methods}
+    b["benchmark"]["methods"] = methods
+    b["history"] = b.get("history", [])[-1:]
+    open(os.path.join(out, "baseline", os.path.basename(src)), "w").write(json.dumps(b, indent=1))
 # A valid skinned human: a two-triangle body on the 23 Mixamo joints.
 names = ["Hips", "Spine", "Spine1", "Spine2", "Neck", "Head", "HeadTop_End", "LeftShoulder", "LeftArm",
          "LeftForeArm", "LeftHand", "RightShoulder", "RightArm", "RightForeArm", "RightHand", "LeftUpLeg",

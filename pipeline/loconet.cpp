@@ -184,24 +184,43 @@ void LocoNet::save(const std::filesystem::path& path) const {
 LocoNet LocoNet::load(const std::filesystem::path& path) {
   const std::string file = path.string();
   if (!std::filesystem::exists(path)) throw InputError(file, "", "weight file not found");
-  const std::string bytes = read_file_bytes(path);
+  return from_bytes(read_file_bytes(path), file);
+}
+
+LocoNet LocoNet::from_bytes(const std::string& bytes, const std::string& file) {
   const size_t l1 = bytes.find('\n');
-  if (l1 == std::string::npos || bytes.substr(0, l1) != kMagic)
+  if (l1 == std::string::npos || bytes.compare(0, l1, kMagic) != 0)
     throw InputError(file, "", std::string("not a csrd weight file (expected '") + kMagic + "')");
   const size_t l2 = bytes.find('\n', l1 + 1);
   if (l2 == std::string::npos) throw InputError(file, "header", "truncated header");
   const Json header = parse_json_text(bytes.substr(l1 + 1, l2 - l1 - 1), file);
   const JsonView h(header, file);
+  h.expect_object();
   if (h.at("kind").as_string() != "loconet")
     throw InputError(file, "/kind", "expected \"loconet\"");
+  const JsonView config = h.at("config");
+  auto size_field = [&](const char* name, int lo, int hi) {
+    const int x = config.at(name).as_int();
+    if (x < lo || x > hi)
+      config.at(name).fail("out of range [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                           "]");
+    return x;
+  };
   MlpConfig c;
-  c.input = h.at("config").at("input").as_int();
-  c.hidden = h.at("config").at("hidden").as_int();
-  c.output = h.at("config").at("output").as_int();
-  c.stages = h.at("config").at("stages").as_int();
-  c.dropout = h.at("config").at("dropout").as_number();
+  c.input = size_field("input", 1, 1 << 16);
+  c.hidden = size_field("hidden", 1, kMaxMlpHidden);
+  c.output = size_field("output", 1, 1 << 16);
+  c.stages = size_field("stages", 0, kMaxMlpStages);
+  c.dropout = config.at("dropout").as_number();
+  if (!(c.dropout >= 0 && c.dropout < 1)) config.at("dropout").fail("expected a number in [0, 1)");
   if (c.input != kLocoNetInputs || c.output != kLocoNetOutputs)
     throw InputError(file, "/config", "input/output sizes do not match this LocoNet encoding");
+  // The tensors' size follows from the config; check it against the file before allocating.
+  const size_t data_bytes = 4 * ResidualMlp::param_count(c, true);
+  if (bytes.size() - (l2 + 1) != data_bytes)
+    throw InputError(file, "/config",
+                     "the file holds " + std::to_string(bytes.size() - (l2 + 1)) +
+                         " bytes of tensors, this config needs " + std::to_string(data_bytes));
   // Files without output_frame predate the ray frame and predict in the ego frame.
   LocoNetFrame frame = LocoNetFrame::kEgo;
   if (h.has("output_frame")) {
@@ -213,26 +232,32 @@ LocoNet LocoNet::load(const std::filesystem::path& path) {
   if (header.contains("info")) net.info_ = header["info"];
   std::vector<ParamRef> params = net.net_.params(true);
   const JsonView tensors = h.at("tensors");
+  tensors.expect_array();
   if (tensors.size() != params.size())
     throw InputError(file, "/tensors", "expected " + std::to_string(params.size()) + " tensors");
   size_t pos = l2 + 1;
   for (size_t k = 0; k < params.size(); ++k) {
     const ParamRef& p = params[k];
     const JsonView t = tensors.at(k);
-    if (t.at("name").as_string() != p.name || t.at("shape").at(size_t{0}).as_int() != p.rows ||
-        t.at("shape").at(size_t{1}).as_int() != p.cols)
+    const JsonView shape = t.at("shape");
+    if (t.at("name").as_string() != p.name || shape.size() != 2 ||
+        shape.at(size_t{0}).as_int() != p.rows || shape.at(size_t{1}).as_int() != p.cols)
       throw InputError(file, t.path(), "tensor name or shape differs from " + p.name);
-    if (pos + 4ull * p.size() > bytes.size()) throw InputError(file, t.path(), "truncated data");
+    // A negative running variance would make every prediction NaN.
+    const std::string var_suffix = ".running_var";
+    const bool variance =
+        p.name.size() > var_suffix.size() &&
+        p.name.compare(p.name.size() - var_suffix.size(), var_suffix.size(), var_suffix) == 0;
     for (int r = 0; r < p.rows; ++r)
       for (int col = 0; col < p.cols; ++col) {
         float f;
         std::memcpy(&f, bytes.data() + pos, 4);
         pos += 4;
         if (!std::isfinite(f)) throw InputError(file, t.path(), "non-finite weight");
+        if (variance && f < 0) throw InputError(file, t.path(), "negative running variance");
         p.value[col * p.rows + r] = f;
       }
   }
-  if (pos != bytes.size()) throw InputError(file, "", "trailing bytes after the tensors");
   return net;
 }
 

@@ -64,6 +64,9 @@ class LocoNet {
 
   // Weight file format: pipeline/README.md ("csrd-mlp 1" + JSON header + float32 tensors).
   static LocoNet load(const std::filesystem::path& path);
+  // The same for a file's bytes; `file` names it in errors. Sizes are checked against
+  // the bytes before anything is allocated.
+  static LocoNet from_bytes(const std::string& bytes, const std::string& file);
   void save(const std::filesystem::path& path) const;
 
   std::vector<BevPoint> predict(const std::vector<Detection>& detections,

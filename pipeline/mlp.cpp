@@ -185,6 +185,14 @@ std::vector<ParamRef> ResidualMlp::params(bool with_running_stats) {
   return out;
 }
 
+size_t ResidualMlp::param_count(const MlpConfig& c, bool with_running_stats) {
+  const size_t bn = with_running_stats ? 4 : 2;
+  auto block = [&](size_t in, size_t out) { return out * in + out + bn * out; };
+  const size_t h = static_cast<size_t>(c.hidden);
+  return block(c.input, h) + 2 * static_cast<size_t>(c.stages) * block(h, h) +
+         static_cast<size_t>(c.output) * h + c.output;
+}
+
 Adam::Adam(std::vector<ParamRef> params, double lr, double weight_decay)
     : params_(std::move(params)), lr_(lr), weight_decay_(weight_decay) {
   for (const auto& p : params_) {

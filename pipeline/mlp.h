@@ -70,6 +70,10 @@ struct DenseBlock {
   MatX backward(const MatX& grad_out);
 };
 
+// Limits of a weight file's config (and of `csrd train --hidden`): an input error beyond.
+constexpr int kMaxMlpHidden = 8192;
+constexpr int kMaxMlpStages = 64;
+
 struct MlpConfig {
   int input = 51;
   int hidden = 512;
@@ -93,6 +97,8 @@ class ResidualMlp {
   // Every trainable tensor plus the BN running statistics (grad = nullptr), in a fixed
   // order: what the weight file stores.
   std::vector<ParamRef> params(bool with_running_stats);
+  // The number of values params() lists for `config`, without building the network.
+  static size_t param_count(const MlpConfig& config, bool with_running_stats);
 
  private:
   MlpConfig config_;

@@ -14,10 +14,13 @@ namespace csrd {
 // ---- tuned parameters --------------------------------------------------------------
 
 TunedParams read_tuned_params(const std::filesystem::path& path) {
+  if (!std::filesystem::exists(path)) return TunedParams{};
+  return tuned_params_from_json(read_json_file(path), path.string());
+}
+
+TunedParams tuned_params_from_json(const Json& j, const std::string& file) {
   TunedParams t;
-  if (!std::filesystem::exists(path)) return t;
-  const Json j = read_json_file(path);
-  const JsonView v(j, path.string());
+  const JsonView v(j, file);
   if (v.at("format").as_string() != "csrd-registration-params 1")
     v.at("format").fail("expected \"csrd-registration-params 1\"");
   t.min_similarity = v.at("min_similarity").as_number();

@@ -48,7 +48,9 @@ struct TunedParams {
   double reid_rigid_multiview_min_similarity = -1.0;  // ... and its > 2-view gate (< 0: none)
   AppearanceMetric reid_metric;
 };
+// Defaults when `path` does not exist.
 TunedParams read_tuned_params(const std::filesystem::path& path);
+TunedParams tuned_params_from_json(const Json& json, const std::string& file);
 void write_tuned_params(const std::filesystem::path& path, const TunedParams& tuned,
                         const Json& provenance);
 std::filesystem::path default_tuned_params_path(const std::string& preset);

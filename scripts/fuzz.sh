@@ -27,7 +27,7 @@ CC=clang-14 CXX=clang++-14 cmake -S "$root" -B "$build_dir" -G Ninja -DCSRD_FUZZ
   -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build "$build_dir" --target fuzz_all --parallel "$jobs"
 
-targets="${FUZZ_TARGETS:-scene_config gltf_human detections detection_ids predictions frame_annotation dataset_manifest leaderboard detections_import}"
+targets="${FUZZ_TARGETS:-scene_config gltf_human detections detection_ids predictions frame_annotation dataset_manifest leaderboard detections_import registration_params loconet baseline}"
 # Leaks are bugs too; the parsers allocate nothing that outlives a call.
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"

@@ -44,7 +44,10 @@ std::optional<double> tolerance_for(const RegressionBaseline& b, const std::stri
 RegressionBaseline read_baseline(const fs::path& path) {
   const std::string file = path.string();
   if (!fs::exists(path)) throw InputError(file, "", "baseline file not found");
-  const Json j = read_json_file(path);
+  return baseline_from_json(read_json_file(path), file);
+}
+
+RegressionBaseline baseline_from_json(const Json& j, const std::string& file) {
   const JsonView v(j, file);
   v.expect_object();
   if (!v.has("format") || v.at("format").as_string() != kBaselineFormat)

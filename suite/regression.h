@@ -59,6 +59,8 @@ std::optional<double> tolerance_for(const RegressionBaseline& baseline, const st
 
 // Reads format 1 (flat tolerances, no fingerprints) and format 2; writes format 2.
 RegressionBaseline read_baseline(const std::filesystem::path& path);
+// The same for a parsed document; `file` names it in errors.
+RegressionBaseline baseline_from_json(const Json& json, const std::string& file);
 void write_baseline(const std::filesystem::path& path, const RegressionBaseline& baseline);
 
 BenchRequest bench_request_of(const RegressionBaseline& baseline);

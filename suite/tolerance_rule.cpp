@@ -54,7 +54,8 @@ ToleranceRule read_tolerance_rule(const JsonView& v) {
   }
   if (v.has("resamples")) {
     r.resamples = v.at("resamples").as_int();
-    if (r.resamples < 2) v.at("resamples").fail("must be >= 2");
+    if (r.resamples < 2 || r.resamples > kMaxBootstrapResamples)
+      v.at("resamples").fail("out of range [2, " + std::to_string(kMaxBootstrapResamples) + "]");
   }
   if (v.has("seed")) {
     const int seed = v.at("seed").as_int();

@@ -13,6 +13,9 @@
 
 namespace csrd {
 
+// More resamples than this change no tolerance measurably and would make --update hang.
+constexpr int kMaxBootstrapResamples = 100000;
+
 struct ToleranceRule {
   // 3: hundreds of metrics are checked per baseline, and frames flipping between runs move
   // each by a fraction of its SD; a broken component moves the ones it affects by several.

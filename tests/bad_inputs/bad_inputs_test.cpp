@@ -19,7 +19,9 @@
 #include "eval/leaderboard.h"
 #include "generator/detections_import.h"
 #include "generator/scene_config.h"
+#include "pipeline/loconet.h"
 #include "pipeline/pipeline.h"
+#include "suite/regression.h"
 
 namespace csrd {
 namespace {
@@ -115,6 +117,10 @@ void run_parser(const std::string& kind, const fs::path& path) {
     import_detections(path, tiny().annotations);
   } else if (kind == "registration_params") {
     read_tuned_params(path);
+  } else if (kind == "baseline") {
+    read_baseline(path);
+  } else if (kind == "loconet") {
+    LocoNet::load(path);
   } else if (kind == "gltf") {
     HumanModel::load_gltf(path);
   } else if (kind == "image") {
@@ -148,7 +154,9 @@ TEST_P(BadInput, FailsWithAMessageNamingFileFieldAndExpectation) {
     const std::string file = substitute(e.value("file", std::string("{case}")), path, tmp);
     EXPECT_EQ(err.file(), file) << what;
     EXPECT_NE(what.find(file), std::string::npos) << what;
-    if (e.contains("field")) EXPECT_EQ(err.field(), e.at("field").get<std::string>()) << what;
+    if (e.contains("field")) {
+      EXPECT_EQ(err.field(), e.at("field").get<std::string>()) << what;
+    }
     for (const auto& fragment : e.at("expect"))
       EXPECT_NE(what.find(fragment.get<std::string>()), std::string::npos)
           << name << ": message lacks '" << fragment.get<std::string>() << "': " << what;
@@ -187,6 +195,10 @@ TEST(BadInputCorpus, TheValidBaseFilesAreAccepted) {
   const TunedParams t = read_tuned_params(kCorpus / "valid" / "registration_params.json");
   EXPECT_EQ(t.reid_metric.dims(), 2);
   EXPECT_EQ(t.reid_rigid_match_similarity_weight_m, 8.0);
+  const RegressionBaseline b = read_baseline(kCorpus / "valid" / "baseline.json");
+  EXPECT_EQ(b.methods, std::vector<std::string>{"bevsee"});
+  EXPECT_EQ(b.tolerance_rule->resamples, 200);
+  EXPECT_EQ(LocoNet::load(kCorpus / "valid" / "loconet.bin").frame(), LocoNetFrame::kRay);
 }
 
 // Huge inputs, made sparse at test time (no disk use): refused by size before reading.
@@ -252,8 +264,9 @@ TEST(BadInputCorpus, TheCliExitsWithCode2AndTheMessage) {
     EXPECT_NE(err.find("csrd: error: "), std::string::npos) << err;
     for (const auto& fragment : e.at("expect"))
       EXPECT_NE(err.find(fragment.get<std::string>()), std::string::npos) << name << ": " << err;
-    if (e.contains("field"))
+    if (e.contains("field")) {
       EXPECT_NE(err.find(e.at("field").get<std::string>()), std::string::npos) << err;
+    }
     EXPECT_FALSE(fs::exists(tmp / "out" / "dataset.json")) << "a failed run left a dataset";
     ++checked;
   }

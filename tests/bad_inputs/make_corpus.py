@@ -336,6 +336,71 @@ rp("metric_weight_negative", rmod(lambda b: b["reid"]["metric"]["weights"].__set
 rp("metric_projection_row_short", rmod(lambda b: b["reid"]["metric"]["projection"].__setitem__(7, [0.1])), "expected an array of 2 elements", "/reid/metric/projection/7")
 rp("metric_subspace_too_big", rmod(lambda b: b["reid"]["metric"].update(subspace_dims=1000)), "expected 1 ... feature_dims", "/reid/metric/subspace_dims")
 
+# ---- regression baselines (csrd regress --baseline) -----------------------------------
+good_bl = {"format": "csrd-regression-baseline", "format_version": 2, "name": "tiny",
+           "description": "a hand-written baseline",
+           "benchmark": {"preset": "csrd2", "set": ["splits.test=4"], "seed": 7, "detector": "pifpaf",
+                         "methods": ["bevsee"], "split": "test"},
+           "tolerance_rule": {"kind": "bootstrap", "k": 3.0, "resamples": 200, "seed": 1,
+                              "floor": {"m": 0.01, "deg": 0.1, "points": 0.5}},
+           "tolerances": {"bevsee": {"Cam.Pos.Avg": 0.2, "F1": 2.0}},
+           "dataset_id": "0123456789abcdef",
+           "metrics": {"bevsee": {"Cam.Pos.Avg": 1.5, "F1": 80.0, "Sub.Pos.Avg": None}},
+           "history": [{"date": "2026-01-01", "reason": "first"}]}
+open(root + "/valid/baseline.json", "w").write(j(good_bl))
+def bmod(fn):
+    b = copy.deepcopy(good_bl); fn(b); return b
+def bl(name, obj, expect, field=None, **kw):
+    text = obj if isinstance(obj, str) else j(obj)
+    w("baseline/" + name + ".json", text, "baseline", expect, field, **kw)
+bl("wrong_format", bmod(lambda b: b.update(format="csrd-leaderboard")), "not a csrd regression baseline", "/")
+bl("future_version", bmod(lambda b: b.update(format_version=3)), "unsupported version", "/format_version")
+bl("unknown_bench_field", bmod(lambda b: b["benchmark"].update(frames=10)), "unknown field", "/benchmark/frames")
+bl("no_methods", bmod(lambda b: b["benchmark"].pop("methods")), "at least one of", "/benchmark")
+bl("negative_tolerance", bmod(lambda b: b["tolerances"]["bevsee"].update(F1=-1)), "tolerance must be a number >= 0", "/tolerances/bevsee/F1")
+bl("resamples_huge", bmod(lambda b: b["tolerance_rule"].update(resamples=10**9)), "out of range [2, 100000]", "/tolerance_rule/resamples")
+bl("rule_unknown_kind", bmod(lambda b: b["tolerance_rule"].update(kind="quantile")), "unknown tolerance rule", "/tolerance_rule/kind")
+bl("metric_not_number", bmod(lambda b: b["metrics"]["bevsee"].update(F1="80")), "expected a number", "/metrics/bevsee/F1")
+bl("history_not_array", bmod(lambda b: b.update(history={"date": "x"})), "expected an array", "/history")
+bl("truncated", j(good_bl)[:120], "invalid JSON")
+
+# ---- LocoNet weight files (csrd register --loconet, written by csrd train) ----------
+def loconet_bytes(hidden=4, stages=1, cfg=None, frame="ray", header=None, data=None):
+    c = {"input": 51, "hidden": hidden, "output": 4, "stages": stages, "dropout": 0.2}
+    c.update(cfg or {})
+    shapes = []
+    def block(name, n_in, n_out):
+        shapes.extend([(name + ".linear.weight", n_out, n_in), (name + ".linear.bias", n_out, 1)] +
+                      [(name + ".bn." + t, n_out, 1) for t in ("weight", "bias", "running_mean", "running_var")])
+    block("input", 51, hidden)
+    for st in range(stages):
+        for k in range(2): block("stage%d.block%d" % (st, k), hidden, hidden)
+    shapes.extend([("output.weight", 4, hidden), ("output.bias", 4, 1)])
+    h = {"kind": "loconet", "config": c, "output_frame": frame,
+         "tensors": [{"name": n, "shape": [r, cc]} for n, r, cc in shapes]}
+    if header: header(h)
+    if data is None:
+        data = b"".join(struct.pack("<%df" % (r * cc), *([1.0] * (r * cc))) for _, r, cc in shapes)
+    return b"csrd-mlp 1\n" + json.dumps(h).encode() + b"\n" + data
+good_ln = loconet_bytes()
+open(root + "/valid/loconet.bin", "wb").write(good_ln)
+def ln(name, data, expect, field=None, **kw):
+    w("loconet/" + name + ".bin", data, "loconet", expect, field, **kw)
+ln("wrong_magic", b"csrd-mlp 2" + good_ln[10:], "not a csrd weight file", "")
+ln("no_header_end", good_ln[:40], "truncated header", "header")
+ln("wrong_kind", loconet_bytes(header=lambda h: h.update(kind="reid")), "expected \"loconet\"", "/kind")
+ln("hidden_huge", loconet_bytes(cfg={"hidden": 100000000}), "out of range [1, 8192]", "/config/hidden")
+ln("stages_negative", loconet_bytes(cfg={"stages": -3}), "out of range [0, 64]", "/config/stages")
+ln("dropout_one", loconet_bytes(cfg={"dropout": 1.0}), "expected a number in [0, 1)", "/config/dropout")
+ln("wrong_inputs", loconet_bytes(cfg={"input": 50}), "do not match this LocoNet encoding", "/config")
+ln("header_claims_wider", loconet_bytes(cfg={"hidden": 64}), ["bytes of tensors", "this config needs"], "/config")
+ln("trailing_bytes", good_ln + b"\0\0\0\0", "bytes of tensors", "/config")
+ln("truncated_data", good_ln[:-8], "bytes of tensors", "/config")
+ln("tensor_renamed", loconet_bytes(header=lambda h: h["tensors"][1].update(name="input.linear.b")), "tensor name or shape differs from input.linear.bias", "/tensors/1")
+ln("nan_weight", good_ln[:-4] + struct.pack("<f", float("nan")), "non-finite weight", "/tensors/19")
+var_at = good_ln.index(b"\n", 11) + 1 + 4 * (4 * 51 + 4 * 4)  # the input block's first running variance
+ln("negative_variance", good_ln[:var_at] + struct.pack("<f", -1.0) + good_ln[var_at + 4:], "negative running variance", "/tensors/5")
+
 with open(os.path.join(root, "expected.json"), "w") as f:
     f.write(json.dumps(expected, indent=1, sort_keys=True) + "\n")
 print(len(expected), "cases")

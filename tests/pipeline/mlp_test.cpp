@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstring>
 #include <filesystem>
 
 #include "core/error.h"
@@ -211,6 +212,61 @@ TEST(LocoNet, WeightFileRoundTrip) {
   write_file_atomic(path, bytes.substr(0, bytes.size() - 10));
   EXPECT_THROW(LocoNet::load(path), InputError);
   std::filesystem::remove(path);
+}
+
+TEST(Mlp, ParamCountMatchesTheListedParameters) {
+  for (const MlpConfig c : {MlpConfig{51, 8, 4, 1, 0.2}, MlpConfig{7, 3, 2, 0, 0.0},
+                            MlpConfig{51, 16, 4, 3, 0.1}})
+    for (const bool stats : {false, true}) {
+      ResidualMlp net(c, 1);
+      size_t n = 0;
+      for (const ParamRef& p : net.params(stats)) n += static_cast<size_t>(p.rows) * p.cols;
+      EXPECT_EQ(ResidualMlp::param_count(c, stats), n) << c.hidden << " " << c.stages;
+    }
+}
+
+// A weight file's header is checked against its bytes before the network is built: a
+// header asking for a huge network is an input error, not an allocation.
+TEST(LocoNet, WeightFileHeaderIsCheckedBeforeAllocating) {
+  MlpConfig c;
+  c.hidden = 8;
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("csrd_loconet_header_" + std::to_string(getpid()) + ".bin");
+  LocoNet(c, 3).save(path);
+  const std::string bytes = read_file_bytes(path);
+  std::filesystem::remove(path);
+  auto with = [&](const std::string& from, const std::string& to) {
+    std::string b = bytes;
+    const size_t at = b.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return b.replace(at, from.size(), to);
+  };
+  auto message = [&](const std::string& b) {
+    try {
+      LocoNet::from_bytes(b, "w.bin");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NO_THROW(LocoNet::from_bytes(bytes, "w.bin"));
+  EXPECT_NE(message(with("\"hidden\":8", "\"hidden\":100000000")).find("out of range"),
+            std::string::npos);
+  EXPECT_NE(message(with("\"hidden\":8", "\"hidden\":4096")).find("bytes of tensors"),
+            std::string::npos);
+  EXPECT_NE(message(with("\"stages\":1", "\"stages\":-3")).find("out of range"),
+            std::string::npos);
+  EXPECT_NE(message(with("\"dropout\":0.2", "\"dropout\":1.5")).find("[0, 1)"),
+            std::string::npos);
+  EXPECT_NE(message(bytes + "x").find("bytes of tensors"), std::string::npos);
+  // The input block's tensors: weight, bias, bn weight, bn bias, running mean, running
+  // variance. Make the first running variance negative.
+  const size_t header_end = bytes.find('\n', bytes.find('\n') + 1) + 1;
+  std::string negative = bytes;
+  const size_t first_var = header_end + 4 * (static_cast<size_t>(c.hidden) * kLocoNetInputs + 4 * c.hidden);
+  const float minus_one = -1.0f;
+  std::memcpy(&negative[first_var], &minus_one, 4);
+  EXPECT_NE(message(negative).find("negative running variance"), std::string::npos);
 }
 
 TEST(LocoNet, EncodingNormalisesAndMasksMissingJoints) {
