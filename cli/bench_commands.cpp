@@ -40,7 +40,7 @@ void add_bench(CLI::App& app) {
       "them and prints the same numbers. The report folder holds leaderboard.md/.csv/.json\n"
       "(paper rows beside the measured rows), methods/<name>/metrics.json + curves, figures/\n"
       "(BEV and FPV of a few frames), bench.json (stages, timings) and report.html (one file,\n"
-      "figures embedded, opens in a browser without a server).\n\nExamples:\n"
+      "interactive charts with their plotting libraries inlined, opens offline in a browser).\n\nExamples:\n"
       "  csrd bench --preset csrd2 --set splits.train=0 --set splits.test=30 --out out/bench\n"
       "  csrd bench --preset csrd5 --methods bevsee,csrd-consensus --pred mine=my_pred.json\n");
   c->add_option("--preset", a->request.preset, "Scene preset (csrd2, csrd5, ...) or JSON file")

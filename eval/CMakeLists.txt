@@ -1,6 +1,7 @@
 # csrd_eval: the benchmark's metrics (cameras, subjects, association, CSRD-R similarity),
 # the evaluation of a submission, reports, leaderboards and plots.
 add_library(csrd_eval
+  accuracy_curves.cpp
   association_metrics.cpp
   bootstrap.cpp
   camera_metrics.cpp

@@ -12,6 +12,7 @@
 
 #include "core/coco.h"
 #include "core/error.h"
+#include "eval/accuracy_curves.h"
 #include "eval/error_stats.h"
 
 namespace csrd {
@@ -490,35 +491,19 @@ void draw_curves(const std::string& title, const std::string& xlabel, double xma
 
 std::vector<std::filesystem::path> write_accuracy_curves(const EvalResult& r,
                                                          const std::filesystem::path& dir) {
-  std::vector<PoseError> cams, ids, match;
-  for (const auto& f : r.frames) {
-    for (const auto& c : f.cameras) cams.push_back(c.error);
-    for (const auto& e : f.id.errors) ids.push_back(e.error);
-    // Match curve: share of visible true subjects matched within the threshold.
-    for (const auto& e : f.match.matched) match.push_back(e.error);
-    for (int i = 0; i < f.match.false_negatives(); ++i) match.push_back(PoseError{});
-  }
-  const cv::Scalar c1 = bgr(subject_colour(3)), c2 = bgr(subject_colour(0)),
-                   c3 = bgr(subject_colour(2));
-  std::vector<double> d, a;
-  for (int i = 0; i <= 300; ++i) d.push_back(0.01 * i);
-  for (int i = 0; i <= 450; ++i) a.push_back(0.1 * i);
-  auto curve = [](const std::vector<PoseError>& e, const std::vector<double>& xs, bool ori) {
-    std::vector<double> y;
-    for (double x : xs) y.push_back(share_within_percent(e, x, ori));
-    return y;
-  };
+  const AccuracyCurves curves = accuracy_curves(r);
+  const cv::Scalar colours[3] = {bgr(subject_colour(3)), bgr(subject_colour(0)),
+                                 bgr(subject_colour(2))};
+  const std::vector<double>& d = curves.position_m;
+  const std::vector<double>& a = curves.orientation_deg;
   const std::string who = "'" + r.method + "' on " + r.dataset_id + " (" + r.split + ")";
   std::filesystem::create_directories(dir);
   const auto pos_png = dir / "curves_position.png", ori_png = dir / "curves_orientation.png";
-  const std::vector<Curve> pos = {
-      {"cameras (misses count)", c1, curve(cams, d, false)},
-      {"subjects, id protocol", c2, curve(ids, d, false)},
-      {"subjects, match (of visible truth)", c3, curve(match, d, false)}};
-  const std::vector<Curve> ori = {
-      {"cameras (misses count)", c1, curve(cams, a, true)},
-      {"subjects, id protocol", c2, curve(ids, a, true)},
-      {"subjects, match (of visible truth)", c3, curve(match, a, true)}};
+  std::vector<Curve> pos, ori;
+  for (int k = 0; k < 3; ++k) {
+    pos.push_back({AccuracyCurves::kSeries[k], colours[k], curves.position_percent[k]});
+    ori.push_back({AccuracyCurves::kSeries[k], colours[k], curves.orientation_percent[k]});
+  }
   draw_curves("Position accuracy: " + who, "position error threshold d (m)", 3.0, 0.5, d, pos,
               {0.5, 1.0, 1.5}, pos_png);
   draw_curves("Orientation accuracy: " + who, "orientation error threshold r (deg)", 45.0, 5.0, a,

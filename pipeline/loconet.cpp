@@ -202,8 +202,7 @@ LocoNet LocoNet::from_bytes(const std::string& bytes, const std::string& file) {
   auto size_field = [&](const char* name, int lo, int hi) {
     const int x = config.at(name).as_int();
     if (x < lo || x > hi)
-      config.at(name).fail("out of range [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                           "]");
+      config.at(name).fail("out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     return x;
   };
   MlpConfig c;

@@ -380,6 +380,7 @@ BenchResult run_bench(const BenchRequest& req) {
     EvalOptions eo;
     eo.split = req.split;
     m.result = evaluate(data, eo);
+    m.predicted = data.predictions;
     ReportOptions ro;
     ro.command = command + (m.user ? " --pred " + m.name + "=" + m.predictions.string()
                                    : " --methods " + m.name);
@@ -455,7 +456,7 @@ BenchResult run_bench(const BenchRequest& req) {
                        {"metrics", fs::relative(m.metrics_file, req.out).string()}});
   bj["methods"] = methods;
   write_json_atomic(result.bench_json, bj);
-  write_bench_report_html(result, board, command, figures, result.report_html);
+  write_bench_report_html(result, board, data.annotations, command, figures, result.report_html);
   return result;
 }
 

@@ -67,6 +67,7 @@ struct MethodOutcome {
   std::string name;
   bool user = false;  // a --pred submission, not a bundled method
   std::filesystem::path predictions;
+  Predictions predicted;  // the predictions file's contents
   EvalResult result;
   Json metrics;  // metrics.json of the method
   std::filesystem::path metrics_file;

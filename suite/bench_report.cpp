@@ -4,22 +4,32 @@
 
 #include <algorithm>
 #include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <set>
 #include <sstream>
 
 #include "core/error.h"
+#include "eval/accuracy_curves.h"
 #include "eval/metrics_report.h"
+#include "suite/report_scripts.h"
+#include "suite/report_template.h"
 
 namespace csrd {
 namespace fs = std::filesystem;
 
-std::string png_data_uri(const fs::path& png) {
-  const std::string bytes = read_file_bytes(png);
+std::string data_uri(const std::string& bytes, const std::string& mime) {
   std::string b64(4 * ((bytes.size() + 2) / 3) + 1, '\0');
   const int n = EVP_EncodeBlock(reinterpret_cast<unsigned char*>(b64.data()),
                                 reinterpret_cast<const unsigned char*>(bytes.data()),
                                 static_cast<int>(bytes.size()));
   b64.resize(static_cast<size_t>(n));
-  return "data:image/png;base64," + b64;
+  return "data:" + mime + ";base64," + b64;
+}
+
+std::string png_data_uri(const fs::path& png) {
+  return data_uri(read_file_bytes(png), "image/png");
 }
 
 std::string html_escape(const std::string& text) {
@@ -54,12 +64,6 @@ std::string cell(const LeaderboardRow& r, const std::string& column) {
   return format_value(it->second, 2);
 }
 
-void figure(std::ostringstream& out, const fs::path& png, const std::string& caption) {
-  if (!fs::exists(png)) return;
-  out << "<figure><img src=\"" << png_data_uri(png) << "\" alt=\"" << html_escape(caption)
-      << "\"><figcaption>" << html_escape(caption) << "</figcaption></figure>\n";
-}
-
 // The table cell of a row's provenance; the full text is in leaderboard.md/.csv.
 std::string short_source(const LeaderboardRow& r) {
   if (r.kind != "paper") return r.dataset;
@@ -82,96 +86,326 @@ std::string leaderboard_html(const Leaderboard& b) {
       out << "<p>(none)</p>\n";
       return;
     }
-    out << "<div class=\"wide\"><table class=\"board " << kind
-        << "\">\n<tr><th>Method</th><th>Source</th>";
+    out << "<div class=\"wide\"><table class=\"board sortable " << kind
+        << "\">\n<thead><tr><th>Method</th><th>Source</th>";
     for (const auto& c : b.columns)
       out << "<th title=\"" << (lower_is_better(c) ? "lower is better" : "higher is better")
           << "\">" << html_escape(c) << "</th>";
-    out << "</tr>\n";
+    out << "</tr></thead>\n<tbody>\n";
     for (const LeaderboardRow* r : rows) {
       out << "<tr><td class=\"method\">" << html_escape(r->method) << "</td><td class=\"src\">"
           << html_escape(short_source(*r)) << "</td>";
       for (const auto& c : b.columns) out << "<td class=\"num\">" << cell(*r, c) << "</td>";
       out << "</tr>\n";
     }
-    out << "</table></div>\n";
+    out << "</tbody></table></div>\n";
   };
   section("paper", "Paper (original CSRD data, as printed; not measured by csrd)");
   section("measured", "Measured by csrd");
   return out.str();
 }
 
+namespace {
+
+// Rounded for the report (2 decimals: cm, hundredths of a degree or percentage point);
+// NaN and infinities become null.
+Json number(double v) { return std::isfinite(v) ? Json(std::round(v * 100) / 100) : Json(); }
+
+// [x, y, yaw_deg] after the leading fields.
+Json pose_row(Json row, const Vec2& p, double yaw_deg) {
+  row.push_back(number(p.x()));
+  row.push_back(number(p.y()));
+  row.push_back(number(yaw_deg));
+  return row;
+}
+
+double mean(const std::vector<double>& v) {
+  if (v.empty()) return std::nan("");
+  double s = 0;
+  for (double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+
+struct FrameSummary {
+  double cam_pos_m, cam_ori_deg, sub_pos_m, sub_ori_deg, f1;
+  int cams_missed;
+};
+
+FrameSummary summarize(const FrameResult& f) {
+  std::vector<double> cp, co, sp, so;
+  int missed = 0;
+  for (const CameraError& c : f.cameras)
+    if (c.error.scored) {
+      cp.push_back(c.error.pos);
+      co.push_back(c.error.ori_deg);
+    } else {
+      ++missed;
+    }
+  for (const SubjectError& e : f.id.errors)
+    if (e.error.scored) {
+      sp.push_back(e.error.pos);
+      so.push_back(e.error.ori_deg);
+    }
+  const PairCounts& n = f.association.counts;
+  const double denominator = static_cast<double>(n.tp) + 0.5 * static_cast<double>(n.fp + n.fn);
+  const double f1 =
+      denominator > 0 ? 100.0 * static_cast<double>(n.tp) / denominator : std::nan("");
+  return {mean(cp), mean(co), mean(sp), mean(so), f1, missed};
+}
+
+// The frames whose BEV the report can draw: the first predicted ones, and each method's
+// worst frames by camera position error (where a reader looks first).
+std::vector<int> drill_down_frames(const BenchResult& result) {
+  constexpr int kFirst = 20, kWorstPerMethod = 2;
+  std::set<int> frames;
+  if (!result.methods.empty())
+    for (const FrameResult& f : result.methods.front().result.frames)
+      if (f.predicted && static_cast<int>(frames.size()) < kFirst) frames.insert(f.frame);
+  for (const MethodOutcome& m : result.methods) {
+    std::vector<std::pair<double, int>> by_error;
+    for (const FrameResult& f : m.result.frames) {
+      const double e = summarize(f).cam_pos_m;
+      if (f.predicted && std::isfinite(e)) by_error.push_back({-e, f.frame});
+    }
+    std::sort(by_error.begin(), by_error.end());
+    for (int k = 0; k < kWorstPerMethod && k < static_cast<int>(by_error.size()); ++k)
+      frames.insert(by_error[k].second);
+  }
+  return {frames.begin(), frames.end()};
+}
+
+// The truth of a frame in the ego frame of `reference_view` (x forward, y left): cameras
+// [view, x, y, yaw_deg] (the reference at the origin), subjects [id, x, y, yaw_deg, visible].
+Json bev_truth_json(const EgoTruth& truth) {
+  Json cameras = Json::array(), subjects = Json::array();
+  cameras.push_back(pose_row({truth.reference_view}, Vec2::Zero(), 0.0));
+  for (const TrueCamera& c : truth.cameras)
+    cameras.push_back(pose_row({c.view}, c.pose.position, c.pose.yaw_deg));
+  for (const TrueSubject& s : truth.subjects) {
+    Json row = pose_row({s.id}, s.pose.position, s.pose.yaw_deg);
+    row.push_back(s.visible);
+    subjects.push_back(row);
+  }
+  return {{"cameras", cameras}, {"subjects", subjects}};
+}
+
+// A method's prediction of a frame in its reference view's ego frame: cameras
+// [view, x, y, yaw_deg], camera errors [view, pos_m, ori_deg], subjects [x, y, yaw_deg,
+// detections], matches [predicted subject index, true subject id, pos_m].
+Json bev_prediction_json(const FramePrediction* prediction, const FrameResult& result) {
+  Json cameras = Json::array(), errors = Json::array(), subjects = Json::array(),
+       matches = Json::array();
+  if (prediction) {
+    cameras.push_back(pose_row({prediction->reference_view}, Vec2::Zero(), 0.0));
+    for (const PredictedCamera& c : prediction->cameras)
+      if (c.view != prediction->reference_view)
+        cameras.push_back(pose_row({c.view}, Vec2(c.x, c.y), c.yaw_deg));
+    for (const PredictedSubject& s : prediction->subjects) {
+      Json row = pose_row(Json::array(), Vec2(s.x, s.y), s.yaw_deg);
+      row.push_back(static_cast<int>(s.detections.size()));
+      subjects.push_back(row);
+    }
+  }
+  for (const CameraError& e : result.cameras)
+    if (e.error.scored) errors.push_back({e.view, number(e.error.pos), number(e.error.ori_deg)});
+  for (const SubjectError& e : result.match.matched)
+    matches.push_back({e.predicted_index, e.gt_id, number(e.error.pos)});
+  return {{"reference_view", result.reference_view},
+          {"cameras", cameras},
+          {"camera_errors", errors},
+          {"subjects", subjects},
+          {"matches", matches}};
+}
+
+// The contact sheet of a frame's FPV overlays as a JPEG data URI, at most 1600 px wide.
+std::string sheet_data_uri(const fs::path& png) {
+  cv::Mat image = cv::imread(png.string(), cv::IMREAD_COLOR);
+  if (image.empty()) throw InputError(png.string(), "", "cannot read the figure");
+  if (image.cols > 1600)
+    cv::resize(image, image, cv::Size(1600, image.rows * 1600 / image.cols), 0, 0, cv::INTER_AREA);
+  std::vector<uchar> jpeg;
+  cv::imencode(".jpg", image, jpeg, {cv::IMWRITE_JPEG_QUALITY, 85});
+  return data_uri(std::string(jpeg.begin(), jpeg.end()), "image/jpeg");
+}
+
+std::string replace_all(std::string s, const std::string& key, const std::string& value) {
+  for (size_t at = s.find(key); at != std::string::npos; at = s.find(key, at + value.size()))
+    s.replace(at, key.size(), value);
+  return s;
+}
+
+// One pass over the template: every @KEY@ (capitals and _) becomes its value, so a value
+// that contains a key's spelling stays as it is. Unknown keys are a bug of the template.
+std::string substitute_keys(const std::string& page,
+                            const std::map<std::string, std::string>& values) {
+  std::string out;
+  out.reserve(page.size());
+  size_t pos = 0;
+  while (true) {
+    const size_t at = page.find('@', pos);
+    if (at == std::string::npos) break;
+    size_t end = at + 1;
+    while (end < page.size() &&
+           (std::isupper(static_cast<unsigned char>(page[end])) || page[end] == '_'))
+      ++end;
+    if (end < page.size() && page[end] == '@' && end > at + 1) {
+      const auto it = values.find(page.substr(at + 1, end - at - 1));
+      CSRD_CHECK(it != values.end(), "report template key " + page.substr(at, end - at + 1));
+      out.append(page, pos, at - pos).append(it->second);
+      pos = end + 1;
+    } else {
+      out.append(page, pos, end - pos);
+      pos = end;
+    }
+  }
+  return out.append(page, pos, std::string::npos);
+}
+
+}  // namespace
+
+Json report_data(const BenchResult& result, const Leaderboard& board,
+                 const std::map<int, FrameAnnotation>& annotations, const std::string& command,
+                 const fs::path& figures_dir) {
+  Json d;
+  d["title"] = board.title;
+  d["dataset_id"] = result.dataset_id;
+  d["command"] = command;
+  Json columns = Json::array();
+  for (const std::string& c : board.columns)
+    columns.push_back({{"name", c}, {"lower_is_better", lower_is_better(c)}});
+  d["columns"] = columns;
+  Json rows = Json::array();
+  for (const LeaderboardRow& r : board.rows) {
+    Json metrics = Json::object();
+    for (const std::string& c : board.columns)
+      if (const auto it = r.metrics.find(c); it != r.metrics.end()) metrics[c] = number(it->second);
+    rows.push_back({{"method", r.method},
+                    {"kind", r.kind},
+                    {"source", short_source(r)},
+                    {"metrics", metrics}});
+  }
+  d["rows"] = rows;
+
+  // Columns per method (the page expands them into rows): every 5th threshold of the
+  // curves (0.05 m and 0.5 deg apart), one entry per frame.
+  Json methods = Json::array(), curves = Json::array(), frames = Json::object();
+  for (const MethodOutcome& m : result.methods) {
+    methods.push_back(m.name);
+    const AccuracyCurves c = accuracy_curves(m.result);
+    auto every_fifth = [](const std::vector<double>& v) {
+      Json out = Json::array();
+      for (size_t i = 0; i < v.size(); i += 5) out.push_back(number(v[i]));
+      return out;
+    };
+    for (size_t s = 0; s < AccuracyCurves::kSeries.size(); ++s) {
+      curves.push_back({{"method", m.name},
+                        {"axis", "position"},
+                        {"series", AccuracyCurves::kSeries[s]},
+                        {"threshold", every_fifth(c.position_m)},
+                        {"percent", every_fifth(c.position_percent[s])}});
+      curves.push_back({{"method", m.name},
+                        {"axis", "orientation"},
+                        {"series", AccuracyCurves::kSeries[s]},
+                        {"threshold", every_fifth(c.orientation_deg)},
+                        {"percent", every_fifth(c.orientation_percent[s])}});
+    }
+    Json columns;
+    for (const char* k : {"frame", "predicted", "cam_pos_m", "cam_ori_deg", "cams_missed",
+                          "sub_pos_m", "sub_ori_deg", "f1"})
+      columns[k] = Json::array();
+    for (const FrameResult& f : m.result.frames) {
+      const FrameSummary s = summarize(f);
+      columns["frame"].push_back(f.frame);
+      columns["predicted"].push_back(f.predicted);
+      columns["cam_pos_m"].push_back(number(s.cam_pos_m));
+      columns["cam_ori_deg"].push_back(number(s.cam_ori_deg));
+      columns["cams_missed"].push_back(s.cams_missed);
+      columns["sub_pos_m"].push_back(number(s.sub_pos_m));
+      columns["sub_ori_deg"].push_back(number(s.sub_ori_deg));
+      columns["f1"].push_back(number(s.f1));
+    }
+    frames[m.name] = columns;
+  }
+  d["methods"] = methods;
+  d["curves"] = curves;
+  d["frames"] = frames;
+
+  Json bev = Json::object();
+  for (const int frame : drill_down_frames(result)) {
+    const auto ann = annotations.find(frame);
+    if (ann == annotations.end()) continue;
+    Json truth = Json::object(), per_method = Json::object();
+    for (const MethodOutcome& m : result.methods) {
+      const auto fr = std::find_if(m.result.frames.begin(), m.result.frames.end(),
+                                   [&](const FrameResult& f) { return f.frame == frame; });
+      if (fr == m.result.frames.end()) continue;
+      const FramePrediction* prediction = m.predicted.find_frame(frame);
+      const std::string ref = std::to_string(fr->reference_view);
+      if (!truth.contains(ref)) truth[ref] = bev_truth_json(frame_truth(ann->second, prediction));
+      per_method[m.name] = bev_prediction_json(prediction, *fr);
+    }
+    bev[std::to_string(frame)] = {{"truth", truth}, {"methods", per_method}};
+  }
+  d["bev"] = bev;
+
+  Json sheets = Json::object();
+  if (fs::exists(figures_dir))
+    for (const auto& e : fs::directory_iterator(figures_dir)) {
+      const std::string name = e.path().filename().string();
+      if (name.rfind("sheet_", 0) != 0 || e.path().extension() != ".png") continue;
+      sheets[std::to_string(std::stoi(e.path().stem().string().substr(6)))] =
+          sheet_data_uri(e.path());
+    }
+  d["sheets"] = sheets;
+  Json stages = Json::array();
+  for (const StageTiming& s : result.stages)
+    stages.push_back({{"stage", s.stage},
+                      {"seconds", std::round(s.seconds * 10) / 10},
+                      {"cached", s.cached},
+                      {"detail", s.detail}});
+  d["stages"] = stages;
+  return d;
+}
+
 void write_bench_report_html(const BenchResult& result, const Leaderboard& board,
+                             const std::map<int, FrameAnnotation>& annotations,
                              const std::string& command, const fs::path& figures_dir,
                              const fs::path& html) {
-  std::ostringstream out;
-  out << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>csrd bench "
-      << html_escape(result.dataset_id) << "</title>\n<style>\n"
-      << "body{font-family:sans-serif;margin:2em;max-width:1600px;color:#222}\n"
-      << "table{border-collapse:collapse;margin:0.5em 0 1.5em}\n"
-      << "th,td{border:1px solid #bbb;padding:3px 7px;font-size:13px}\n"
-      << "th{background:#eef}\ntd.num{text-align:right;font-variant-numeric:tabular-nums}\n"
-      << "td.src{color:#666;font-size:11px;white-space:nowrap}\n"
-      << "td.method{white-space:nowrap}\ntable.paper td{background:#fafafa}\n"
-      << "div.wide{overflow-x:auto}\n"
-      << "code{background:#f3f3f3;padding:1px 4px}\n"
-      << "figure{display:inline-block;margin:0.5em;vertical-align:top}\n"
-      << "figure img{max-width:700px;border:1px solid #ccc}\n"
-      << "figcaption{font-size:12px;color:#555}\n</style>\n</head>\n<body>\n";
-  out << "<h1>csrd bench: " << html_escape(board.title) << "</h1>\n";
-  out << "<p>Dataset <code>" << html_escape(result.dataset_id) << "</code> ("
-      << html_escape(result.dataset_dir.string()) << "), detections <code>"
-      << html_escape(result.detections.string()) << "</code>.<br>Command: <code>"
-      << html_escape(command) << "</code></p>\n";
-  if (!board.note.empty()) out << "<p>" << html_escape(board.note) << "</p>\n";
-  out << "<h2>Leaderboard</h2>\n" << leaderboard_html(board);
-
-  out << "<h2>Dataset statistics</h2>\n<p>The evaluated split's annotations beside the paper's "
-         "dataset table (<code>dataset_statistics.json</code>; <code>csrd stats</code> prints "
-         "them for any dataset).</p>\n"
-      << statistics_html(result.dataset_statistics);
-
-  out << "<h2>Stages</h2>\n<table><tr><th>stage</th><th>seconds</th><th></th><th>detail</th></"
-         "tr>\n";
-  for (const StageTiming& s : result.stages)
-    out << "<tr><td>" << html_escape(s.stage) << "</td><td class=\"num\">"
-        << format_value(s.seconds, 1) << "</td><td>" << (s.cached ? "cached" : "run") << "</td><td>"
-        << html_escape(s.detail) << "</td></tr>\n";
-  out << "</table>\n";
-
-  out << "<h2>Methods</h2>\n<table><tr><th>method</th><th>frames "
-         "predicted</th><th>metrics</th></tr>\n";
+  const Json data = report_data(result, board, annotations, command, figures_dir);
+  const std::optional<ReportScripts> scripts = read_report_scripts();
+  std::string libraries;
+  if (scripts)
+    libraries = "<script>" + scripts->vega + "\n</script>\n<script>" + scripts->vega_lite +
+                "\n</script>\n<script>" + scripts->vega_embed + "\n</script>\n";
+  std::ostringstream methods_table;
+  methods_table << "<table class=\"sortable\"><thead><tr><th>method</th><th>frames "
+                   "predicted</th><th>metrics</th></tr></thead><tbody>\n";
   for (const MethodOutcome& m : result.methods) {
     const std::string rel = fs::relative(m.metrics_file, html.parent_path()).string();
-    out << "<tr><td>" << html_escape(m.name) << (m.user ? " (submission)" : "")
-        << "</td><td class=\"num\">" << m.result.frames_predicted << " / "
-        << m.result.frames_expected << "</td><td><a href=\"" << html_escape(rel) << "\">"
-        << html_escape(rel) << "</a></td></tr>\n";
+    methods_table << "<tr><td>" << html_escape(m.name) << (m.user ? " (submission)" : "")
+                  << "</td><td class=\"num\">" << m.result.frames_predicted << " / "
+                  << m.result.frames_expected << "</td><td><a href=\"" << html_escape(rel) << "\">"
+                  << html_escape(rel) << "</a></td></tr>\n";
   }
-  out << "</table>\n";
-
-  out << "<h2>Accuracy vs threshold</h2>\n";
-  for (const MethodOutcome& m : result.methods) {
-    const fs::path dir = html.parent_path() / "methods" / m.name;
-    out << "<h3>" << html_escape(m.name) << "</h3>\n";
-    figure(out, dir / "curves_position.png", m.name + ": share within d (cameras, subjects)");
-    figure(out, dir / "curves_orientation.png", m.name + ": share within r degrees");
-  }
-
-  out << "<h2>Frames</h2>\n";
-  std::vector<fs::path> files;
-  if (fs::exists(figures_dir))
-    for (const auto& e : fs::directory_iterator(figures_dir))
-      if (e.path().extension() == ".png") files.push_back(e.path());
-  std::sort(files.begin(), files.end());
-  for (const std::string prefix : {"bev_", "sheet_"})
-    for (const fs::path& f : files)
-      if (f.filename().string().rfind(prefix, 0) == 0)
-        figure(out, f,
-               (prefix == std::string("bev_") ? "BEV (reference ego frame) " : "FPV views ") +
-                   f.stem().string());
-  out << "</body>\n</html>\n";
-  write_file_atomic(html, out.str());
+  methods_table << "</tbody></table>\n";
+  // Inside <script type="application/json">, "</" would end the element early.
+  const std::string json = replace_all(data.dump(), "</", "<\\/");
+  const std::map<std::string, std::string> values = {
+      {"TITLE", html_escape("csrd bench: " + board.title)},
+      {"DATASET", html_escape(result.dataset_id)},
+      {"DATASET_DIR", html_escape(result.dataset_dir.string())},
+      {"DETECTIONS", html_escape(result.detections.string())},
+      {"COMMAND", html_escape(command)},
+      {"NOTE", html_escape(board.note)},
+      {"LEADERBOARD", leaderboard_html(board)},
+      {"STATISTICS", statistics_html(result.dataset_statistics)},
+      {"METHODS", methods_table.str()},
+      {"LIBRARY_VERSIONS", scripts ? html_escape(scripts->versions) : "not installed"},
+      {"INSTALL_DIR", html_escape(report_scripts_dir().string())},
+      {"LIBRARIES", libraries},
+      {"DATA", json}};
+  const std::string page = substitute_keys(kReportTemplate, values);
+  write_file_atomic(html, page);
 }
 
 }  // namespace csrd

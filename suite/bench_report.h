@@ -1,10 +1,14 @@
-// report.html of a bench run: one self-contained file (figures embedded as data URIs,
-// no scripts, no server) with the leaderboard (paper rows apart from measured rows),
-// the stage timings, every method's accuracy-vs-threshold curves and the BEV/FPV
-// figures of a few frames.
+// report.html of a bench run: one self-contained file that opens offline (Vega-Lite charts
+// with the plotting libraries inlined, suite/report_scripts.h; data embedded as JSON; FPV
+// sheets as JPEG data URIs): sortable leaderboard (paper rows apart from measured rows),
+// every method's accuracy-vs-threshold curves and per-frame errors (hover for frame and
+// method, click a legend entry to show or hide a method, click a frame to open it), the
+// BEV of a frame drawn from its truth and each method's prediction, its FPV overlays, the
+// dataset statistics and the stage timings. Without the libraries the tables remain.
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <string>
 
 #include "eval/leaderboard.h"
@@ -21,7 +25,15 @@ std::string html_escape(const std::string& text);
 // The leaderboard as an HTML table (paper rows, then measured rows; NaN as "-").
 std::string leaderboard_html(const Leaderboard& board);
 
+// The report's embedded data: board, methods, curves, per-frame errors, BEVs of the
+// drill-down frames (the first 40 predicted, each method's 3 worst by camera position),
+// FPV sheets of figures_dir, stages.
+Json report_data(const BenchResult& result, const Leaderboard& board,
+                 const std::map<int, FrameAnnotation>& annotations, const std::string& command,
+                 const std::filesystem::path& figures_dir);
+
 void write_bench_report_html(const BenchResult& result, const Leaderboard& board,
+                             const std::map<int, FrameAnnotation>& annotations,
                              const std::string& command, const std::filesystem::path& figures_dir,
                              const std::filesystem::path& html);
 

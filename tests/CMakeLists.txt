@@ -29,13 +29,25 @@ endif()
 
 # The bad-input corpus (tests/bad_inputs/<kind>/, expectations in expected.json) runs
 # through the library parsers and, for a few cases, through the csrd binary.
-if(TARGET csrd_eval AND TARGET csrd_pipeline)
+if(TARGET csrd_suite)
   csrd_add_test_binary(bad_inputs_tests SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs/bad_inputs_test.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs/output_paths_cli_test.cpp
-    LIBS csrd_generator csrd_eval csrd_pipeline)
+    LIBS csrd_generator csrd_eval csrd_pipeline csrd_suite)
   target_compile_definitions(bad_inputs_tests PRIVATE
     CSRD_BAD_INPUTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs" CSRD_BINARY="$<TARGET_FILE:csrd>")
   add_dependencies(bad_inputs_tests csrd)
+endif()
+
+# report.html in a real browser (headless Chromium; scripts/test.sh installs it): registered
+# when Chromium is found, since nothing else here can run the page's script.
+find_program(CSRD_CHROMIUM NAMES chromium chromium-browser google-chrome)
+if(CSRD_CHROMIUM AND TARGET csrd)
+  add_test(NAME ReportInBrowser.ChartsDrawAndTheFallbackKeepsTables
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/suite/report_in_browser.sh $<TARGET_FILE:csrd>
+            ${CSRD_CHROMIUM} ${CMAKE_CURRENT_BINARY_DIR}/report_in_browser)
+  set_tests_properties(ReportInBrowser.ChartsDrawAndTheFallbackKeepsTables PROPERTIES TIMEOUT 600)
+else()
+  message(STATUS "Chromium not found: the report's browser test is not registered (scripts/test.sh installs it)")
 endif()
 
 # The generator tests also run the csrd binary (a real kill -9 during generation).

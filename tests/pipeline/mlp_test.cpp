@@ -215,8 +215,8 @@ TEST(LocoNet, WeightFileRoundTrip) {
 }
 
 TEST(Mlp, ParamCountMatchesTheListedParameters) {
-  for (const MlpConfig c : {MlpConfig{51, 8, 4, 1, 0.2}, MlpConfig{7, 3, 2, 0, 0.0},
-                            MlpConfig{51, 16, 4, 3, 0.1}})
+  for (const MlpConfig c :
+       {MlpConfig{51, 8, 4, 1, 0.2}, MlpConfig{7, 3, 2, 0, 0.0}, MlpConfig{51, 16, 4, 3, 0.1}})
     for (const bool stats : {false, true}) {
       ResidualMlp net(c, 1);
       size_t n = 0;
@@ -254,16 +254,15 @@ TEST(LocoNet, WeightFileHeaderIsCheckedBeforeAllocating) {
             std::string::npos);
   EXPECT_NE(message(with("\"hidden\":8", "\"hidden\":4096")).find("bytes of tensors"),
             std::string::npos);
-  EXPECT_NE(message(with("\"stages\":1", "\"stages\":-3")).find("out of range"),
-            std::string::npos);
-  EXPECT_NE(message(with("\"dropout\":0.2", "\"dropout\":1.5")).find("[0, 1)"),
-            std::string::npos);
+  EXPECT_NE(message(with("\"stages\":1", "\"stages\":-3")).find("out of range"), std::string::npos);
+  EXPECT_NE(message(with("\"dropout\":0.2", "\"dropout\":1.5")).find("[0, 1)"), std::string::npos);
   EXPECT_NE(message(bytes + "x").find("bytes of tensors"), std::string::npos);
   // The input block's tensors: weight, bias, bn weight, bn bias, running mean, running
   // variance. Make the first running variance negative.
   const size_t header_end = bytes.find('\n', bytes.find('\n') + 1) + 1;
   std::string negative = bytes;
-  const size_t first_var = header_end + 4 * (static_cast<size_t>(c.hidden) * kLocoNetInputs + 4 * c.hidden);
+  const size_t first_var =
+      header_end + 4 * (static_cast<size_t>(c.hidden) * kLocoNetInputs + 4 * c.hidden);
   const float minus_one = -1.0f;
   std::memcpy(&negative[first_var], &minus_one, 4);
   EXPECT_NE(message(negative).find("negative running variance"), std::string::npos);

@@ -7,8 +7,11 @@
 
 #include <filesystem>
 
+#include "core/annotation.h"
+#include "core/dataset_manifest.h"
 #include "core/error.h"
 #include "core/json_io.h"
+#include "eval/ego_truth.h"
 #include "suite/bench.h"
 #include "suite/bench_report.h"
 #include "suite_scratch.h"
@@ -67,15 +70,51 @@ TEST(Bench, WritesTheWholeReport) {
   const std::string html = read_file_bytes(r.report_html);
   EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
   EXPECT_NE(html.find("</html>"), std::string::npos);
-  EXPECT_NE(html.find("<table class=\"board paper\">"), std::string::npos);
-  EXPECT_NE(html.find("<table class=\"board measured\">"), std::string::npos);
-  // Curves of both methods and the BEV + FPV figures of one frame, embedded.
-  size_t images = 0;
-  for (size_t p = html.find("data:image/png;base64,"); p != std::string::npos;
-       p = html.find("data:image/png;base64,", p + 1))
-    ++images;
-  EXPECT_EQ(images, 2u * 2u + 2u);
+  EXPECT_NE(html.find("<table class=\"board sortable paper\">"), std::string::npos);
+  EXPECT_NE(html.find("<table class=\"board sortable measured\">"), std::string::npos);
   EXPECT_EQ(html.find("src=\"/"), std::string::npos);  // nothing outside the file
+  EXPECT_EQ(html.find("src=\"http"), std::string::npos);
+  // Every template key was filled.
+  for (const char* key : {"@DATA@", "@LIBRARIES@", "@TITLE@", "@LEADERBOARD@"})
+    EXPECT_EQ(html.find(key), std::string::npos) << key;
+  // The embedded data is the evaluation's.
+  const std::string open_tag = "<script type=\"application/json\" id=\"csrd-data\">";
+  const size_t from = html.find(open_tag);
+  ASSERT_NE(from, std::string::npos);
+  const size_t to = html.find("</script>", from);
+  const Json data =
+      parse_json_text(html.substr(from + open_tag.size(), to - from - open_tag.size()), "report");
+  EXPECT_EQ(data["methods"], Json({"bevsee", "csrd-consensus"}));
+  for (const MethodOutcome& m : r.methods) {
+    const Json& frames = data["frames"][m.name];
+    ASSERT_EQ(frames["frame"].size(), m.result.frames.size()) << m.name;
+    for (size_t i = 0; i < m.result.frames.size(); ++i)
+      EXPECT_EQ(frames["frame"][i], m.result.frames[i].frame);
+  }
+  EXPECT_EQ(data["curves"].size(), 2u * 3u * 2u);  // methods x item kinds x (position, orientation)
+  EXPECT_EQ(data["sheets"].size(), 1u);            // figure_frames
+  EXPECT_EQ(data["sheets"].begin()->get<std::string>().rfind("data:image/jpeg;base64,", 0), 0u);
+  // Each BEV's truth is the annotation's, in the reference view's ego frame (to the cm).
+  ASSERT_FALSE(data["bev"].empty());
+  for (const auto& [frame, entry] : data["bev"].items()) {
+    const FrameAnnotation ann =
+        read_frame_annotation(frame_annotation_path(r.dataset_dir, std::stoi(frame)));
+    for (const auto& [ref, truth] : entry["truth"].items()) {
+      const EgoTruth t = ego_truth(ann, std::stoi(ref));
+      ASSERT_EQ(truth["cameras"].size(), t.cameras.size() + 1) << frame;
+      ASSERT_EQ(truth["subjects"].size(), t.subjects.size()) << frame;
+      for (size_t k = 0; k < t.subjects.size(); ++k) {
+        EXPECT_EQ(truth["subjects"][k][0], t.subjects[k].id);
+        EXPECT_NEAR(truth["subjects"][k][1].get<double>(), t.subjects[k].pose.position.x(), 0.006);
+        EXPECT_NEAR(truth["subjects"][k][2].get<double>(), t.subjects[k].pose.position.y(), 0.006);
+      }
+    }
+    for (const auto& [method, m] : entry["methods"].items())
+      for (const auto& match : m["matches"]) {  // [predicted index, true id, error]
+        EXPECT_LT(match[0].get<size_t>(), m["subjects"].size()) << frame << " " << method;
+        EXPECT_GT(match[1].get<int>(), 0);
+      }
+  }
 
   const Json bench = read_json_file(r.bench_json);
   EXPECT_EQ(bench["dataset_id"], r.dataset_id);
