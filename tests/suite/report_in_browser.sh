@@ -34,6 +34,12 @@ canvases=$(grep -o '<canvas' "$work/dom.html" | wc -l)
 grep -q '<img src="data:image/jpeg;base64,' "$work/dom.html" || fail "the opened frame shows no FPV sheet"
 grep -q 'id="no-scripts" class="notice" hidden' "$work/dom.html" || fail "the missing-libraries notice shows although they are inlined"
 
+# A link to a frame opens it for that method.
+frame=$(grep -o '<option value="[0-9]*">[0-9]*</option>' "$work/dom.html" | tail -1 | grep -o 'value="[0-9]*"' | grep -o '[0-9]*' || true)
+[[ -n "$frame" ]] || fail "the frame picker lists no frame"
+browse "$report#frame=$frame&method=csrd-ray" "$work/dom_link.html" "$work/report_link.png"
+grep -q "Frame $frame, csrd-ray:" "$work/dom_link.html" || fail "report.html#frame=$frame&method=csrd-ray did not open that frame"
+
 # Without the libraries: the notice, the tables, no charts, no script error.
 mkdir -p "$work/bare"
 CSRD_REPORT_JS_DIR="$work/nowhere" "$csrd" bench --preset csrd2 --set splits.train=0 --set splits.test=6 \
