@@ -1,5 +1,5 @@
 // csrd register: runs a bundled registration method over a dataset's detections and
-// writes the submission (predictions.json, metrics.md §1).
+// writes the submission (predictions.json, eval/README.md).
 #include <iostream>
 #include <memory>
 

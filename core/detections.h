@@ -1,4 +1,4 @@
-// Detections (dataset.md §4): what a person/pose detector found in each view of a frame,
+// Detections (docs/detections.md): what a person/pose detector found in each view of a frame,
 // without subject ids, plus the id sidecar (`detections_gt`) that only the metrics read.
 //
 // Files: one JSON Lines file (one frame object per line, e.g. detections.jsonl) or a

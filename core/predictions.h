@@ -1,4 +1,4 @@
-// The submission format (metrics.md §1): what any registration method writes and
+// The submission format (eval/README.md): what any registration method writes and
 // `csrd eval` scores. Everything is in the ego BEV frame of each frame's reference view
 // (x forward, y left, yaw counter-clockwise in degrees); the reference camera is at the
 // origin with yaw 0 and is not listed.

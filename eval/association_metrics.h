@@ -1,4 +1,4 @@
-// Metric III, multi-view association (metrics.md §5): over every pair of detections in
+// Metric III, multi-view association (eval/README.md): over every pair of detections in
 // different views of a frame, "predicted positive" = same predicted subject, "true" =
 // same ground-truth id. Reported as the mean over frames (the authors') and pooled.
 #pragma once

@@ -1,4 +1,4 @@
-// Metric I, camera registration (metrics.md §3): per (frame, non-reference view) the
+// Metric I, camera registration (eval/README.md): per (frame, non-reference view) the
 // position error (m) and wrapped yaw error (deg); a camera not output is a miss.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Ground truth of one frame seen from its reference view (metrics.md §2): every camera
+// Ground truth of one frame seen from its reference view (eval/README.md): every camera
 // and subject expressed in the reference camera's ego BEV frame (x forward, y left).
 #pragma once
 

@@ -1,4 +1,4 @@
-// CSRD-R geometric similarity (metrics.md §6), for data without metric ground truth:
+// CSRD-R geometric similarity (eval/README.md), for data without metric ground truth:
 // the cosine between the max-normalised pairwise-distance matrices of the predicted
 // subjects and of their ground-truth counterparts. Invariant to scale, rotation and
 // reflection of the prediction.

@@ -1,4 +1,4 @@
-// Leaderboards (metrics.md §7): rows of method results beside the paper's published
+// Leaderboards (eval/README.md): rows of method results beside the paper's published
 // numbers. Paper rows (kind "paper") come from the reference numbers and were measured
 // on the original CSRD data (Unity/PersonX); measured rows (kind "measured") were made
 // by `csrd eval` on a csrd dataset and name it and the command. The two are always

@@ -1,4 +1,4 @@
-// Metric II, subject registration (metrics.md §4), two protocols:
+// Metric II, subject registration (eval/README.md), two protocols:
 // - `id` (the authors'): a predicted subject takes the ground-truth id of its
 //   representative (first) detection through the id sidecar; pooled over all subjects.
 //   Duplicates and missed people are not penalised.

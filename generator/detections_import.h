@@ -1,6 +1,6 @@
 // `csrd detect --from FILE`: ingests a real detector's output (OpenPifPaf-style
 // predictions per image, mapped to frame/view) into the detections format of
-// dataset.md §4 and assigns the sidecar ids by Hungarian matching of boxes at
+// docs/detections.md and assigns the sidecar ids by Hungarian matching of boxes at
 // IoU >= 0.5 against the annotations' visible boxes. The file format is documented in
 // docs/detections.md:
 //

@@ -1,4 +1,4 @@
-// The simulated person/pose detector of `csrd detect` (dataset.md §4): turns the
+// The simulated person/pose detector of `csrd detect` (docs/detections.md): turns the
 // ground-truth annotations of a frame into detections like a bottom-up pose detector
 // (OpenPifPaf) would produce them — per-joint pixel noise scaled by person size,
 // dropped or low-confidence occluded joints, missed small/occluded people, boxes from

@@ -1,5 +1,5 @@
 // `csrd export --format csrd`: the layout and conventions of the BEVSee authors'
-// loaders (dataset.md §5, docs/exports.md), plus the options and helpers shared by the
+// loaders (docs/exports.md), plus the options and helpers shared by the
 // three exporters (csrd, coco, wildtrack).
 //
 //   <out>/hor<k>_video/<frame:06d>.<ext>   FPV images of view k (when the dataset has them)

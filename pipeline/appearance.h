@@ -1,4 +1,4 @@
-// Weight-free appearance features (spec/registration.md §2): HSV colour histograms over
+// Weight-free appearance features (pipeline/README.md): HSV colour histograms over
 // body parts located by the keypoints (head, torso, thighs, shins), falling back to
 // horizontal stripes of the box where joints are missing. Chromatic pixels vote in a
 // hue x saturation histogram, achromatic ones (low saturation or very dark) in a value

@@ -1,4 +1,4 @@
-// Fine-tuning LocoNet with the paper's camera loss (Eq. 4, spec/registration.md §3).
+// Fine-tuning LocoNet with the paper's camera loss (Eq. 4, pipeline/README.md).
 // A subject detected in two views of a train frame is one SAM candidate: the two
 // LocoNet outputs give δ, δθ (pose_from_pair), and the loss
 // ‖δ − δ_gt‖ + w·|wrap(δθ − δθ_gt)| (meters + radians) is back-propagated through

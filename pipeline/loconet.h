@@ -1,4 +1,4 @@
-// VTM / LocoNet (spec/registration.md §1): 17 keypoints of one detection -> the
+// VTM / LocoNet (pipeline/README.md): 17 keypoints of one detection -> the
 // subject's ground position (x, y) in the view's ego BEV frame (x forward, y left,
 // meters) and its face yaw (degrees, counter-clockwise, 0 = facing along +x).
 //

@@ -1,7 +1,7 @@
-// Registration (spec/registration.md §4-5): camera selection among the SAM candidates,
+// Registration (pipeline/README.md): camera selection among the SAM candidates,
 // subject matching (two views greedy by distance; many views union-find + the
 // hierarchical split of supplementary Algorithm 1), fusion, and csrd's own consensus
-// pose estimation (§5).
+// pose estimation.
 #pragma once
 
 #include <map>

@@ -1,5 +1,5 @@
-// SAM — relative camera pose candidates (spec/registration.md §3) and the camera
-// selection of §4: top-K most similar one-to-one pairs, one rigid BEV transform per
+// SAM — relative camera pose candidates (pipeline/README.md) and the camera
+// selection: top-K most similar one-to-one pairs, one rigid BEV transform per
 // pair, and the choice among the candidates (centroid / max / random).
 #pragma once
 

@@ -1,4 +1,4 @@
-// Self-supervised appearance metric (paper §3.5, spec/registration.md §2): after
+// Self-supervised appearance metric (paper §3.5, pipeline/README.md): after
 // registration, a spatial pseudo-similarity from the registered BEV (row-normalised
 // inverse distance and inverse angle difference, mixed alpha = 0.5) supervises per-bin
 // weights of the histogram similarity with an L2 loss. No ground truth is used: the

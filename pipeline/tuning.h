@@ -1,6 +1,6 @@
 // Choosing the registration thresholds on the train split (csrd tune): the only other
 // place besides LocoNet training where the id sidecar is read. The association F1 here
-// is the metrics.md §5 definition (mean over frames), computed from the sidecar.
+// is the eval/README.md definition (mean over frames), computed from the sidecar.
 #pragma once
 
 #include <vector>

@@ -1,4 +1,4 @@
-// Regression baselines (metrics.md §7): a committed file naming a small fixed benchmark
+// Regression baselines (eval/README.md): a committed file naming a small fixed benchmark
 // (preset, seed, overrides, detector, methods), the metrics it gave, a tolerance per
 // method and metric (from the metric's bootstrap spread, suite/tolerance_rule.h), the
 // fingerprints of the stages that made them (suite/fingerprints.h) and the history of

@@ -1,4 +1,4 @@
-// Hand-computed values for every metric (metrics.md §3-§6).
+// Hand-computed values for every metric (eval/README.md).
 #include <gtest/gtest.h>
 
 #include <algorithm>

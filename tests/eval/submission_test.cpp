@@ -1,4 +1,4 @@
-// Reading and validating submissions (metrics.md §1) and detections (dataset.md §4):
+// Reading and validating submissions (eval/README.md) and detections (docs/detections.md):
 // every malformed kind gets a clear error naming the frame and the field.
 #include <gtest/gtest.h>
 
