@@ -34,7 +34,6 @@ class DatasetProgress {
   const std::filesystem::path& root() const { return root_; }
   const DatasetManifest& header() const { return header_; }
   const ManifestFrame* done(int frame) const;  // nullptr if not done
-  int done_count() const { return static_cast<int>(done_.size()); }
   int removed_temp_files() const { return removed_temp_files_; }
 
   // Writes the frame's completion record (its files must be in place). Thread-safe.

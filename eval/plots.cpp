@@ -363,12 +363,6 @@ std::filesystem::path image_of(const std::filesystem::path& root, int view, int 
 }
 }  // namespace
 
-void plot_fpv(const FrameAnnotation& ann, const FrameDetections& dets, const FrameDetectionIds* ids,
-              const FramePrediction* pred, int view, const std::filesystem::path& image,
-              const std::filesystem::path& png) {
-  write_png(png, fpv_image(ann, dets, ids, pred, view, image));
-}
-
 std::vector<std::filesystem::path> write_frame_figures(const EvalData& data,
                                                        const EvalResult& result, int frame,
                                                        const std::filesystem::path& root,

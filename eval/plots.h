@@ -22,12 +22,6 @@ Rgb subject_colour(int predicted_index);
 void plot_bev(const FrameAnnotation& annotation, const FramePrediction* prediction,
               const FrameResult& result, const std::filesystem::path& png);
 
-// FPV overlay of one view: draws on the image file if it exists, else on a grey canvas
-// of the camera's size.
-void plot_fpv(const FrameAnnotation& annotation, const FrameDetections& detections,
-              const FrameDetectionIds* ids, const FramePrediction* prediction, int view,
-              const std::filesystem::path& image, const std::filesystem::path& png);
-
 // Every figure of one frame into `dir`: bev_<frame>.png, fpv_<frame>_view<k>.png,
 // sheet_<frame>.png (all FPV overlays side by side). `dataset_root` locates images.
 std::vector<std::filesystem::path> write_frame_figures(const EvalData& data,

@@ -331,8 +331,6 @@ FrameObservation make_observation(int frame, const std::vector<ViewFeatures>& vi
             case AppearanceMode::kLearnedMetric:
               if (fa) s(i, j) = tuned.reid_metric.similarity(embedded[a][i], embedded[b][j]);
               break;
-            case AppearanceMode::kNone:
-              break;
           }
         }
       obs.similarity[{static_cast<int>(a), static_cast<int>(b)}] = std::move(s);

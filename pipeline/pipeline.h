@@ -20,7 +20,7 @@
 namespace csrd {
 
 // kLearnedMetric: the re-id metric fitted on the train split (appearance_metric.h).
-enum class AppearanceMode { kHistogram, kSelfSupervised, kLearnedMetric, kNone, kOracleIds };
+enum class AppearanceMode { kHistogram, kSelfSupervised, kLearnedMetric, kOracleIds };
 
 struct MethodSpec {
   std::string name;

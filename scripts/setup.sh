@@ -10,7 +10,7 @@ packages=(
   cmake g++ ninja-build pkg-config
   libembree-dev libtinygltf-dev
   libopenimageio-dev openimageio-tools libopencv-dev
-  libeigen3-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
+  libeigen3-dev nlohmann-json3-dev libcli11-dev
   libtbb-dev libssl-dev libsleef-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )

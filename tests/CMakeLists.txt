@@ -10,7 +10,7 @@ endfunction()
 file(GLOB core_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp)
 csrd_add_test_binary(core_tests SOURCES ${core_test_sources} LIBS csrd_core)
 
-foreach(module assets generator detectors eval cli pipeline suite)
+foreach(module assets generator detectors eval pipeline suite)
   file(GLOB module_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
   if(module_sources AND TARGET csrd_${module})
     csrd_add_test_binary(${module}_tests SOURCES ${module_sources} LIBS csrd_${module})

@@ -17,10 +17,6 @@ namespace {
 namespace fs = std::filesystem;
 
 using csrd::testing::small_dataset;
-fs::path fresh_dir(const std::string& name) {
-  return csrd::testing::fresh_dir("detect_model", name);
-}
-
 std::vector<FrameAnnotation> frames() {
   const DatasetManifest m = read_dataset_manifest(small_dataset());
   return read_dataset_frames(small_dataset(), m, std::nullopt);
@@ -164,8 +160,9 @@ TEST(DetectModel, SidecarIdsNameAnnotatedSubjects) {
       ASSERT_EQ(ids.size(), vd.detections.size());
       std::set<int> seen;
       for (size_t i = 0; i < ids.size(); ++i) {
-        if (i > 0)
+        if (i > 0) {
           EXPECT_GE(vd.detections[i - 1].bbox[4], vd.detections[i].bbox[4]);  // sorted by score
+        }
         if (ids[i] == 0) {
           ++nulls;
           continue;

@@ -135,7 +135,9 @@ std::vector<uint8_t> decode_coco_rle(const std::string& s, int h, int w) {
       x |= (c & 0x1f) << 5 * k;
       more = c & 0x20;
       p++, k++;
-      if (!more && (c & 0x10)) x |= -1L << 5 * k;
+      // Sign-extend the 5k-bit value (COCO's `x |= -1 << 5 * k`, without shifting a
+      // negative number).
+      if (!more && (c & 0x10)) x -= 1L << 5 * k;
     }
     if (counts.size() > 2) x += counts[counts.size() - 2];
     counts.push_back(x);

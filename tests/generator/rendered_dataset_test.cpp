@@ -107,7 +107,9 @@ TEST(RenderedDataset, AnnotationsIdBuffersAndDepthAgree) {
       }
       // Sky is +inf depth and id 0.
       for (size_t i = 0; i < depth.size(); ++i)
-        if (std::isinf(depth[i])) EXPECT_EQ(ids[i], 0);
+        if (std::isinf(depth[i])) {
+          EXPECT_EQ(ids[i], 0);
+        }
     }
   }
   ASSERT_GT(visible_keypoints, 100);
