@@ -456,7 +456,7 @@ BenchResult run_bench(const BenchRequest& req) {
                        {"metrics", fs::relative(m.metrics_file, req.out).string()}});
   bj["methods"] = methods;
   write_json_atomic(result.bench_json, bj);
-  write_bench_report_html(result, board, data.annotations, command, figures, result.report_html);
+  write_bench_report_html(result, board, data, command, figures, result.report_html);
   return result;
 }
 

@@ -10,9 +10,11 @@
 #include <set>
 #include <sstream>
 
+#include "core/coco.h"
 #include "core/error.h"
 #include "eval/accuracy_curves.h"
 #include "eval/metrics_report.h"
+#include "generator/export_csrd.h"
 #include "suite/report_scripts.h"
 #include "suite/report_template.h"
 
@@ -107,6 +109,9 @@ std::string leaderboard_html(const Leaderboard& b) {
 
 namespace {
 
+// First-person images embedded for the drill-down (about 30 kB each).
+constexpr int kMaxReportViewImages = 60;
+
 // Rounded for the report (2 decimals: cm, hundredths of a degree or percentage point);
 // NaN and infinities become null.
 Json number(double v) { return std::isfinite(v) ? Json(std::round(v * 100) / 100) : Json(); }
@@ -191,19 +196,23 @@ Json bev_truth_json(const EgoTruth& truth) {
 
 // A method's prediction of a frame in its reference view's ego frame: cameras
 // [view, x, y, yaw_deg], camera errors [view, pos_m, ori_deg], subjects [x, y, yaw_deg,
-// detections], matches [predicted subject index, true subject id, pos_m].
+// detections], matches [predicted subject index, true subject id, pos_m], detections
+// [view, detection index, predicted subject index].
 Json bev_prediction_json(const FramePrediction* prediction, const FrameResult& result) {
   Json cameras = Json::array(), errors = Json::array(), subjects = Json::array(),
-       matches = Json::array();
+       matches = Json::array(), assignment = Json::array();
   if (prediction) {
     cameras.push_back(pose_row({prediction->reference_view}, Vec2::Zero(), 0.0));
     for (const PredictedCamera& c : prediction->cameras)
       if (c.view != prediction->reference_view)
         cameras.push_back(pose_row({c.view}, Vec2(c.x, c.y), c.yaw_deg));
-    for (const PredictedSubject& s : prediction->subjects) {
+    for (size_t k = 0; k < prediction->subjects.size(); ++k) {
+      const PredictedSubject& s = prediction->subjects[k];
       Json row = pose_row(Json::array(), Vec2(s.x, s.y), s.yaw_deg);
       row.push_back(static_cast<int>(s.detections.size()));
       subjects.push_back(row);
+      for (const DetectionRef& r : s.detections)
+        assignment.push_back({r.view, r.index, static_cast<int>(k)});
     }
   }
   for (const CameraError& e : result.cameras)
@@ -214,7 +223,8 @@ Json bev_prediction_json(const FramePrediction* prediction, const FrameResult& r
           {"cameras", cameras},
           {"camera_errors", errors},
           {"subjects", subjects},
-          {"matches", matches}};
+          {"matches", matches},
+          {"detections", assignment}};
 }
 
 // The contact sheet of a frame's FPV overlays as a JPEG data URI, at most 1600 px wide.
@@ -225,6 +235,17 @@ std::string sheet_data_uri(const fs::path& png) {
     cv::resize(image, image, cv::Size(1600, image.rows * 1600 / image.cols), 0, 0, cv::INTER_AREA);
   std::vector<uchar> jpeg;
   cv::imencode(".jpg", image, jpeg, {cv::IMWRITE_JPEG_QUALITY, 85});
+  return data_uri(std::string(jpeg.begin(), jpeg.end()), "image/jpeg");
+}
+
+// A first-person image for the drill-down: 480 px wide, JPEG.
+std::string view_data_uri(const fs::path& image_file) {
+  cv::Mat image = cv::imread(image_file.string(), cv::IMREAD_COLOR);
+  if (image.empty()) throw InputError(image_file.string(), "", "cannot read the image");
+  cv::resize(image, image, cv::Size(480, std::max(1, image.rows * 480 / image.cols)), 0, 0,
+             cv::INTER_AREA);
+  std::vector<uchar> jpeg;
+  cv::imencode(".jpg", image, jpeg, {cv::IMWRITE_JPEG_QUALITY, 75});
   return data_uri(std::string(jpeg.begin(), jpeg.end()), "image/jpeg");
 }
 
@@ -263,9 +284,9 @@ std::string substitute_keys(const std::string& page,
 
 }  // namespace
 
-Json report_data(const BenchResult& result, const Leaderboard& board,
-                 const std::map<int, FrameAnnotation>& annotations, const std::string& command,
-                 const fs::path& figures_dir) {
+Json report_data(const BenchResult& result, const Leaderboard& board, const EvalData& data,
+                 const std::string& command, const fs::path& figures_dir) {
+  const std::map<int, FrameAnnotation>& annotations = data.annotations;
   Json d;
   d["title"] = board.title;
   d["dataset_id"] = result.dataset_id;
@@ -348,6 +369,49 @@ Json report_data(const BenchResult& result, const Leaderboard& board,
   }
   d["bev"] = bev;
 
+  // The first-person views of the drill-down frames, within an image budget: each image at
+  // 480 px wide, its detections in full-size pixels ([x1, y1, x2, y2, score, true id,
+  // [[u, v] or null per joint]]).
+  Json views = Json::object();
+  int images = 0;
+  for (const auto& [frame_key, entry] : bev.items()) {
+    const int frame = std::stoi(frame_key);
+    const FrameDetections* detections = data.detections.find_frame(frame);
+    const FrameDetectionIds* ids = data.ids.find_frame(frame);
+    const auto ann = annotations.find(frame);
+    if (!detections || ann == annotations.end()) continue;
+    Json frame_views = Json::array();
+    for (const CameraAnnotation& camera : ann->second.cameras) {
+      if (images >= kMaxReportViewImages) break;
+      const auto image = dataset_image_path(result.dataset_dir, data.manifest, frame,
+                                            "view" + std::to_string(camera.view));
+      if (!image || !fs::exists(*image)) continue;
+      Json v = {{"view", camera.view},
+                {"width", camera.camera.width},
+                {"height", camera.camera.height},
+                {"url", view_data_uri(*image)}};
+      Json rows = Json::array();
+      if (const ViewDetections* vd = detections->find_view(camera.view))
+        for (size_t i = 0; i < vd->detections.size(); ++i) {
+          const Detection& det = vd->detections[i];
+          Json joints = Json::array();
+          for (const DetectedKeypoint& k : det.keypoints)
+            joints.push_back(k.conf > 0 ? Json({number(k.u), number(k.v)}) : Json());
+          rows.push_back({number(det.bbox[0]), number(det.bbox[1]), number(det.bbox[2]),
+                          number(det.bbox[3]), number(det.bbox[4]),
+                          ids ? ids->id_of(camera.view, static_cast<int>(i)) : 0, joints});
+        }
+      v["detections"] = rows;
+      frame_views.push_back(v);
+      ++images;
+    }
+    if (!frame_views.empty()) views[frame_key] = frame_views;
+  }
+  d["views"] = views;
+  Json skeleton = Json::array();
+  for (const auto& [a, b] : coco_skeleton_1based()) skeleton.push_back({a - 1, b - 1});
+  d["skeleton"] = skeleton;
+
   Json sheets = Json::object();
   if (fs::exists(figures_dir))
     for (const auto& e : fs::directory_iterator(figures_dir)) {
@@ -368,10 +432,9 @@ Json report_data(const BenchResult& result, const Leaderboard& board,
 }
 
 void write_bench_report_html(const BenchResult& result, const Leaderboard& board,
-                             const std::map<int, FrameAnnotation>& annotations,
-                             const std::string& command, const fs::path& figures_dir,
-                             const fs::path& html) {
-  const Json data = report_data(result, board, annotations, command, figures_dir);
+                             const EvalData& eval_data, const std::string& command,
+                             const fs::path& figures_dir, const fs::path& html) {
+  const Json data = report_data(result, board, eval_data, command, figures_dir);
   const std::optional<ReportScripts> scripts = read_report_scripts();
   std::string libraries;
   if (scripts)

@@ -9,6 +9,7 @@
 
 #include "core/annotation.h"
 #include "core/dataset_manifest.h"
+#include "core/detections.h"
 #include "core/error.h"
 #include "core/json_io.h"
 #include "eval/ego_truth.h"
@@ -109,11 +110,33 @@ TEST(Bench, WritesTheWholeReport) {
         EXPECT_NEAR(truth["subjects"][k][2].get<double>(), t.subjects[k].pose.position.y(), 0.006);
       }
     }
-    for (const auto& [method, m] : entry["methods"].items())
+    for (const auto& [method, m] : entry["methods"].items()) {
       for (const auto& match : m["matches"]) {  // [predicted index, true id, error]
         EXPECT_LT(match[0].get<size_t>(), m["subjects"].size()) << frame << " " << method;
         EXPECT_GT(match[1].get<int>(), 0);
       }
+      for (const auto& a : m["detections"])  // [view, detection index, predicted subject]
+        EXPECT_LT(a[2].get<size_t>(), m["subjects"].size()) << frame << " " << method;
+    }
+  }
+  // The drill-down frames' first-person views carry the evaluated detections and their ids.
+  const DetectionSet detections = read_detections(r.detections);
+  const DetectionIdSet ids = read_detection_ids(r.detection_ids);
+  ASSERT_FALSE(data["views"].empty());
+  for (const auto& [frame, list] : data["views"].items()) {
+    EXPECT_TRUE(data["bev"].contains(frame));
+    for (const auto& v : list) {
+      const int view = v["view"].get<int>();
+      const ViewDetections* vd = detections.find_frame(std::stoi(frame))->find_view(view);
+      ASSERT_NE(vd, nullptr);
+      ASSERT_EQ(v["detections"].size(), vd->detections.size());
+      for (size_t i = 0; i < vd->detections.size(); ++i) {
+        EXPECT_NEAR(v["detections"][i][0].get<double>(), vd->detections[i].bbox[0], 0.006);
+        EXPECT_EQ(v["detections"][i][5].get<int>(),
+                  ids.find_frame(std::stoi(frame))->id_of(view, static_cast<int>(i)));
+      }
+      EXPECT_EQ(v["url"].get<std::string>().rfind("data:image/jpeg;base64,", 0), 0u);
+    }
   }
 
   const Json bench = read_json_file(r.bench_json);

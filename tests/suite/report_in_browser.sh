@@ -2,8 +2,8 @@
 # report.html in a real browser: a small bench run, then headless Chromium loads the report
 # (scripts inlined, no network) and the test reads back its DOM. Passes when the page's
 # script finished without error (body data-ready="1") and drew every chart (a canvas each:
-# leaderboard, two accuracy curves, per-frame errors, the opened frame's BEV) and the FPV
-# sheet; and when a report written without the plotting libraries shows its notice and
+# leaderboard, two accuracy curves, per-frame errors, the opened frame's BEV and its two
+# first-person views with the detections) and the FPV sheet; and when a report written without the plotting libraries shows its notice and
 # keeps its tables. Leaves screenshots beside the reports for a look.
 #   report_in_browser.sh CSRD_BINARY CHROMIUM WORK_DIR
 set -euo pipefail
@@ -30,7 +30,7 @@ if grep -qE '(src|href)="(https?:)?//' "$report"; then fail "$report loads somet
 browse "$report" "$work/dom.html" "$work/report.png"
 grep -q 'data-ready="1"' "$work/dom.html" || fail "the page's script did not finish: $(grep -o 'data-error="[^"]*"' "$work/dom.html" || echo 'no error recorded')"
 canvases=$(grep -o '<canvas' "$work/dom.html" | wc -l)
-((canvases >= 5)) || fail "expected >= 5 charts (board, 2 curves, per frame, BEV), the page drew $canvases"
+((canvases >= 7)) || fail "expected >= 7 charts (board, 2 curves, per frame, BEV, 2 first-person views), the page drew $canvases"
 grep -q '<img src="data:image/jpeg;base64,' "$work/dom.html" || fail "the opened frame shows no FPV sheet"
 grep -q 'id="no-scripts" class="notice" hidden' "$work/dom.html" || fail "the missing-libraries notice shows although they are inlined"
 
