@@ -30,10 +30,6 @@ std::string data_uri(const std::string& bytes, const std::string& mime) {
   return "data:" + mime + ";base64," + b64;
 }
 
-std::string png_data_uri(const fs::path& png) {
-  return data_uri(read_file_bytes(png), "image/png");
-}
-
 std::string html_escape(const std::string& text) {
   std::string out;
   out.reserve(text.size());
@@ -124,38 +120,21 @@ Json pose_row(Json row, const Vec2& p, double yaw_deg) {
   return row;
 }
 
-double mean(const std::vector<double>& v) {
-  if (v.empty()) return std::nan("");
-  double s = 0;
-  for (double x : v) s += x;
-  return s / static_cast<double>(v.size());
-}
-
 struct FrameSummary {
   double cam_pos_m, cam_ori_deg, sub_pos_m, sub_ori_deg, f1;
   int cams_missed;
 };
 
+// One frame's numbers, as the metrics compute them for a one-frame subset.
 FrameSummary summarize(const FrameResult& f) {
-  std::vector<double> cp, co, sp, so;
-  int missed = 0;
-  for (const CameraError& c : f.cameras)
-    if (c.error.scored) {
-      cp.push_back(c.error.pos);
-      co.push_back(c.error.ori_deg);
-    } else {
-      ++missed;
-    }
-  for (const SubjectError& e : f.id.errors)
-    if (e.error.scored) {
-      sp.push_back(e.error.pos);
-      so.push_back(e.error.ori_deg);
-    }
-  const PairCounts& n = f.association.counts;
-  const double denominator = static_cast<double>(n.tp) + 0.5 * static_cast<double>(n.fp + n.fn);
-  const double f1 =
-      denominator > 0 ? 100.0 * static_cast<double>(n.tp) / denominator : std::nan("");
-  return {mean(cp), mean(co), mean(sp), mean(so), f1, missed};
+  EvalResult one;
+  summarize_frames({f}, one);
+  return {one.cameras.pos_avg,
+          one.cameras.ori_avg_deg,
+          one.subjects_id.errors.pos_avg,
+          one.subjects_id.errors.ori_avg_deg,
+          one.association.frame_mean.f1,
+          one.cameras.expected - one.cameras.scored};
 }
 
 // The frames whose BEV the report can draw: the first predicted ones, and each method's
@@ -227,25 +206,16 @@ Json bev_prediction_json(const FramePrediction* prediction, const FrameResult& r
           {"detections", assignment}};
 }
 
-// The contact sheet of a frame's FPV overlays as a JPEG data URI, at most 1600 px wide.
-std::string sheet_data_uri(const fs::path& png) {
-  cv::Mat image = cv::imread(png.string(), cv::IMREAD_COLOR);
-  if (image.empty()) throw InputError(png.string(), "", "cannot read the figure");
-  if (image.cols > 1600)
-    cv::resize(image, image, cv::Size(1600, image.rows * 1600 / image.cols), 0, 0, cv::INTER_AREA);
+// An image file as a JPEG data URI, scaled down to `max_width` px (the FPV sheets at 1600,
+// the drill-down's first-person views at 480).
+std::string jpeg_data_uri(const fs::path& file, int max_width, int quality) {
+  cv::Mat image = cv::imread(file.string(), cv::IMREAD_COLOR);
+  if (image.empty()) throw InputError(file.string(), "", "cannot read the image");
+  if (image.cols > max_width)
+    cv::resize(image, image, cv::Size(max_width, std::max(1, image.rows * max_width / image.cols)),
+               0, 0, cv::INTER_AREA);
   std::vector<uchar> jpeg;
-  cv::imencode(".jpg", image, jpeg, {cv::IMWRITE_JPEG_QUALITY, 85});
-  return data_uri(std::string(jpeg.begin(), jpeg.end()), "image/jpeg");
-}
-
-// A first-person image for the drill-down: 480 px wide, JPEG.
-std::string view_data_uri(const fs::path& image_file) {
-  cv::Mat image = cv::imread(image_file.string(), cv::IMREAD_COLOR);
-  if (image.empty()) throw InputError(image_file.string(), "", "cannot read the image");
-  cv::resize(image, image, cv::Size(480, std::max(1, image.rows * 480 / image.cols)), 0, 0,
-             cv::INTER_AREA);
-  std::vector<uchar> jpeg;
-  cv::imencode(".jpg", image, jpeg, {cv::IMWRITE_JPEG_QUALITY, 75});
+  cv::imencode(".jpg", image, jpeg, {cv::IMWRITE_JPEG_QUALITY, quality});
   return data_uri(std::string(jpeg.begin(), jpeg.end()), "image/jpeg");
 }
 
@@ -389,7 +359,7 @@ Json report_data(const BenchResult& result, const Leaderboard& board, const Eval
       Json v = {{"view", camera.view},
                 {"width", camera.camera.width},
                 {"height", camera.camera.height},
-                {"url", view_data_uri(*image)}};
+                {"url", jpeg_data_uri(*image, 480, 75)}};
       Json rows = Json::array();
       if (const ViewDetections* vd = detections->find_view(camera.view))
         for (size_t i = 0; i < vd->detections.size(); ++i) {
@@ -418,7 +388,7 @@ Json report_data(const BenchResult& result, const Leaderboard& board, const Eval
       const std::string name = e.path().filename().string();
       if (name.rfind("sheet_", 0) != 0 || e.path().extension() != ".png") continue;
       sheets[std::to_string(std::stoi(e.path().stem().string().substr(6)))] =
-          sheet_data_uri(e.path());
+          jpeg_data_uri(e.path(), 1600, 85);
     }
   d["sheets"] = sheets;
   Json stages = Json::array();

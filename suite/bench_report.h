@@ -17,8 +17,8 @@
 
 namespace csrd {
 
-// "data:image/png;base64,..." of a file's bytes.
-std::string png_data_uri(const std::filesystem::path& png);
+// "data:<mime>;base64,..." of some bytes.
+std::string data_uri(const std::string& bytes, const std::string& mime);
 
 // Escapes &, <, >, " for HTML text and attributes.
 std::string html_escape(const std::string& text);

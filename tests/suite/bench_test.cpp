@@ -204,9 +204,9 @@ TEST(Bench, BadRequestsFailBeforeAnyStage) {
 
 TEST(BenchReport, HtmlEscapesAndEncodes) {
   EXPECT_EQ(html_escape("a<b & \"c\">"), "a&lt;b &amp; &quot;c&quot;&gt;");
-  const fs::path f = scratch() / "three.png";
-  write_file_atomic(f, "abc");
-  EXPECT_EQ(png_data_uri(f), "data:image/png;base64,YWJj");
+  EXPECT_EQ(data_uri("abc", "image/png"), "data:image/png;base64,YWJj");
+  EXPECT_EQ(data_uri("ab", "image/jpeg"), "data:image/jpeg;base64,YWI=");
+  EXPECT_EQ(data_uri("", "image/png"), "data:image/png;base64,");
 }
 
 TEST(Bench, NamedFileParsing) {
