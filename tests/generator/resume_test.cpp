@@ -231,8 +231,21 @@ TEST(Resume, RealKillNineThenResume) {
     std::mt19937 rng(seed);
     const fs::path dir = fresh_dir("resume", "kill");
     const pid_t pid = spawn(dir, false);
-    std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(
-        std::uniform_real_distribution<double>(0.4 * run_ms, 0.95 * run_ms)(rng)));
+    // A random point of the run, but no later than its first frame record: on a loaded
+    // machine one run can take much less than the reference did, and must still be killed
+    // before it finishes.
+    const auto kill_at =
+        std::chrono::steady_clock::now() +
+        std::chrono::duration<double, std::milli>(
+            std::uniform_real_distribution<double>(0.4 * run_ms, 0.95 * run_ms)(rng));
+    auto has_record = [&] {
+      std::error_code ec;
+      for (const auto& e : fs::directory_iterator(dir / ".csrd_progress", ec))
+        if (e.path().filename().string().rfind("0", 0) == 0) return true;
+      return false;
+    };
+    while (std::chrono::steady_clock::now() < kill_at && !has_record())
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
     ::kill(pid, SIGKILL);
     const int status = wait_for(pid);
     if (WIFSIGNALED(status)) ++killed;
