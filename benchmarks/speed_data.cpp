@@ -65,7 +65,7 @@ SpeedData make_speed_data(const SpeedOptions& options) {
     throw InputError((d.root / "dataset.json").string(), "has_images",
                      "the speed benchmarks need a dataset with images");
   d.config = config_from_json(d.manifest.config, (d.root / "dataset.json").string());
-  d.annotations = read_dataset_frames(d.root, d.manifest, std::nullopt);
+  d.annotations = read_dataset_frames(d.root, d.manifest, Split::all());
   if (d.annotations.empty())
     throw InputError((d.root / "dataset.json").string(), "frames", "at least one frame");
 
@@ -82,7 +82,7 @@ SpeedData make_speed_data(const SpeedOptions& options) {
   d.loconet = LocoNet::load(default_loconet_path(d.model_preset));
   d.tuned = read_tuned_params(default_tuned_params_path(d.model_preset));
   d.bevsee = method_spec("bevsee", d.tuned);
-  d.inputs = frame_inputs(d.root, d.manifest, d.detections, "", true);
+  d.inputs = frame_inputs(d.root, d.manifest, d.detections, Split::all(), true);
   for (const FrameInputs& in : d.inputs) {
     std::vector<BgrImage> images;
     for (const fs::path& p : in.images) images.push_back(read_bgr_image(p));

@@ -25,7 +25,7 @@ struct BenchArgs {
   BenchRequest request;
   int frames = 0;
   uint64_t seed = 0;
-  std::string methods, out = "out/bench", cache, dataset;
+  std::string methods, out = "out/bench", cache, dataset, split = "test";
   std::vector<std::string> preds;
   int threads = 0;
 };
@@ -40,7 +40,8 @@ void add_bench(CLI::App& app) {
       "them and prints the same numbers. The report folder holds leaderboard.md/.csv/.json\n"
       "(paper rows beside the measured rows), methods/<name>/metrics.json + curves, figures/\n"
       "(BEV and FPV of a few frames), bench.json (stages, timings) and report.html (one file,\n"
-      "interactive charts with their plotting libraries inlined, opens offline in a browser).\n\nExamples:\n"
+      "interactive charts with their plotting libraries inlined, opens offline in a "
+      "browser).\n\nExamples:\n"
       "  csrd bench --preset csrd2 --set splits.train=0 --set splits.test=30 --out out/bench\n"
       "  csrd bench --preset csrd5 --methods bevsee,csrd-consensus --pred mine=my_pred.json\n");
   c->add_option("--preset", a->request.preset, "Scene preset (csrd2, csrd5, ...) or JSON file")
@@ -62,7 +63,7 @@ void add_bench(CLI::App& app) {
   c->add_option("--pred", a->preds,
                 "A submission to score beside the methods: NAME=FILE (repeatable). It must "
                 "use the bench's detections (path printed in bench.json)");
-  c->add_option("--split", a->request.split, "Split to score")->capture_default_str();
+  c->add_option("--split", a->split, "Split to score (train, test, all)")->capture_default_str();
   c->add_option("--out", a->out, "Report folder")->capture_default_str();
   c->add_option("--cache", a->cache, "Stage cache (default $CSRD_CACHE_DIR or ~/.cache/csrd)");
   c->add_option("--figures", a->request.figure_frames, "Frames drawn as BEV/FPV figures")
@@ -72,6 +73,7 @@ void add_bench(CLI::App& app) {
     BenchRequest r = a->request;
     if (c->count("--frames")) r.frames = a->frames;
     if (c->count("--seed")) r.seed = a->seed;
+    r.split = a->split;
     r.methods = split_comma_list(a->methods);
     for (const auto& p : a->preds) r.user_predictions.insert(parse_named_file(p, "--pred"));
     r.out = a->out;

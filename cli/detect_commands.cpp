@@ -22,7 +22,7 @@ struct DetectArgs {
   std::string model = "pifpaf";
   std::string out;
   std::string from;
-  std::string split;
+  std::string split = "all";
   std::vector<std::string> set;
   uint64_t seed = 0;
   double min_iou = 0.5;
@@ -59,7 +59,8 @@ void add_detect(CLI::App& app) {
   cmd->add_option("--seed", args->seed, "Detector seed (default: the dataset's seed)");
   cmd->add_option("--set", args->set,
                   "Override a model parameter, e.g. --set sigma_height_frac=0.02 (repeatable)");
-  cmd->add_option("--split", args->split, "Only frames of this split (train or test)");
+  cmd->add_option("--split", args->split, "Frames of this split (all, train, test)")
+      ->capture_default_str();
   cmd->add_option("--min-iou", args->min_iou,
                   "--from: least box IoU of a detection matched to a subject")
       ->capture_default_str();
@@ -73,8 +74,7 @@ void add_detect(CLI::App& app) {
     if (args->dataset.empty()) throw InputError("command line", "--dataset", "required");
     const std::filesystem::path root = args->dataset;
     const DatasetManifest manifest = read_dataset_manifest(root);
-    std::optional<std::string> split;
-    if (!args->split.empty()) split = args->split;
+    const Split split = args->split;
     const std::filesystem::path out =
         args->out.empty()
             ? root / ("detections_" + (args->from.empty() ? args->model : std::string("from")) +

@@ -99,8 +99,7 @@ void add_eval(CLI::App& app) {
       "code 2 and writes nothing.\n\nWrites <out>/metrics.json, metrics.csv (and "
       "per_frame.csv, per_pair.csv, curves_*.png on request).");
   add_input_options(c, *a);
-  c->add_option("--split", a->split, "Split to score: train, val, test or all")
-      ->capture_default_str();
+  c->add_option("--split", a->split, "Split to score: train, test or all")->capture_default_str();
   c->add_option("--protocol", a->protocol, "Subject protocol(s) to report: id, match or all")
       ->check(CLI::IsMember({"id", "match", "all"}))
       ->capture_default_str();

@@ -17,7 +17,7 @@ struct ExportArgs {
   std::string format;
   std::string out;
   std::string detections;
-  std::string split;
+  std::string split = "all";
   bool overwrite = false;
   bool copy_images = false;
 };
@@ -36,7 +36,8 @@ void add_export(CLI::App& app) {
   cmd->add_option(
       "--detections", args->detections,
       "csrd: detections file for fv_sk_box (default: the pifpaf model with the dataset seed)");
-  cmd->add_option("--split", args->split, "Only frames of this split (train or test)");
+  cmd->add_option("--split", args->split, "Frames of this split (all, train, test)")
+      ->capture_default_str();
   cmd->add_flag("--overwrite", args->overwrite, "Write into a non-empty --out, replacing files");
   cmd->add_flag("--copy-images", args->copy_images, "Copy images instead of hard-linking them");
   cmd->callback([args] {
@@ -44,7 +45,7 @@ void add_export(CLI::App& app) {
     options.out = args->out;
     options.overwrite = args->overwrite;
     options.link_images = !args->copy_images;
-    if (!args->split.empty()) options.split = args->split;
+    options.split = args->split;
     if (!args->detections.empty()) {
       if (args->format != "csrd")
         throw InputError("command line", "--detections", "only --format csrd uses detections");

@@ -70,7 +70,7 @@ void add_register(CLI::App& app) {
     r.detections = a->detections;
     r.detections_gt = a->detections_gt;
     r.method = a->method;
-    r.split = a->split == "all" ? "" : a->split;
+    r.split = a->split;
     r.loconet = a->loconet;
     r.params = a->params;
     r.use_images = !a->no_images;

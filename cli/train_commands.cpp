@@ -562,7 +562,7 @@ void add_tune(CLI::App& app) {
                 : std::filesystem::path(a->multiview_detections);
         const DetectionSet mv_dets = read_detections(mv_dets_path);
         const DetectionIdSet mv_ids = read_detection_ids(default_detection_ids_path(mv_dets_path));
-        const auto mv_frames = frame_inputs(a->multiview_dataset, mv, mv_dets, "", true);
+        const auto mv_frames = frame_inputs(a->multiview_dataset, mv, mv_dets, Split::all(), true);
         if (mv_frames.empty())
           throw InputError(a->multiview_dataset, "frames", "no frames with detections");
         std::vector<std::vector<ViewFeatures>> mv_features;
@@ -606,8 +606,9 @@ void add_tune(CLI::App& app) {
         heldout_dets = read_detections(path);
         heldout_ids = read_detection_ids(default_detection_ids_path(path));
       }
-      const auto heldout_frames = frame_inputs(heldout_root, *heldout_manifest, *heldout_dets,
-                                               a->heldout_dataset.empty() ? "test" : "", true);
+      const auto heldout_frames =
+          frame_inputs(heldout_root, *heldout_manifest, *heldout_dets,
+                       a->heldout_dataset.empty() ? Split("test") : Split::all(), true);
       if (heldout_frames.empty()) {
         if (!a->heldout_dataset.empty())
           throw InputError(a->heldout_dataset, "frames", "no frames with detections");

@@ -18,6 +18,7 @@ add_library(csrd_core
   output_paths.cpp
   rng.cpp
   safe_name.cpp
+  split.cpp
   triangle_mesh.cpp
   sha256.cpp
 )

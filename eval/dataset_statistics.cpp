@@ -108,11 +108,11 @@ Distribution distribution_of(std::vector<double> v) {
 
 DatasetStatistics compute_dataset_statistics(const DatasetManifest& manifest,
                                              const std::vector<FrameAnnotation>& frames,
-                                             const std::string& split) {
+                                             const Split& split) {
   DatasetStatistics s;
   s.dataset_id = manifest.dataset_id;
   s.preset = manifest.preset;
-  s.split = split;
+  s.split = split.name();
   s.frames = static_cast<int>(frames.size());
   for (const FrameAnnotation& f : frames)
     s.views = std::max(s.views, static_cast<int>(f.views.size()));
@@ -190,21 +190,18 @@ DatasetStatistics compute_dataset_statistics(const DatasetManifest& manifest,
 
 std::vector<FrameAnnotation> read_split_frames(const std::filesystem::path& dataset_dir,
                                                const DatasetManifest& manifest,
-                                               const std::string& split) {
-  if (split != "all" && split != "train" && split != "test")
-    throw InputError("command line", "--split", "expected all, train or test, got " + split);
+                                               const Split& split) {
   std::vector<FrameAnnotation> frames;
   for (const ManifestFrame& f : manifest.frames)
-    if (split == "all" || f.split == split)
+    if (split.contains(f.split))
       frames.push_back(read_frame_annotation(frame_annotation_path(dataset_dir, f.frame)));
   if (frames.empty())
     throw InputError((dataset_dir / "dataset.json").string(), "frames",
-                     "no frame of split " + split);
+                     "no frame of split " + split.name());
   return frames;
 }
 
-DatasetStatistics dataset_statistics(const std::filesystem::path& dataset_dir,
-                                     const std::string& split) {
+DatasetStatistics dataset_statistics(const std::filesystem::path& dataset_dir, const Split& split) {
   const DatasetManifest manifest = read_dataset_manifest(dataset_dir);
   return compute_dataset_statistics(manifest, read_split_frames(dataset_dir, manifest, split),
                                     split);

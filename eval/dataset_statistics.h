@@ -12,6 +12,7 @@
 
 #include "core/annotation.h"
 #include "core/dataset_manifest.h"
+#include "core/split.h"
 #include "core/json_io.h"
 
 namespace csrd {
@@ -49,18 +50,17 @@ struct DatasetStatistics {
 // Every frame given (the caller picks a split).
 DatasetStatistics compute_dataset_statistics(const DatasetManifest& manifest,
                                              const std::vector<FrameAnnotation>& frames,
-                                             const std::string& split = "all");
+                                             const Split& split = Split::all());
 
-// The frames of `split` ("all", "train", "test") of a dataset folder; InputError for
-// another split name or when the split has no frame.
+// The frames of `split` of a dataset folder; InputError when the split has no frame.
 std::vector<FrameAnnotation> read_split_frames(const std::filesystem::path& dataset_dir,
                                                const DatasetManifest& manifest,
-                                               const std::string& split);
+                                               const Split& split);
 
-// Reads the manifest and the frames of `split` ("all", "train", "test") of the dataset
+// Reads the manifest and the frames of `split` of the dataset
 // folder and computes their statistics.
 DatasetStatistics dataset_statistics(const std::filesystem::path& dataset_dir,
-                                     const std::string& split = "all");
+                                     const Split& split = Split::all());
 
 // What the paper reports for its datasets (supplementary "Dataset statistics" table and
 // the dataset paragraph of the main text).

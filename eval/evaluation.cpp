@@ -26,14 +26,14 @@ std::string protocol_name(Protocol p) {
   return "all";
 }
 
-std::vector<int> split_frames(const DatasetManifest& manifest, const std::string& split) {
+std::vector<int> split_frames(const DatasetManifest& manifest, const Split& split) {
   std::vector<int> out;
   for (const auto& f : manifest.frames)
-    if (split == "all" || f.split == split) out.push_back(f.frame);
+    if (split.contains(f.split)) out.push_back(f.frame);
   return out;
 }
 
-EvalData load_eval_data(const EvalPaths& paths, const std::string& split) {
+EvalData load_eval_data(const EvalPaths& paths, const Split& split) {
   EvalData d;
   d.manifest = read_dataset_manifest(paths.dataset);
   d.predictions_file = paths.predictions.string();
@@ -63,11 +63,11 @@ EvalData load_eval_data(const EvalPaths& paths, const std::string& split) {
   return d;
 }
 
-void validate_eval_data(const EvalData& d, const std::string& split) {
+void validate_eval_data(const EvalData& d, const Split& split) {
   const std::vector<int> frames = split_frames(d.manifest, split);
   if (frames.empty())
     throw InputError(d.manifest.dataset_id, "--split",
-                     "the dataset has no frames in split '" + split + "'");
+                     "the dataset has no frames in split '" + split.name() + "'");
   std::map<int, std::vector<int>> views_by_frame;
   for (const auto& [f, ann] : d.annotations)
     for (const auto& c : ann.cameras) views_by_frame[f].push_back(c.view);
@@ -78,7 +78,7 @@ void validate_eval_data(const EvalData& d, const std::string& split) {
     const FrameDetections* fd = d.detections.find_frame(f);
     if (!fd)
       throw InputError(d.detections_file, "frame " + std::to_string(f),
-                       "no detections for this frame of split '" + split + "'");
+                       "no detections for this frame of split '" + split.name() + "'");
     for (const auto& v : fd->views)
       if (!ann->second.find_camera(v.view))
         throw InputError(
@@ -138,7 +138,7 @@ EvalResult evaluate(const EvalData& d, const EvalOptions& options) {
   EvalResult r;
   r.dataset_id = d.manifest.dataset_id;
   r.method = d.predictions.method;
-  r.split = options.split;
+  r.split = options.split.name();
   r.protocol = options.protocol;
   r.match_gate_m = options.match_gate_m;
   std::map<int, const FramePrediction*> pred;

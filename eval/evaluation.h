@@ -13,6 +13,7 @@
 #include "core/dataset_manifest.h"
 #include "core/detections.h"
 #include "core/predictions.h"
+#include "core/split.h"
 #include "eval/association_metrics.h"
 #include "eval/camera_metrics.h"
 #include "eval/geometric_similarity.h"
@@ -41,17 +42,17 @@ struct EvalData {
               predictions_file = "predictions";
 };
 
-// Frames of `split` in the manifest ("all" = every frame).
-std::vector<int> split_frames(const DatasetManifest& manifest, const std::string& split);
+// Frames of `split` in the manifest.
+std::vector<int> split_frames(const DatasetManifest& manifest, const Split& split);
 
 // Reads and validates (validate_eval_data); throws InputError naming file and field.
-EvalData load_eval_data(const EvalPaths& paths, const std::string& split);
+EvalData load_eval_data(const EvalPaths& paths, const Split& split);
 // Detections cover the split, the sidecar covers the detections and names subjects of
 // the frame, detection views are cameras of the frame, the submission is valid.
-void validate_eval_data(const EvalData& data, const std::string& split);
+void validate_eval_data(const EvalData& data, const Split& split);
 
 struct EvalOptions {
-  std::string split = "test";
+  Split split = "test";
   Protocol protocol = Protocol::kAll;  // which subject protocol(s) the report shows
   double match_gate_m = kMatchGateM;
 };

@@ -491,10 +491,10 @@ FrameDetectionResult simulate_frame_detections(const FrameAnnotation& frame,
 
 std::vector<FrameAnnotation> read_dataset_frames(const std::filesystem::path& root,
                                                  const DatasetManifest& manifest,
-                                                 const std::optional<std::string>& split) {
+                                                 const Split& split) {
   std::vector<FrameAnnotation> frames;
   for (const auto& mf : manifest.frames) {
-    if (split && mf.split != *split) continue;
+    if (!split.contains(mf.split)) continue;
     const auto path = frame_annotation_path(root, mf.frame);
     FrameAnnotation f = read_frame_annotation(path);
     if (f.frame != mf.frame)
@@ -504,9 +504,9 @@ std::vector<FrameAnnotation> read_dataset_frames(const std::filesystem::path& ro
                            std::to_string(mf.frame));
     frames.push_back(std::move(f));
   }
-  if (split && frames.empty())
+  if (!split.is_all() && frames.empty())
     throw InputError((root / "dataset.json").string(), "--split",
-                     "the dataset has no frame of split \"" + *split + "\"");
+                     "the dataset has no frame of split \"" + split.name() + "\"");
   return frames;
 }
 

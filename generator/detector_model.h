@@ -20,6 +20,7 @@
 #include "core/annotation.h"
 #include "core/dataset_manifest.h"
 #include "core/detections.h"
+#include "core/split.h"
 #include "core/json_io.h"
 
     namespace csrd {
@@ -127,7 +128,7 @@
   // The frames of a dataset (optionally only one split), read and validated up front.
   std::vector<FrameAnnotation> read_dataset_frames(const std::filesystem::path& root,
                                                    const DatasetManifest& manifest,
-                                                   const std::optional<std::string>& split);
+                                                   const Split& split);
 
   // Aggregate statistics printed at the end of `csrd detect`.
   struct DetectionStats {

@@ -222,7 +222,7 @@ ExportSummary export_csrd(const fs::path& root, const ExportOptions& options) {
                {"dataset_id", manifest.dataset_id},
                {"views", manifest.num_views},
                {"frames", static_cast<int>(frames.size())},
-               {"split", options.split ? *options.split : "all"},
+               {"split", options.split.name()},
                {"meters_per_unit", kCsrdMetersPerUnit},
                {"fv_sk_box_from", summary.detections_source},
                {"view3_is_view2", alias_pair},

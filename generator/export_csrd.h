@@ -22,6 +22,7 @@
 
 #include "core/annotation.h"
 #include "core/dataset_manifest.h"
+#include "core/split.h"
 #include "core/detections.h"
 
 namespace csrd {
@@ -40,7 +41,7 @@ CsrdPose csrd_pose_in_camera1(const Pose2& camera1_in_world, const Vec2& positio
 
 struct ExportOptions {
   std::filesystem::path out;
-  std::optional<std::string> split;                 // only this split; default every frame
+  Split split;                                      // only these frames; default every frame
   std::optional<std::filesystem::path> detections;  // csrd: fv_sk_box from this file
   bool overwrite = false;   // allow a non-empty out folder (files are replaced)
   bool link_images = true;  // hard-link (else copy) the dataset's images

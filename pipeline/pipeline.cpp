@@ -361,7 +361,7 @@ FramePrediction to_frame_prediction(int frame, const std::vector<ViewFeatures>& 
 
 std::vector<FrameInputs> frame_inputs(const std::filesystem::path& root,
                                       const DatasetManifest& manifest,
-                                      const DetectionSet& detections, const std::string& split,
+                                      const DetectionSet& detections, const Split& split,
                                       bool use_images) {
   // The image size is what the image files have; the manifest's config records it.
   const JsonView cfg(manifest.config, (root / "dataset.json").string(), "/config");
@@ -370,7 +370,7 @@ std::vector<FrameInputs> frame_inputs(const std::filesystem::path& root,
   if (width <= 0 || height <= 0) cfg.at("image").fail("image size must be positive");
   std::vector<FrameInputs> out;
   for (const ManifestFrame& mf : manifest.frames) {
-    if (!split.empty() && mf.split != split) continue;
+    if (!split.contains(mf.split)) continue;
     const FrameDetections* fd = detections.find_frame(mf.frame);
     if (!fd) continue;
     FrameInputs in;

@@ -12,6 +12,7 @@
 #include "core/dataset_manifest.h"
 #include "core/detections.h"
 #include "core/predictions.h"
+#include "core/split.h"
 #include "pipeline/appearance.h"
 #include "pipeline/appearance_metric.h"
 #include "pipeline/loconet.h"
@@ -90,10 +91,10 @@ FrameObservation make_observation(int frame, const std::vector<ViewFeatures>& vi
 FramePrediction to_frame_prediction(int frame, const std::vector<ViewFeatures>& views,
                                     const FrameRegistration& reg);
 
-// Frames of `split` ("" = all) with detections, in frame order.
+// Frames of `split` with detections, in frame order.
 std::vector<FrameInputs> frame_inputs(const std::filesystem::path& root,
                                       const DatasetManifest& manifest,
-                                      const DetectionSet& detections, const std::string& split,
+                                      const DetectionSet& detections, const Split& split,
                                       bool use_images);
 
 // Runs a method over the frames. `oracle_ids` is required for oracle-ids and must be
@@ -116,7 +117,7 @@ std::vector<Predictions> run_methods(const std::vector<MethodSpec>& methods,
 struct RegisterRequest {
   std::filesystem::path dataset, detections, detections_gt;  // gt: oracle-ids only
   std::string method = "bevsee";
-  std::string split = "test";             // "" = all
+  Split split = "test";
   std::filesystem::path loconet, params;  // empty = the preset's shipped files
   bool use_images = true;
 };

@@ -10,10 +10,10 @@ std::vector<TrainingSample> loconet_training_samples(const std::filesystem::path
                                                      const DatasetManifest& manifest,
                                                      const DetectionSet& detections,
                                                      const DetectionIdSet& ids,
-                                                     const std::string& split) {
+                                                     const Split& split) {
   std::vector<TrainingSample> out;
   for (const ManifestFrame& mf : manifest.frames) {
-    if (!split.empty() && mf.split != split) continue;
+    if (!split.contains(mf.split)) continue;
     const FrameDetections* fd = detections.find_frame(mf.frame);
     if (!fd) continue;
     const FrameDetectionIds* fi = ids.find_frame(mf.frame);

@@ -10,6 +10,7 @@
 
 #include "core/dataset_manifest.h"
 #include "core/detections.h"
+#include "core/split.h"
 #include "pipeline/loconet.h"
 
 namespace csrd {
@@ -19,11 +20,11 @@ struct TrainingSample {
   LocoNetSample sample;
 };
 
-// Frames of `split` ("" = all) that the detections cover.
+// Frames of `split` that the detections cover.
 std::vector<TrainingSample> loconet_training_samples(const std::filesystem::path& root,
                                                      const DatasetManifest& manifest,
                                                      const DetectionSet& detections,
                                                      const DetectionIdSet& ids,
-                                                     const std::string& split);
+                                                     const Split& split);
 
 }  // namespace csrd

@@ -235,7 +235,7 @@ BenchResult run_bench(const BenchRequest& req) {
       {"params", real_detector ? Json{{"real", real_options.detector}, {"version", real_version}}
                                : detector_params_json(det_params)},
       {"seed", manifest.seed},
-      {"split", req.split},
+      {"split", req.split.name()},
       {"build", bench_build_identity()}};
   const std::string det_key = key_of(det_key_json);
   const fs::path det_dir =
@@ -246,7 +246,7 @@ BenchResult run_bench(const BenchRequest& req) {
     st.cached = true;
     st.detail = "reused " + det_dir.string();
   } else {
-    log.say("detections: model " + req.detector + " on split " + req.split);
+    log.say("detections: model " + req.detector + " on split " + req.split.name());
     const std::vector<FrameAnnotation> frames =
         read_dataset_frames(result.dataset_dir, manifest, req.split);
     DatasetDetections d;
@@ -303,7 +303,7 @@ BenchResult run_bench(const BenchRequest& req) {
                            {"dataset", manifest.dataset_id},
                            {"detections", det_key},
                            {"method", name},
-                           {"split", req.split},
+                           {"split", req.split.name()},
                            {"loconet", file_sha_or_missing(loconet_file)},
                            {"params", file_sha_or_missing(params_file)},
                            {"build", bench_build_identity()}};
@@ -400,7 +400,7 @@ BenchResult run_bench(const BenchRequest& req) {
     }
   }
   es.seconds = seconds_since(t0);
-  es.detail = std::to_string(result.methods.size()) + " methods on split " + req.split;
+  es.detail = std::to_string(result.methods.size()) + " methods on split " + req.split.name();
   result.stages.push_back(es);
 
   // ---- leaderboard + report ----------------------------------------------------------
@@ -438,7 +438,7 @@ BenchResult run_bench(const BenchRequest& req) {
   bj["dataset_id"] = result.dataset_id;
   bj["dataset_dir"] = result.dataset_dir.string();
   bj["detections"] = result.detections.string();
-  bj["split"] = req.split;
+  bj["split"] = req.split.name();
   bj["board"] = result.board;
   bj["dataset_statistics"] = fs::relative(result.dataset_statistics_json, req.out).string();
   bj["models"] = {

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/json_io.h"
+#include "core/split.h"
 #include "eval/dataset_statistics.h"
 #include "eval/evaluation.h"
 
@@ -32,7 +33,7 @@ struct BenchRequest {
   std::vector<std::string> detector_set;  // detector parameter overrides
   std::vector<std::string> methods;       // bundled methods; empty = default_bench_methods()
   std::map<std::string, std::filesystem::path> user_predictions;  // --pred NAME=FILE
-  std::string split = "test";
+  Split split = "test";
   std::filesystem::path out;    // report folder
   std::filesystem::path cache;  // empty = default_bench_cache()
   int figure_frames = 2;        // frames drawn in BEV/FPV figures

@@ -81,7 +81,8 @@ RegressionBaseline baseline_from_json(const Json& j, const std::string& file) {
   }
   if (b.methods.empty() && b.submissions.empty())
     bench.fail("needs at least one of \"methods\" or \"submissions\"");
-  if (bench.has("split")) b.split = bench.at("split").as_string();
+  if (bench.has("split"))
+    b.split = Split::parse(bench.at("split").as_string(), file, bench.at("split").path());
   // Format 1: metric -> tolerance. Format 2 adds method -> {metric -> tolerance}.
   const JsonView tol = v.at("tolerances");
   tol.expect_object();
@@ -131,7 +132,7 @@ void write_baseline(const fs::path& path, const RegressionBaseline& b) {
     for (const auto& [name, file] : b.submissions) subs[name] = file;
     bench["submissions"] = subs;
   }
-  bench["split"] = b.split;
+  bench["split"] = b.split.name();
   j["benchmark"] = bench;
   if (b.tolerance_rule) j["tolerance_rule"] = tolerance_rule_json(*b.tolerance_rule);
   Json tol = Json::object();

@@ -36,7 +36,7 @@ struct RegressionBaseline {
   // paths from the working directory). They must be made on the bench's dataset and
   // detections (see docs/ci.md).
   std::map<std::string, std::string> submissions;
-  std::string split = "test";
+  Split split = "test";
   // Absolute tolerances (in the metric's unit: m, deg or percentage points); only metrics
   // with a tolerance are checked. Per method (method -> metric -> value, what --update
   // writes) first, else the same for every method (metric -> value: format 1's flat map,

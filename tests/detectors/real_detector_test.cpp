@@ -137,7 +137,7 @@ TEST(RealDetector, RunsWorkersCachesEveryImageAndResumes) {
   }
   EXPECT_EQ(seen.size(), 4u);
   // What `csrd detect --model real` does next: the --from import.
-  const auto frames = read_dataset_frames(root, manifest, std::nullopt);
+  const auto frames = read_dataset_frames(root, manifest, Split::all());
   const ImportResult r = import_detections(predictions, frames);
   EXPECT_EQ(r.images, 4);
   size_t detections = 0;

@@ -74,7 +74,7 @@ TEST(DetectImport, HungarianMatchesBruteForceWithTies) {
 TEST(DetectImport, HandMadeFileGetsIdsByIou) {
   const fs::path root = small_dataset();
   const DatasetManifest manifest = read_dataset_manifest(root);
-  const auto frames = read_dataset_frames(root, manifest, std::nullopt);
+  const auto frames = read_dataset_frames(root, manifest, Split::all());
   // Pick the view with the most annotations in frame 0.
   const FrameAnnotation& f = frames.front();
   const ViewAnnotation* va = &f.views.front();

@@ -19,7 +19,7 @@ namespace fs = std::filesystem;
 using csrd::testing::small_dataset;
 std::vector<FrameAnnotation> frames() {
   const DatasetManifest m = read_dataset_manifest(small_dataset());
-  return read_dataset_frames(small_dataset(), m, std::nullopt);
+  return read_dataset_frames(small_dataset(), m, Split::all());
 }
 
 TEST(DetectModel, SameSeedSameBytesAndFramesAreIndependent) {

@@ -29,7 +29,7 @@ TEST(ExportCoco, SchemaAndKeypointsEqualTheCanonicalOnes) {
   options.out = out;
   const ExportSummary s = export_coco(root, options);
   const DatasetManifest manifest = read_dataset_manifest(root);
-  const auto frames = read_dataset_frames(root, manifest, std::nullopt);
+  const auto frames = read_dataset_frames(root, manifest, Split::all());
   EXPECT_EQ(s.files, manifest.num_views + 1);  // one split (test)
   const Json all = read_json_file(out / "annotations" / "person_keypoints_test.json");
   for (const char* key : {"info", "licenses", "images", "annotations", "categories"})

@@ -63,7 +63,7 @@ TEST(ExportCsrd, RoundTripGivesTheCanonicalPoses) {
   options.out = out;
   const ExportSummary s = export_csrd(root, options);
   const DatasetManifest manifest = read_dataset_manifest(root);
-  const auto frames = read_dataset_frames(root, manifest, std::nullopt);
+  const auto frames = read_dataset_frames(root, manifest, Split::all());
   EXPECT_EQ(s.frames, static_cast<int>(frames.size()));
   for (int k = 1; k <= manifest.num_views; ++k)
     EXPECT_TRUE(fs::is_directory(out / ("hor" + std::to_string(k) + "_video")));
@@ -169,7 +169,7 @@ TEST(ExportCsrd, TwoViewExportAlsoHoldsItsPairAsView3) {
 TEST(ExportCsrd, FvSkBoxHoldsTheGivenDetections) {
   const fs::path root = small_dataset();
   const DatasetManifest manifest = read_dataset_manifest(root);
-  const auto frames = read_dataset_frames(root, manifest, std::nullopt);
+  const auto frames = read_dataset_frames(root, manifest, Split::all());
   DetectionSet set;
   const DetectorParams params = detector_params_for_model("hard", "test");
   for (const auto& f : frames)

@@ -81,7 +81,7 @@ TEST(ExportWildtrack, PositionsAndCalibrationRoundTrip) {
   options.out = out;
   export_wildtrack(root, options);
   const DatasetManifest manifest = read_dataset_manifest(root);
-  const auto frames = read_dataset_frames(root, manifest, std::nullopt);
+  const auto frames = read_dataset_frames(root, manifest, Split::all());
   const Json grid_json = read_json_file(out / "csrd_grid.json");
   const PositionGrid grid = position_grid_for_area(25.0, 25.0);
   EXPECT_EQ(grid_json["W_grid"].get<int>(), grid.width);
@@ -170,7 +170,7 @@ TEST(ExportWildtrack, StaticCamerasNeedOneCalibration) {
                y0 = grid_json["origin_in_csrd_world_m"][1].get<double>();
   const DatasetManifest manifest = read_dataset_manifest(root);
   int checked = 0;
-  for (const auto& f : read_dataset_frames(root, manifest, std::nullopt))
+  for (const auto& f : read_dataset_frames(root, manifest, Split::all()))
     for (const auto& va : f.views) {
       const std::string name = "Camera" + std::to_string(va.view);
       const XmlCamera cam =

@@ -135,7 +135,7 @@ std::string run(const Fixture& f, const std::string& method) {
   r.dataset = f.root;
   r.detections = f.dets;
   r.method = method;
-  r.split = "";
+  r.split = Split::all();
   r.loconet = f.root / "loconet.bin";
   r.params = f.root / "params.json";
   return dump_json(to_json(register_dataset(r)));

@@ -161,6 +161,19 @@ TEST(Bench, SecondRunIsServedFromTheCacheWithTheSameNumbers) {
   EXPECT_EQ(read_file_bytes(a.leaderboard_csv), read_file_bytes(b.leaderboard_csv));
 }
 
+// --split all scores every frame (the tiny dataset has test frames only, so the numbers
+// are the test split's).
+TEST(Bench, SplitAllScoresEveryFrame) {
+  const BenchResult& a = first_run();
+  BenchRequest r = tiny_request("run_all");
+  r.split = Split::all();
+  const BenchResult b = run_bench(r);
+  ASSERT_EQ(b.methods.size(), a.methods.size());
+  EXPECT_EQ(b.methods[0].result.frames_expected, 3);
+  EXPECT_EQ(b.methods[0].result.split, "all");
+  EXPECT_EQ(dump_json(a.methods[0].metrics["metrics"]), dump_json(b.methods[0].metrics["metrics"]));
+}
+
 TEST(Bench, UserSubmissionIsScoredLikeTheMethodThatMadeIt) {
   const BenchResult& a = first_run();
   BenchRequest r = tiny_request("run3");
