@@ -6,7 +6,7 @@
 #   scripts/setup_report_js.sh [DIR]
 #
 # DIR defaults to $CSRD_REPORT_JS_DIR, else <cache>/report_js with <cache> = $CSRD_CACHE_DIR,
-# $XDG_CACHE_HOME/csrd or ~/.cache/csrd (csrd looks there too). About 30 MB; running it
+# $XDG_CACHE_HOME/csrd or ~/.cache/csrd (csrd looks there too). Running it
 # again reinstalls only when the lock file changed.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

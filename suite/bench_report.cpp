@@ -105,7 +105,7 @@ std::string leaderboard_html(const Leaderboard& b) {
 
 namespace {
 
-// First-person images embedded for the drill-down (about 30 kB each).
+// First-person images embedded for the drill-down: a cap on the report's size.
 constexpr int kMaxReportViewImages = 60;
 
 // Rounded for the report (2 decimals: cm, hundredths of a degree or percentage point);

@@ -16,6 +16,9 @@ def w(rel, text, parser, expect, field=None, file=None, exit=None, cli=None, **e
     e.update(extra)
     expected[rel] = e
 def j(o): return json.dumps(o, indent=1) + "\n"
+def edited(base, fn):
+    """A deep copy of `base` with `fn` applied: a valid file with one thing broken."""
+    b = copy.deepcopy(base); fn(b); return b
 def line(o): return json.dumps(o, separators=(",", ":"))
 
 # ---- scene configs --------------------------------------------------------------
@@ -71,8 +74,7 @@ open(root + "/valid/detections.jsonl", "w").write(valid_dets)
 def dets_case(name, frame_obj_or_text, expect, field=None, file_suffix=" line 1"):
     text = frame_obj_or_text if isinstance(frame_obj_or_text, str) else line(frame_obj_or_text) + "\n"
     w("detections/" + name + ".jsonl", text, "detections", expect, field, file="{case}" + file_suffix)
-def mod(fn):
-    f = copy.deepcopy(good_frame); fn(f); return f
+def mod(fn): return edited(good_frame, fn)
 dets_case("truncated", line(good_frame)[:-20] + "\n", "invalid JSON")
 dets_case("not_object", "[1, 2]\n", "expected an object", "/")
 dets_case("missing_views", {"frame": 0}, "required field is missing", "/views")
@@ -100,8 +102,7 @@ good_ids = {"frame": 0, "views": [{"view": 1, "ids": [5]}, {"view": 2, "ids": [3
 def ids_case(name, obj, expect, field=None):
     text = obj if isinstance(obj, str) else line(obj) + "\n"
     w("detection_ids/" + name + ".jsonl", text, "detection_ids", expect, field, file="{case} line 1")
-def imod(fn):
-    f = copy.deepcopy(good_ids); fn(f); return f
+def imod(fn): return edited(good_ids, fn)
 ids_case("truncated", line(good_ids)[:-5] + "\n", "invalid JSON")
 ids_case("id_zero", imod(lambda f: f["views"][0].update(ids=[0])), "positive integers", "/views/0/ids/0")
 ids_case("id_negative", imod(lambda f: f["views"][0].update(ids=[-4])), "positive integers", "/views/0/ids/0")
@@ -126,8 +127,7 @@ cover("extra_frame", [good_ids, g1, g9], "does not have", "frame 9")
 good_pred = {"method": "m", "dataset": "tiny-000000000000", "frames": [
     {"frame": 0, "reference_view": 1, "cameras": [{"view": 2, "x": 1.0, "y": 2.0, "yaw_deg": 30.0}],
      "subjects": [{"x": 3.0, "y": 0.5, "yaw_deg": 10.0, "detections": [[1, 0], [2, 1]]}]}]}
-def pmod(fn):
-    p = copy.deepcopy(good_pred); fn(p); return p
+def pmod(fn): return edited(good_pred, fn)
 def pred(name, obj, expect, field=None, parser="predictions", **kw):
     text = obj if isinstance(obj, str) else j(obj)
     w("predictions/" + name + ".json", text, parser, expect, field, **kw)
@@ -172,8 +172,7 @@ good_ann = {"frame": 0, "split": "test", "environment": {"sun_azimuth_deg": 0.0,
             "cameras": [cam, cam2], "subjects": [subj(1), subj(2), subj(3)],
             "views": [{"view": 1, "annotations": [ann(3)]}, {"view": 2, "annotations": [ann(3), ann(2)]}], "top": top}
 open(root + "/valid/frame_annotation.json", "w").write(j(good_ann))
-def amod(fn):
-    a = copy.deepcopy(good_ann); fn(a); return a
+def amod(fn): return edited(good_ann, fn)
 def fa(name, obj, expect, field=None):
     text = obj if isinstance(obj, str) else j(obj)
     w("frame_annotation/" + name + ".json", text, "frame_annotation", expect, field)
@@ -201,8 +200,7 @@ good_man = {"format_version": 1, "dataset_id": "tiny-000000000000", "generator":
             "preset": "csrd2", "seed": 1, "num_views": 2, "has_images": False, "config": {},
             "total_frames": 4, "complete": False,
             "frames": [{"frame": 0, "split": "test", "files": {"frames/000000.json": "00"}}]}
-def mmod(fn):
-    m = copy.deepcopy(good_man); fn(m); return m
+def mmod(fn): return edited(good_man, fn)
 def man(name, obj, expect, field=None):
     text = obj if isinstance(obj, str) else j(obj)
     w("manifest/" + name + ".json", text, "manifest", expect, field)
@@ -218,8 +216,7 @@ man("deep_config", '{"format_version": 1, "config": ' + '{"a":' * 2000 + '0' + '
 good_lb = {"format": "csrd-leaderboard", "format_version": 1, "board": "csrd2", "title": "t", "note": "",
            "columns": ["cam_pos_err_m"], "rows": [{"kind": "measured", "method": "m", "source": "s", "dataset": "d",
            "metrics": {"cam_pos_err_m": 1.0}}]}
-def lmod(fn):
-    b = copy.deepcopy(good_lb); fn(b); return b
+def lmod(fn): return edited(good_lb, fn)
 def lb(name, obj, expect, field=None, **kw):
     text = obj if isinstance(obj, str) else j(obj)
     w("leaderboard/" + name + ".json", text, "leaderboard", expect, field, **kw)
@@ -233,8 +230,7 @@ lb("columns_not_strings", lmod(lambda b: b.update(columns=[1])), "expected a str
 # ---- detections import (csrd detect --from), against valid/frame_annotation.json --
 pp = {"keypoints": [10.0, 20.0, 0.8] * 17, "bbox": [1, 2, 29, 38], "score": 0.8}
 good_imp = {"images": [{"frame": 0, "view": 1, "predictions": [pp]}]}
-def dmod(fn):
-    d = copy.deepcopy(good_imp); fn(d); return d
+def dmod(fn): return edited(good_imp, fn)
 def imp(name, obj, expect, field=None, **kw):
     text = obj if isinstance(obj, str) else j(obj)
     w("detections_import/" + name + ".json", text, "detections_import", expect, field, **kw)
@@ -320,8 +316,7 @@ good_rp = {"format": "csrd-registration-params 1", "min_similarity": 0.6, "max_a
                                "part_mean": [0.1] * D, "weights": [1.0, 0.5],
                                "projection": [[0.01, -0.02]] * D}}}
 open(root + "/valid/registration_params.json", "w").write(j(good_rp))
-def rmod(fn):
-    b = copy.deepcopy(good_rp); fn(b); return b
+def rmod(fn): return edited(good_rp, fn)
 def rp(name, obj, expect, field=None, **kw):
     text = obj if isinstance(obj, str) else j(obj)
     w("registration_params/" + name + ".json", text, "registration_params", expect, field, **kw)
@@ -348,8 +343,7 @@ good_bl = {"format": "csrd-regression-baseline", "format_version": 2, "name": "t
            "metrics": {"bevsee": {"Cam.Pos.Avg": 1.5, "F1": 80.0, "Sub.Pos.Avg": None}},
            "history": [{"date": "2026-01-01", "reason": "first"}]}
 open(root + "/valid/baseline.json", "w").write(j(good_bl))
-def bmod(fn):
-    b = copy.deepcopy(good_bl); fn(b); return b
+def bmod(fn): return edited(good_bl, fn)
 def bl(name, obj, expect, field=None, **kw):
     text = obj if isinstance(obj, str) else j(obj)
     w("baseline/" + name + ".json", text, "baseline", expect, field, **kw)
