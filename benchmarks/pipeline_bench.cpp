@@ -1,6 +1,6 @@
 // The registration pipeline on the speed frames, module by module (LocoNet, image
-// decoding, appearance features, similarity matrices, SAM candidates, registration,
-// self-supervised appearance training) and whole (`run_method` of bevsee per frame,
+// decoding, appearance features, re-id network embeddings, similarity matrices, SAM candidates,
+// registration, self-supervised appearance training) and whole (`run_method` of bevsee per frame,
 // images read from disk as `csrd register` does).
 #include <benchmark/benchmark.h>
 
@@ -72,6 +72,30 @@ void BM_Appearance(benchmark::State& state) {
   frame_rates(state, k, dets);
 }
 BENCHMARK(BM_Appearance)->Name("pipeline/appearance")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The re-id network on every detection of a frame: crops cut from the decoded images and
+// embedded, one batch per view (OpenCV DNN, its own threads), as extract_features does.
+void BM_ReidEmbed(benchmark::State& state) {
+  const SpeedData& d = speed_data();
+  if (!d.tuned.reid_network) {
+    state.SkipWithError("the shipped registration parameters name no re-id network");
+    return;
+  }
+  size_t k = 0, dets = 0;
+  for (auto _ : state) {
+    const size_t f = k++ % d.inputs.size();
+    const FrameInputs& in = d.inputs[f];
+    for (size_t v = 0; v < in.detections->views.size(); ++v) {
+      const std::vector<VecX> e =
+          d.tuned.reid_network->embed(d.images[f][v], in.detections->views[v].detections);
+      benchmark::DoNotOptimize(e.data());
+    }
+    dets += detection_count(in);
+  }
+  frame_rates(state, k, 0);
+  state.counters["crops/s"] = benchmark::Counter(dets, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ReidEmbed)->Name("pipeline/reid_embed")->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The cross-view similarity matrices of a frame (self-supervised weighted metric).
 void BM_Similarity(benchmark::State& state) {

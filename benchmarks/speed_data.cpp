@@ -87,7 +87,7 @@ SpeedData make_speed_data(const SpeedOptions& options) {
     std::vector<BgrImage> images;
     for (const fs::path& p : in.images) images.push_back(read_bgr_image(p));
     d.images.push_back(std::move(images));
-    d.features.push_back(extract_features(in, d.loconet));
+    d.features.push_back(extract_features(in, d.loconet, d.tuned.reid_network.get()));
     d.observations.push_back(
         make_observation(in.frame, d.features.back(), d.bevsee.appearance, d.tuned, nullptr));
     d.selfsup_frames.push_back(

@@ -41,14 +41,10 @@ void add_register(CLI::App& app) {
   cmd->add_flag("--list-methods", a->list, "Print the methods and exit");
   cmd->callback([a] {
     if (a->list) {
-      for (const auto& n : method_names()) {
-        TunedParams t;
-        t.selfsup_weights = VecX::Ones(kAppearanceDims);
-        t.reid_metric.projection = MatX::Identity(kAppearanceDims, 1);  // any: only the text
-        t.reid_metric.part_mean = VecX::Zero(kAppearanceDims);
-        t.reid_metric.weights = VecX::Ones(1);
+      // The shipped parameters hold every model a method needs; only the text is printed.
+      const TunedParams t = read_tuned_params(default_tuned_params_path("csrd2"));
+      for (const auto& n : method_names())
         std::cout << n << "\t" << method_spec(n, t).description << "\n";
-      }
       return;
     }
     for (const auto& [flag, value] : {std::pair<std::string, std::string>{"--dataset", a->dataset},

@@ -10,6 +10,8 @@
 #include <set>
 #include <sstream>
 
+#include <tbb/parallel_for.h>
+
 #include "cli/command_registry.h"
 #include "core/annotation.h"
 #include "core/dataset_manifest.h"
@@ -22,6 +24,7 @@
 #include "pipeline/camera_loss_training.h"
 #include "pipeline/loconet.h"
 #include "pipeline/pipeline.h"
+#include "pipeline/reid_network.h"
 #include "pipeline/self_supervision.h"
 #include "pipeline/training_data.h"
 #include "pipeline/tuning.h"
@@ -304,9 +307,11 @@ double association_f1(const std::vector<FrameInputs>& frames,
 }
 
 struct TuneArgs {
-  std::string dataset, detections, loconet, out;
+  std::string dataset, detections, loconet, out, from;
   bool selfsup = true;
   bool reid = true;
+  bool cnn = true;
+  std::string cnn_network;
   std::string multiview_dataset, multiview_detections;
   std::string heldout_dataset, heldout_detections;
 };
@@ -350,6 +355,142 @@ std::set<int> frame_identities(const std::filesystem::path& root,
   return out;
 }
 
+// Frames of people the appearance models never saw: --heldout-dataset, else the tuning
+// dataset's test-split frames (none when it has no test frames with detections).
+struct HeldoutSet {
+  std::optional<DatasetManifest> manifest;
+  std::unique_ptr<DetectionSet> detections;
+  std::unique_ptr<DetectionIdSet> ids;
+  std::vector<FrameInputs> frames;  // point into *detections
+  std::filesystem::path root;
+};
+
+std::unique_ptr<HeldoutSet> heldout_set(const TuneArgs& a, const DatasetManifest& manifest) {
+  if (a.heldout_dataset.empty() && !a.heldout_detections.empty())
+    throw InputError("command line", "--heldout-detections", "needs --heldout-dataset");
+  auto h = std::make_unique<HeldoutSet>();
+  h->root = a.heldout_dataset.empty() ? a.dataset : a.heldout_dataset;
+  h->manifest = a.heldout_dataset.empty() ? manifest : read_dataset_manifest(h->root);
+  const std::filesystem::path path =
+      a.heldout_dataset.empty()
+          ? std::filesystem::path(a.detections)
+          : (a.heldout_detections.empty() ? h->root / "detections.jsonl"
+                                          : std::filesystem::path(a.heldout_detections));
+  h->detections = std::make_unique<DetectionSet>(read_detections(path));
+  h->ids = std::make_unique<DetectionIdSet>(read_detection_ids(default_detection_ids_path(path)));
+  h->frames = frame_inputs(h->root, *h->manifest, *h->detections,
+                           a.heldout_dataset.empty() ? Split("test") : Split::all(), true);
+  if (h->frames.empty() && !a.heldout_dataset.empty())
+    throw InputError(a.heldout_dataset, "frames", "no frames with detections");
+  return h;
+}
+
+// Features of frames, computed in parallel (each frame writes its own slot).
+std::vector<std::vector<ViewFeatures>> frame_features(const std::vector<FrameInputs>& frames,
+                                                      const LocoNet& loconet,
+                                                      const ReidNetwork* reid) {
+  std::vector<std::vector<ViewFeatures>> out(frames.size());
+  tbb::parallel_for(size_t{0}, frames.size(),
+                    [&](size_t f) { out[f] = extract_features(frames[f], loconet, reid); });
+  return out;
+}
+
+// Labelled frames of the network's embeddings (labelled_frames holds the histograms).
+std::vector<LabelledFrame> embedding_frames(std::vector<LabelledFrame> labelled_histograms,
+                                            const std::vector<std::vector<ViewFeatures>>& features,
+                                            const std::vector<size_t>& frame_index) {
+  for (size_t k = 0; k < labelled_histograms.size(); ++k) {
+    size_t view = 0;
+    for (const ViewFeatures& v : features[frame_index[k]]) {
+      if (v.appearance.empty()) continue;
+      labelled_histograms[k][view++].features = v.reid;
+    }
+  }
+  return labelled_histograms;
+}
+
+// The re-id network's part of the parameters: its gates, and per-dimension weights trained
+// by self-supervision on the train frames (pseudo-labels from bevsee-cnn's own
+// registrations). The network was trained on these frames' people, so their similarities
+// are more confident than on unseen people: the gate is the calibrated equal-odds point,
+// not a search on them.
+Json tune_cnn(const TuneArgs& a, const DatasetManifest& manifest,
+              const std::vector<FrameInputs>& frames,
+              const std::vector<std::vector<ViewFeatures>>& features, const DetectionIdSet& ids,
+              const LocoNet& loconet, const std::shared_ptr<const ReidNetwork>& network,
+              TunedParams& tuned) {
+  using FrameModels = std::vector<const TunedParams*>;
+  tuned.reid_network = network;
+  tuned.cnn_min_similarity = 0.5;
+  tuned.cnn_max_angle_deg =
+      tuned.reid_metric.empty() ? tuned.max_angle_deg : tuned.reid_max_angle_deg;
+  tuned.cnn_selfsup_min_similarity = tuned.cnn_min_similarity;
+  tuned.cnn_selfsup_max_angle_deg = tuned.cnn_max_angle_deg;
+  std::vector<FrameRegistration> regs;
+  const double cnn_f1 = association_f1(frames, features, ids, method_spec("bevsee-cnn", tuned),
+                                       FrameModels(frames.size(), &tuned), &regs);
+  std::cerr << "  re-id network " << network->path().filename().string() << ": bevsee-cnn train F1 "
+            << cnn_f1 << "\n";
+  std::vector<SelfSupervisionFrame> ss;
+  for (size_t f = 0; f < frames.size(); ++f) ss.push_back({features[f], regs[f]});
+  double best_f1 = -1, best_loss = 0;
+  int best_epochs = 0;
+  for (int epochs : {5, 10, 20, 50, 100, 200}) {
+    SelfSupervisionOptions options;
+    options.epochs = epochs;
+    double loss = 0;
+    TunedParams t = tuned;
+    t.cnn_selfsup_weights =
+        train_cnn_selfsup_weights(ss, network->dims(), network->calibration(), options, &loss);
+    const double f1 = association_f1(frames, features, ids, method_spec("bevsee", t),
+                                     FrameModels(frames.size(), &t), nullptr);
+    std::cerr << "  self-supervised network weights, " << epochs << " epochs: loss " << loss
+              << ", bevsee train F1 " << f1 << "\n";
+    if (f1 > best_f1 + 1e-12) {
+      best_f1 = f1, best_loss = loss, best_epochs = epochs;
+      tuned.cnn_selfsup_weights = t.cnn_selfsup_weights;
+    }
+  }
+  Json c;
+  c["network"] = network->path().filename().string();
+  c["network_sha256"] = network->card().value("onnx_sha256", "");
+  if (network->card().contains("held_out")) c["network_held_out"] = network->card()["held_out"];
+  c["gates"] =
+      "min_similarity 0.5 (the similarity is calibrated on people held out of the network's "
+      "training: equal odds); max_angle_deg the learned metric's, else the histogram's";
+  c["train_f1"] = cnn_f1;
+  c["selfsup_epochs"] = best_epochs;
+  c["selfsup_epochs_selection"] = "bevsee train F1 over 5, 10, 20, 50, 100, 200 epochs";
+  c["selfsup_train_f1"] = best_f1;
+  c["selfsup_loss"] = best_loss;
+  // Re-id on people the network never saw: reported, never used to choose anything.
+  const auto held = heldout_set(a, manifest);
+  if (!held->frames.empty()) {
+    const auto held_features = frame_features(held->frames, loconet, network.get());
+    std::vector<size_t> index;
+    const auto labelled = embedding_frames(
+        labelled_frames(held->frames, held_features, *held->ids, &index), held_features, index);
+    const RetrievalScore s = retrieval_score(
+        labelled, [&](const VecX& x, const VecX& y) { return network->similarity(x, y); });
+    const RetrievalScore w = retrieval_score(labelled, [&](const VecX& x, const VecX& y) {
+      return network->similarity(x, y, tuned.cnn_selfsup_weights);
+    });
+    std::cerr << "  re-id network on unseen people (" << labelled.size() << " frames of "
+              << held->manifest->dataset_id << "): rank-1 " << s.rank1 << ", AUC " << s.auc
+              << "; self-supervised rank-1 " << w.rank1 << ", AUC " << w.auc << "\n";
+    Json u;
+    u["dataset"] = held->manifest->dataset_id;
+    u["frames"] = static_cast<int>(labelled.size());
+    u["queries"] = s.queries;
+    u["rank1"] = round_to(s.rank1, 1e-4);
+    u["auc"] = round_to(s.auc, 1e-4);
+    u["selfsup_rank1"] = round_to(w.rank1, 1e-4);
+    u["selfsup_auc"] = round_to(w.auc, 1e-4);
+    c["unseen_people"] = u;
+  }
+  return c;
+}
+
 void add_tune(CLI::App& app) {
   auto a = std::make_shared<TuneArgs>();
   CLI::App* cmd =
@@ -363,6 +504,15 @@ void add_tune(CLI::App& app) {
   cmd->add_flag("--selfsup,!--no-selfsup", a->selfsup, "Train the self-supervised weights");
   cmd->add_flag("--reid,!--no-reid", a->reid,
                 "Fit the re-id metric (supervised by the train split's id sidecar)");
+  cmd->add_flag("--cnn,!--no-cnn", a->cnn,
+                "Set the re-id network's gates and train its self-supervised weights");
+  cmd->add_option("--cnn-network", a->cnn_network,
+                  "The re-id network (default assets/models/reid_<preset>.onnx; it must lie "
+                  "beside --out, which names it)");
+  cmd->add_option("--from", a->from,
+                  "Start from this parameters file (keeping what it holds) instead of the "
+                  "histogram gate search; with --no-selfsup --no-reid only the network's part "
+                  "is redone");
   cmd->add_option("--multiview-dataset", a->multiview_dataset,
                   "With --reid: a dataset of more than two views, generated with a seed other "
                   "than its preset's (never the test data), to choose csrd-reid's multi-view "
@@ -376,8 +526,10 @@ void add_tune(CLI::App& app) {
   cmd->add_option("--heldout-detections", a->heldout_detections,
                   "Its detections (sidecar beside; default <dataset>/detections.jsonl)");
   cmd->callback([a] {
+    // --from may be --out: it is read whole before anything is written.
     check_outputs_avoid_inputs(
         {{a->out, "--out"}}, {{a->dataset, "--dataset", InputKind::kDataset},
+                              {a->cnn_network, "--cnn-network", InputKind::kFile},
                               {a->detections, "--detections", InputKind::kFile},
                               {a->loconet, "--loconet", InputKind::kFile},
                               {a->multiview_dataset, "--multiview-dataset", InputKind::kDataset},
@@ -407,8 +559,21 @@ void add_tune(CLI::App& app) {
     const DetectionIdSet ids = read_detection_ids(default_detection_ids_path(a->detections));
     const auto frames = frame_inputs(a->dataset, manifest, dets, "train", true);
     if (frames.empty()) throw InputError(a->dataset, "split", "no train frames with detections");
-    std::vector<std::vector<ViewFeatures>> features;
-    for (const auto& f : frames) features.push_back(extract_features(f, loconet));
+    const std::filesystem::path out =
+        a->out.empty() ? default_tuned_params_path(preset) : std::filesystem::path(a->out);
+    std::shared_ptr<const ReidNetwork> network;
+    if (a->cnn) {
+      const std::filesystem::path path = a->cnn_network.empty()
+                                             ? default_reid_network_path(preset)
+                                             : std::filesystem::path(a->cnn_network);
+      if (resolved_path(path.parent_path()) != resolved_path(out.parent_path()))
+        throw InputError("command line", "--cnn-network",
+                         path.string() + " must lie beside the parameters file " + out.string() +
+                             ", which names it by its file name");
+      network = std::make_shared<const ReidNetwork>(ReidNetwork::load(path));
+    }
+    const std::vector<std::vector<ViewFeatures>> features =
+        frame_features(frames, loconet, network.get());
     // models[f]: the appearance models frame f is scored with (one per frame, so the
     // re-id metric can be cross-fitted: each frame sees a metric fitted without it).
     using FrameModels = std::vector<const TunedParams*>;
@@ -418,6 +583,13 @@ void add_tune(CLI::App& app) {
       return association_f1(frames, features, ids, m, models, regs);
     };
     TunedParams tuned;
+    Json prov;
+    if (!a->from.empty()) {
+      tuned = read_tuned_params(a->from);
+      const Json from = read_json_file(a->from);
+      if (from.contains("provenance")) prov = from["provenance"];
+      prov["from"] = std::filesystem::path(a->from).filename().string();
+    }
     auto grid = [&](AppearanceMode mode, const FrameModels& models) {
       double best = -1;
       TunedParams out = tuned;
@@ -436,16 +608,18 @@ void add_tune(CLI::App& app) {
                 << ", max_angle " << out.max_angle_deg << "\n";
       return std::make_pair(out, best);
     };
-    std::cerr << "csrd tune: " << frames.size() << " train frames; histogram similarity\n";
-    const TunedParams no_models;
-    auto [base, base_f1] = grid(AppearanceMode::kHistogram, same_for_all(no_models));
-    tuned = base;
-    Json prov;
-    prov["dataset"] = manifest.dataset_id;
-    prov["detections"] = a->detections;
-    prov["split"] = "train";
-    prov["criterion"] = "association F1 (mean over frames), grid over min_similarity x max_angle";
-    prov["histogram_train_f1"] = base_f1;
+    std::cerr << "csrd tune: " << frames.size() << " train frames\n";
+    if (a->from.empty()) {
+      std::cerr << "  histogram similarity\n";
+      const TunedParams no_models;
+      auto [base, base_f1] = grid(AppearanceMode::kHistogram, same_for_all(no_models));
+      tuned = base;
+      prov["dataset"] = manifest.dataset_id;
+      prov["detections"] = a->detections;
+      prov["split"] = "train";
+      prov["criterion"] = "association F1 (mean over frames), grid over min_similarity x max_angle";
+      prov["histogram_train_f1"] = base_f1;
+    }
     if (a->selfsup) {
       std::vector<FrameRegistration> regs;
       score(method_spec("bevsee-noselfsup", tuned), same_for_all(tuned), &regs);
@@ -585,39 +759,20 @@ void add_tune(CLI::App& app) {
         r["multiview_frames"] = static_cast<int>(mv_frames.size());
         r["multiview_f1"] = best;
       }
-      if (a->heldout_dataset.empty() && !a->heldout_detections.empty())
-        throw InputError("command line", "--heldout-detections", "needs --heldout-dataset");
       // Re-id on people the metric never saw, as a re-id benchmark's test set: reported,
       // never used to choose anything.
-      const std::filesystem::path heldout_root =
-          std::filesystem::path(a->heldout_dataset.empty() ? a->dataset : a->heldout_dataset);
-      std::optional<DatasetManifest> heldout_manifest;
-      std::optional<DetectionSet> heldout_dets;
-      std::optional<DetectionIdSet> heldout_ids;
-      if (a->heldout_dataset.empty()) {
-        heldout_manifest = manifest;
-        heldout_dets = dets;
-        heldout_ids = ids;
-      } else {
-        heldout_manifest = read_dataset_manifest(heldout_root);
-        const std::filesystem::path path = a->heldout_detections.empty()
-                                               ? heldout_root / "detections.jsonl"
-                                               : std::filesystem::path(a->heldout_detections);
-        heldout_dets = read_detections(path);
-        heldout_ids = read_detection_ids(default_detection_ids_path(path));
-      }
-      const auto heldout_frames =
-          frame_inputs(heldout_root, *heldout_manifest, *heldout_dets,
-                       a->heldout_dataset.empty() ? Split("test") : Split::all(), true);
+      const auto held = heldout_set(*a, manifest);
+      const std::vector<FrameInputs>& heldout_frames = held->frames;
+      const std::filesystem::path& heldout_root = held->root;
+      const auto& heldout_manifest = held->manifest;
+      const auto& heldout_ids = held->ids;
       if (heldout_frames.empty()) {
         if (!a->heldout_dataset.empty())
           throw InputError(a->heldout_dataset, "frames", "no frames with detections");
         std::cerr << "  re-id on unseen people: not measured (the dataset has no test-split "
                      "frames with detections; see --heldout-dataset)\n";
       } else {
-        std::vector<std::vector<ViewFeatures>> heldout_features;
-        for (const auto& f : heldout_frames)
-          heldout_features.push_back(extract_features(f, loconet));
+        const auto heldout_features = frame_features(heldout_frames, loconet, nullptr);
         const std::vector<LabelledFrame> heldout =
             labelled_frames(heldout_frames, heldout_features, *heldout_ids);
         const AppearanceMetric& metric = tuned.reid_metric;
@@ -648,8 +803,8 @@ void add_tune(CLI::App& app) {
       }
       prov["reid"] = r;
     }
-    const std::filesystem::path out =
-        a->out.empty() ? default_tuned_params_path(preset) : std::filesystem::path(a->out);
+    if (a->cnn)
+      prov["cnn"] = tune_cnn(*a, manifest, frames, features, ids, loconet, network, tuned);
     write_tuned_params(out, tuned, prov);
     std::cout << "wrote " << out.string() << "\n";
   });

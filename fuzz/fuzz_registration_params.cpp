@@ -4,5 +4,6 @@
 #include "pipeline/pipeline.h"
 
 void fuzz_one(const std::string& text) {
-  csrd::tuned_params_from_json(csrd::parse_json_text(text, "params.json"), "params.json");
+  csrd::tuned_params_from_json(csrd::parse_json_text(text, "params.json"), "params.json",
+                               /*load_network=*/false);
 }

@@ -1,5 +1,6 @@
-# The bundled registration pipeline (spec/registration.md): LocoNet, appearance, SAM,
-# registration. Reads only images and detections; never includes generator/ headers.
+# The bundled registration pipeline (pipeline/README.md): LocoNet, appearance, the re-id
+# network (OpenCV DNN), SAM, registration. Reads only images and detections; never
+# includes generator/ headers.
 file(GLOB csrd_pipeline_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(csrd_pipeline STATIC ${csrd_pipeline_sources})
 target_include_directories(csrd_pipeline PUBLIC ${CMAKE_SOURCE_DIR})

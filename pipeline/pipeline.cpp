@@ -13,12 +13,37 @@ namespace csrd {
 
 // ---- tuned parameters --------------------------------------------------------------
 
+bool uses_reid_network(AppearanceMode mode) {
+  return mode == AppearanceMode::kCnn || mode == AppearanceMode::kCnnSelfSupervised;
+}
+
 TunedParams read_tuned_params(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path)) return TunedParams{};
   return tuned_params_from_json(read_json_file(path), path.string());
 }
 
-TunedParams tuned_params_from_json(const Json& j, const std::string& file) {
+namespace {
+
+VecX read_weights(const JsonView& w, int dims) {
+  if (w.size() != static_cast<size_t>(dims))
+    w.fail("expected " + std::to_string(dims) + " weights");
+  VecX out(dims);
+  for (int k = 0; k < dims; ++k) {
+    out(k) = w.at(static_cast<size_t>(k)).as_number();
+    if (out(k) < 0) w.at(static_cast<size_t>(k)).fail("weights must be >= 0");
+  }
+  return out;
+}
+
+Json weights_json(const VecX& w) {
+  Json out = Json::array();
+  for (int k = 0; k < w.size(); ++k) out.push_back(round_to(w(k), 1e-6));
+  return out;
+}
+
+}  // namespace
+
+TunedParams tuned_params_from_json(const Json& j, const std::string& file, bool load_network) {
   TunedParams t;
   const JsonView v(j, file);
   if (v.at("format").as_string() != "csrd-registration-params 1")
@@ -31,16 +56,8 @@ TunedParams tuned_params_from_json(const Json& j, const std::string& file) {
   }
   if (v.has("consensus_min_similarity"))
     t.consensus_min_similarity = v.at("consensus_min_similarity").as_number();
-  if (v.has("selfsup_weights")) {
-    const JsonView w = v.at("selfsup_weights");
-    if (w.size() != static_cast<size_t>(kAppearanceDims))
-      w.fail("expected " + std::to_string(kAppearanceDims) + " weights");
-    t.selfsup_weights.resize(kAppearanceDims);
-    for (int k = 0; k < kAppearanceDims; ++k) {
-      t.selfsup_weights(k) = w.at(static_cast<size_t>(k)).as_number();
-      if (t.selfsup_weights(k) < 0) w.at(static_cast<size_t>(k)).fail("weights must be >= 0");
-    }
-  }
+  if (v.has("selfsup_weights"))
+    t.selfsup_weights = read_weights(v.at("selfsup_weights"), kAppearanceDims);
   if (v.has("reid")) {
     const JsonView r = v.at("reid");
     t.reid_min_similarity = r.at("min_similarity").as_number();
@@ -56,6 +73,29 @@ TunedParams tuned_params_from_json(const Json& j, const std::string& file) {
       t.reid_rigid_multiview_min_similarity = r.at("rigid_multiview_min_similarity").as_number();
     t.reid_metric = AppearanceMetric::from_json(r.at("metric"));
   }
+  if (v.has("cnn")) {
+    const JsonView c = v.at("cnn");
+    const std::string network = c.at("network").as_string();
+    if (network.empty() || network.find('/') != std::string::npos)
+      c.at("network").fail("expected a file name beside the parameters file");
+    t.cnn_min_similarity = c.at("min_similarity").as_number();
+    t.cnn_max_angle_deg = c.at("max_angle_deg").as_number();
+    if (c.has("selfsup_weights")) {
+      const JsonView w = c.at("selfsup_weights");
+      t.cnn_selfsup_weights = read_weights(w, static_cast<int>(w.size()));
+      if (t.cnn_selfsup_weights.size() == 0) w.fail("expected at least one weight");
+      t.cnn_selfsup_min_similarity = c.at("selfsup_min_similarity").as_number();
+      t.cnn_selfsup_max_angle_deg = c.at("selfsup_max_angle_deg").as_number();
+    }
+    if (load_network) {
+      t.reid_network = std::make_shared<const ReidNetwork>(
+          ReidNetwork::load(std::filesystem::path(file).parent_path() / network));
+      if (t.cnn_selfsup_weights.size() && t.cnn_selfsup_weights.size() != t.reid_network->dims())
+        c.at("selfsup_weights")
+            .fail("expected " + std::to_string(t.reid_network->dims()) +
+                  " weights, the network's embedding size");
+    }
+  }
   return t;
 }
 
@@ -68,12 +108,7 @@ void write_tuned_params(const std::filesystem::path& path, const TunedParams& t,
   j["selfsup_min_similarity"] = t.selfsup_min_similarity;
   j["selfsup_max_angle_deg"] = t.selfsup_max_angle_deg;
   j["consensus_min_similarity"] = t.consensus_min_similarity;
-  if (t.selfsup_weights.size()) {
-    Json w = Json::array();
-    for (int k = 0; k < t.selfsup_weights.size(); ++k)
-      w.push_back(round_to(t.selfsup_weights(k), 1e-6));
-    j["selfsup_weights"] = w;
-  }
+  if (t.selfsup_weights.size()) j["selfsup_weights"] = weights_json(t.selfsup_weights);
   if (!t.reid_metric.empty()) {
     Json r;
     r["min_similarity"] = t.reid_min_similarity;
@@ -84,6 +119,18 @@ void write_tuned_params(const std::filesystem::path& path, const TunedParams& t,
     r["rigid_multiview_min_similarity"] = t.reid_rigid_multiview_min_similarity;
     r["metric"] = t.reid_metric.to_json();
     j["reid"] = r;
+  }
+  if (t.reid_network) {
+    Json c;
+    c["network"] = t.reid_network->path().filename().string();
+    c["min_similarity"] = t.cnn_min_similarity;
+    c["max_angle_deg"] = t.cnn_max_angle_deg;
+    if (t.cnn_selfsup_weights.size()) {
+      c["selfsup_min_similarity"] = t.cnn_selfsup_min_similarity;
+      c["selfsup_max_angle_deg"] = t.cnn_selfsup_max_angle_deg;
+      c["selfsup_weights"] = weights_json(t.cnn_selfsup_weights);
+    }
+    j["cnn"] = c;
   }
   j["provenance"] = provenance;
   write_json_atomic(path, j);
@@ -102,11 +149,26 @@ std::string model_preset(const std::string& dataset_preset) {
 // ---- methods -----------------------------------------------------------------------
 
 const std::vector<std::string>& method_names() {
-  static const std::vector<std::string> names = {
-      "bevsee",           "bevsee-max",  "bevsee-random", "bevsee-pairwise", "bevsee-noconstraints",
-      "bevsee-noselfsup", "bevsee-reid", "oracle-ids",    "csrd-consensus",  "csrd-rigid",
-      "csrd-rigid-tree",  "csrd-reid",   "csrd-greedy",   "csrd-joint",      "csrd-wearer",
-      "csrd-ray"};
+  static const std::vector<std::string> names = {"bevsee",
+                                                 "bevsee-max",
+                                                 "bevsee-random",
+                                                 "bevsee-pairwise",
+                                                 "bevsee-noconstraints",
+                                                 "bevsee-cnn",
+                                                 "bevsee-hist",
+                                                 "bevsee-noselfsup",
+                                                 "bevsee-reid",
+                                                 "oracle-ids",
+                                                 "csrd-consensus",
+                                                 "csrd-rigid",
+                                                 "csrd-rigid-tree",
+                                                 "csrd-reid",
+                                                 "csrd-reid-cnn",
+                                                 "csrd-greedy",
+                                                 "csrd-joint",
+                                                 "csrd-wearer",
+                                                 "csrd-ray",
+                                                 "csrd-ray-cnn"};
   return names;
 }
 
@@ -122,12 +184,39 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
     m.params.min_similarity = tuned.selfsup_min_similarity;
     m.params.max_angle_deg = tuned.selfsup_max_angle_deg;
   }
+  // The paper's method and its ablations associate with the re-id network, fine-tuned by
+  // self-supervision (paper §3.5); bevsee-cnn is the network alone (paper Table 3's
+  // baseline), bevsee-hist the self-supervised histograms that stood in for it.
+  const bool paper_cnn = name == "bevsee" || name == "bevsee-max" || name == "bevsee-random" ||
+                         name == "bevsee-pairwise" || name == "bevsee-noconstraints";
+  if (paper_cnn) {
+    if (!tuned.reid_network || tuned.cnn_selfsup_weights.size() == 0)
+      throw InputError("command line", "--method",
+                       name +
+                           " needs the re-id network and its self-supervised weights (csrd "
+                           "tune --cnn); bevsee-hist and bevsee-noselfsup run without them");
+    m.appearance = AppearanceMode::kCnnSelfSupervised;
+    m.params.min_similarity = tuned.cnn_selfsup_min_similarity;
+    m.params.max_angle_deg = tuned.cnn_selfsup_max_angle_deg;
+  }
   if (name == "bevsee") {
-    m.description = "paper method: SAM top-3, centroid selection, constrained matching";
+    m.description =
+        "paper method: SAM top-3, centroid selection, constrained matching; re-id network "
+        "fine-tuned by self-supervision";
+  } else if (name == "bevsee-cnn") {
+    m.appearance = AppearanceMode::kCnn;
+    m.params.min_similarity = tuned.cnn_min_similarity;
+    m.params.max_angle_deg = tuned.cnn_max_angle_deg;
+    m.description =
+        "paper Table 3 baseline: bevsee with the supervised re-id network alone (no "
+        "self-supervision)";
+  } else if (name == "bevsee-hist") {
     if (!has_selfsup)
       throw InputError("command line", "--method",
-                       "bevsee needs the self-supervised appearance weights (csrd tune "
+                       "bevsee-hist needs the self-supervised histogram weights (csrd tune "
                        "--selfsup); use bevsee-noselfsup for the untrained baseline");
+    m.description =
+        "bevsee with self-supervised HSV histogram weights in place of the re-id network";
   } else if (name == "bevsee-max") {
     m.params.selection = CameraSelection::kMax;
     m.description = "ablation: camera from the most similar pair";
@@ -162,20 +251,22 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
     m.params.estimator = PoseEstimator::kConsensus;
     m.description = "csrd: consensus over all pairs + least-squares rigid refinement";
   } else if (name == "csrd-rigid" || name == "csrd-rigid-tree" || name == "csrd-reid" ||
-             name == "csrd-greedy" || name == "csrd-joint" || name == "csrd-wearer" ||
-             name == "csrd-ray") {
+             name == "csrd-reid-cnn" || name == "csrd-greedy" || name == "csrd-joint" ||
+             name == "csrd-wearer" || name == "csrd-ray" || name == "csrd-ray-cnn") {
+    const bool cnn = name == "csrd-reid-cnn" || name == "csrd-ray-cnn";
+    const std::string base = cnn ? name.substr(0, name.size() - 4) : name;
     m.params.estimator = PoseEstimator::kRigidConsensus;
     // Chosen on the train split (Cam.Pos@1 over radii 0.7 ... 3 m; csrd2 crowd, 150 frames).
     m.params.consensus_radius_m = 2.5;
-    m.params.pose_tree = name != "csrd-rigid";
+    m.params.pose_tree = base != "csrd-rigid";
     m.description =
         m.params.pose_tree
             ? "csrd: csrd-rigid over every view pair, poses chained along a maximum spanning tree "
               "of the pairs' inlier scores (same as csrd-rigid for two views)"
             : "csrd: consensus over single pairs and two-pair rigid fits (rotation from positions) "
               "+ least-squares refinement";
-    const bool wearer = name == "csrd-wearer" || name == "csrd-ray";
-    if (name == "csrd-reid" || name == "csrd-greedy" || name == "csrd-joint" || wearer) {
+    const bool wearer = base == "csrd-wearer" || base == "csrd-ray";
+    if (base == "csrd-reid" || base == "csrd-greedy" || base == "csrd-joint" || wearer) {
       m.appearance = AppearanceMode::kLearnedMetric;
       m.params.min_similarity = tuned.reid_rigid_min_similarity;
       m.params.consensus_min_similarity = tuned.reid_rigid_consensus_min_similarity;
@@ -186,7 +277,7 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
           "csrd: csrd-rigid-tree with the re-id metric learned on the train split; two-view "
           "matching ordered by distance minus a tuned weight times the similarity";
     }
-    if (name == "csrd-greedy" || name == "csrd-joint" || wearer) {
+    if (base == "csrd-greedy" || base == "csrd-joint" || wearer) {
       m.params.matching = MultiViewMatching::kGreedyMerge;
       m.params.multiview_min_similarity = -1;
       // Chosen on a five-view set of another seed (csrd5 --seed 77, frames 0-119) over
@@ -197,7 +288,7 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
           "members from one view, every member pair within the distance gate) instead of "
           "union-find + split (same as csrd-reid for two views)";
     }
-    if (name == "csrd-joint" || wearer) {
+    if (base == "csrd-joint" || wearer) {
       // Chosen on the seed-77 five-view set over 1, 2, 3 rounds by Cam.Pos.Avg (1.154,
       // 1.144, 1.133 m against 1.340 m for csrd-greedy).
       m.params.joint_refinement_rounds = 3;
@@ -222,7 +313,7 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
           "other camera' (alone and for both cameras at once), counts a detection at each "
           "camera centre as an inlier and fits it to that centre in the refinement";
     }
-    if (name == "csrd-ray") {
+    if (base == "csrd-ray") {
       m.params.ray_noise.enabled = true;
       // The noise model's shape is LocoNet's measured error (`csrd train --evaluate-only` on
       // an unseen annotation set, seed 9: along the ray 6 % of the distance, across it
@@ -245,6 +336,19 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
           "subject matching by Mahalanobis distance, subjects fused by the information-weighted "
           "mean (two views: near the rays' intersection)";
     }
+    if (cnn) {
+      // Both similarities are calibrated probabilities, so csrd-reid's consensus gate and
+      // matching weight carry over; the matching gate is the network's own.
+      if (!tuned.reid_network)
+        throw InputError("command line", "--method",
+                         name + " needs the re-id network (csrd tune --cnn)");
+      m.appearance = AppearanceMode::kCnn;
+      m.params.min_similarity = tuned.cnn_min_similarity;
+      m.params.max_angle_deg = tuned.cnn_max_angle_deg;
+      m.description = "csrd: " + base +
+                      " with the re-id network's similarity (its own equal-odds gate) in place of "
+                      "the learned metric";
+    }
   } else {
     std::string list;
     for (const auto& n : method_names()) list += (list.empty() ? "" : ", ") + n;
@@ -261,7 +365,8 @@ MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
 
 // ---- per-frame work ----------------------------------------------------------------
 
-std::vector<ViewFeatures> extract_features(const FrameInputs& in, const LocoNet& loconet) {
+std::vector<ViewFeatures> extract_features(const FrameInputs& in, const LocoNet& loconet,
+                                           const ReidNetwork* reid) {
   std::vector<ViewFeatures> out;
   const AssumedPinhole pinhole = AssumedPinhole::for_image(in.width, in.height);
   for (size_t v = 0; v < in.detections->views.size(); ++v) {
@@ -278,6 +383,7 @@ std::vector<ViewFeatures> extract_features(const FrameInputs& in, const LocoNet&
                              std::to_string(image.height) + " px but the dataset's views are " +
                              std::to_string(in.width) + "x" + std::to_string(in.height) + " px");
       f.appearance = appearance_features(image, vd.detections);
+      if (reid) f.reid = reid->embed(image, vd.detections);
     }
     out.push_back(std::move(f));
   }
@@ -292,6 +398,9 @@ FrameObservation make_observation(int frame, const std::vector<ViewFeatures>& vi
   CSRD_CHECK(
       mode != AppearanceMode::kSelfSupervised || tuned.selfsup_weights.size() == kAppearanceDims,
       "kSelfSupervised needs weights");
+  CSRD_CHECK(!uses_reid_network(mode) || tuned.reid_network, "kCnn needs the network");
+  CSRD_CHECK(mode != AppearanceMode::kCnnSelfSupervised || tuned.cnn_selfsup_weights.size(),
+             "kCnnSelfSupervised needs weights");
   FrameObservation obs;
   obs.frame = frame;
   // The reference view is view 1 when present, else the lowest-numbered view.
@@ -310,11 +419,18 @@ FrameObservation make_observation(int frame, const std::vector<ViewFeatures>& vi
       const int na = static_cast<int>(order[a]->points.size());
       const int nb = static_cast<int>(order[b]->points.size());
       MatX s = MatX::Constant(na, nb, 0.5);  // no appearance: every pair equally similar
-      const bool have_appearance = !order[a]->appearance.empty() && !order[b]->appearance.empty();
+      const bool have_appearance =
+          uses_reid_network(mode) ? !order[a]->reid.empty() && !order[b]->reid.empty()
+                                  : !order[a]->appearance.empty() && !order[b]->appearance.empty();
       for (int i = 0; i < na; ++i)
         for (int j = 0; j < nb; ++j) {
-          const VecX* fa = have_appearance ? &order[a]->appearance[i] : nullptr;
-          const VecX* fb = have_appearance ? &order[b]->appearance[j] : nullptr;
+          const bool cnn = uses_reid_network(mode);
+          const VecX* fa = !have_appearance ? nullptr
+                           : cnn            ? &order[a]->reid[i]
+                                            : &order[a]->appearance[i];
+          const VecX* fb = !have_appearance ? nullptr
+                           : cnn            ? &order[b]->reid[j]
+                                            : &order[b]->appearance[j];
           switch (mode) {
             case AppearanceMode::kOracleIds: {
               const int ia = oracle_ids->id_of(order[a]->view, i);
@@ -330,6 +446,12 @@ FrameObservation make_observation(int frame, const std::vector<ViewFeatures>& vi
               break;
             case AppearanceMode::kLearnedMetric:
               if (fa) s(i, j) = tuned.reid_metric.similarity(embedded[a][i], embedded[b][j]);
+              break;
+            case AppearanceMode::kCnn:
+              if (fa) s(i, j) = tuned.reid_network->similarity(*fa, *fb);
+              break;
+            case AppearanceMode::kCnnSelfSupervised:
+              if (fa) s(i, j) = tuned.reid_network->similarity(*fa, *fb, tuned.cnn_selfsup_weights);
               break;
           }
         }
@@ -405,8 +527,13 @@ std::vector<Predictions> run_methods(const std::vector<MethodSpec>& methods,
                                      const std::vector<FrameInputs>& frames, const LocoNet& loconet,
                                      const std::string& dataset_id, const TunedParams& tuned,
                                      const DetectionIdSet* oracle_ids) {
-  bool any_oracle = false;
-  for (const MethodSpec& m : methods) any_oracle |= m.appearance == AppearanceMode::kOracleIds;
+  bool any_oracle = false, any_cnn = false;
+  for (const MethodSpec& m : methods) {
+    any_oracle |= m.appearance == AppearanceMode::kOracleIds;
+    any_cnn |= uses_reid_network(m.appearance);
+  }
+  CSRD_CHECK(!any_cnn || tuned.reid_network, "a network method without the network");
+  const ReidNetwork* reid = any_cnn ? tuned.reid_network.get() : nullptr;
   CSRD_CHECK(any_oracle == (oracle_ids != nullptr), "the id sidecar is for oracle-ids only");
   std::vector<Predictions> out(methods.size());
   for (size_t m = 0; m < methods.size(); ++m) {
@@ -417,7 +544,7 @@ std::vector<Predictions> run_methods(const std::vector<MethodSpec>& methods,
   // Each frame writes only its own slots, so the result is the same for any schedule.
   tbb::parallel_for(size_t{0}, frames.size(), [&](size_t f) {
     const FrameInputs& in = frames[f];
-    const std::vector<ViewFeatures> views = extract_features(in, loconet);
+    const std::vector<ViewFeatures> views = extract_features(in, loconet, reid);
     for (size_t m = 0; m < methods.size(); ++m) {
       const bool oracle = methods[m].appearance == AppearanceMode::kOracleIds;
       const FrameDetectionIds* ids = oracle ? oracle_ids->find_frame(in.frame) : nullptr;

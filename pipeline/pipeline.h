@@ -5,6 +5,7 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -17,11 +18,22 @@
 #include "pipeline/appearance_metric.h"
 #include "pipeline/loconet.h"
 #include "pipeline/registration.h"
+#include "pipeline/reid_network.h"
 
 namespace csrd {
 
-// kLearnedMetric: the re-id metric fitted on the train split (appearance_metric.h).
-enum class AppearanceMode { kHistogram, kSelfSupervised, kLearnedMetric, kOracleIds };
+// kLearnedMetric: the re-id metric fitted on the train split (appearance_metric.h);
+// kCnn: the re-id network's calibrated cosine (reid_network.h); kCnnSelfSupervised: the
+// same with per-dimension weights trained by self-supervision (self_supervision.h).
+enum class AppearanceMode {
+  kHistogram,
+  kSelfSupervised,
+  kLearnedMetric,
+  kCnn,
+  kCnnSelfSupervised,
+  kOracleIds
+};
+bool uses_reid_network(AppearanceMode mode);
 
 struct MethodSpec {
   std::string name;
@@ -48,10 +60,20 @@ struct TunedParams {
   double reid_rigid_match_similarity_weight_m = 0.0;  // ... its matching order
   double reid_rigid_multiview_min_similarity = -1.0;  // ... and its > 2-view gate (< 0: none)
   AppearanceMetric reid_metric;
+  // ... and with the re-id network (bevsee, bevsee-cnn, csrd-*-cnn); null = none.
+  std::shared_ptr<const ReidNetwork> reid_network;
+  double cnn_min_similarity = 0.5;
+  double cnn_max_angle_deg = 180.0;
+  double cnn_selfsup_min_similarity = 0.5;
+  double cnn_selfsup_max_angle_deg = 180.0;
+  VecX cnn_selfsup_weights;  // per-dimension weights of the embedding's cosine; empty = none
 };
-// Defaults when `path` does not exist.
+// Defaults when `path` does not exist. The re-id network the file names ("cnn"/"network")
+// is loaded from beside the file.
 TunedParams read_tuned_params(const std::filesystem::path& path);
-TunedParams tuned_params_from_json(const Json& json, const std::string& file);
+// `load_network` false leaves reid_network null (the file's other fields still checked).
+TunedParams tuned_params_from_json(const Json& json, const std::string& file,
+                                   bool load_network = true);
 void write_tuned_params(const std::filesystem::path& path, const TunedParams& tuned,
                         const Json& provenance);
 std::filesystem::path default_tuned_params_path(const std::string& preset);
@@ -79,8 +101,11 @@ struct ViewFeatures {
   int view = 0;
   std::vector<BevPoint> points;
   std::vector<VecX> appearance;  // empty without an image
+  std::vector<VecX> reid;  // the re-id network's embeddings; empty without an image or network
 };
-std::vector<ViewFeatures> extract_features(const FrameInputs& in, const LocoNet& loconet);
+// `reid` null: no network embeddings.
+std::vector<ViewFeatures> extract_features(const FrameInputs& in, const LocoNet& loconet,
+                                           const ReidNetwork* reid = nullptr);
 
 // The similarity matrices of `mode`; `tuned` supplies the self-supervised weights or the
 // learned metric.

@@ -29,4 +29,12 @@ struct SelfSupervisionOptions {
 VecX train_selfsup_weights(const std::vector<SelfSupervisionFrame>& frames,
                            const SelfSupervisionOptions& options, double* loss = nullptr);
 
+// The same for the re-id network's embeddings (the views' `reid`, `dims` each): per-
+// dimension weights (>= 0, mean 1) of their cosine, the loss on the network's calibrated
+// similarity. It stands for the paper's fine-tuning of the network's last layer by the
+// same loss.
+VecX train_cnn_selfsup_weights(const std::vector<SelfSupervisionFrame>& frames, int dims,
+                               const ReidCalibration& calibration,
+                               const SelfSupervisionOptions& options, double* loss = nullptr);
+
 }  // namespace csrd

@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Regenerates everything a generator change invalidates, in one run: the shipped models
-# (LocoNet weights, tuned registration parameters and re-id metric) and the measured
+# (LocoNet weights, the re-id network, tuned registration parameters and re-id metric) and the measured
 # leaderboard rows (full test splits of csrd2 and csrd5, plus a second seed of each).
 #
 #   scripts/remeasure.sh [WORK_DIR]      (default out/remeasure; about 1.5 h on 2 cores)
 #
-# Writes assets/models/loconet_csrd2.bin, assets/models/registration_csrd2.json and
+# Writes assets/models/loconet_csrd2.bin, reid_csrd2.onnx (+ its card), registration_csrd2.json,
+# tests/data/reid/ (the network's test fixture) and
 # WORK_DIR/bench_*/ (leaderboard.md, report.html, methods/*/metrics.json). Two lanes run in
 # parallel, one thread each (csrd train uses one core); logs go to WORK_DIR/logs/. Stages whose
 # output exists are skipped, so an interrupted run resumes. `scripts/update_leaderboards.sh
@@ -68,6 +69,13 @@ wait "$pid2" || status=1
 [[ $status == 0 ]] || exit 1
 
 stage csrd5_merge "$csrd" merge "$work/csrd5_test" "$work/csrd5_shard0" "$work/csrd5_shard1"
+# The re-id network (docs/reid.md): crops of the tuning set's train frames, then training on
+# both cores; it writes the ONNX file, its card and the C++ tests' fixture.
+"$root/scripts/setup_reid.sh"
+python="${CSRD_PYTHON:-/usr/bin/python3}"
+stage reid_crops bash -c "rm -rf '$work/reid_crops' && '$csrd' crops --dataset '$work/c2_train600' --out '$work/reid_crops'"
+stage reid_train "$python" "$root/scripts/train_reid.py" --crops "$work/reid_crops" \
+  --out "$models/reid_csrd2.onnx" --fixture "$root/tests/data/reid"
 # Chosen on the train split only; the re-id metric's rank-1 on unseen people is reported on
 # the test split's people (never used to choose anything).
 stage tune "$csrd" tune --dataset "$work/c2_train600" \

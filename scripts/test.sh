@@ -10,5 +10,7 @@ if ! dpkg-query -W -f='${Status}' chromium 2>/dev/null | grep -q "install ok ins
   $sudo_cmd apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends chromium >/dev/null
 fi
+# Test-only packages: Debian's PyTorch for the re-id training test (tests/pipeline/train_reid_quick.sh).
+"$root/scripts/setup_reid.sh"
 "$root/scripts/setup.sh"
 ctest --test-dir "${CSRD_BUILD_DIR:-$root/build}" --output-on-failure --timeout 900 -j "$(nproc)"

@@ -50,6 +50,24 @@ else()
   message(STATUS "Chromium not found: the report's browser test is not registered (scripts/test.sh installs it)")
 endif()
 
+# Training the re-id network (scripts/train_reid.py with Debian's python3-torch; scripts/
+# test.sh installs it via scripts/setup_reid.sh): registered when a Python with torch, numpy
+# and OpenCV is found.
+find_program(CSRD_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(CSRD_PYTHON3 AND TARGET csrd)
+  execute_process(COMMAND ${CSRD_PYTHON3} -c "import torch, numpy, cv2"
+                  RESULT_VARIABLE csrd_torch_missing OUTPUT_QUIET ERROR_QUIET)
+endif()
+if(CSRD_PYTHON3 AND TARGET csrd AND NOT csrd_torch_missing)
+  add_test(NAME TrainReid.QuickTrainingIsReproducibleAndRunsInCsrd
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/train_reid_quick.sh $<TARGET_FILE:csrd>
+            ${CSRD_PYTHON3} ${CMAKE_SOURCE_DIR}/scripts/train_reid.py
+            ${CMAKE_CURRENT_BINARY_DIR}/train_reid_quick)
+  set_tests_properties(TrainReid.QuickTrainingIsReproducibleAndRunsInCsrd PROPERTIES TIMEOUT 900)
+else()
+  message(STATUS "python3 with torch, numpy and cv2 not found: the re-id training test is not registered (scripts/setup_reid.sh installs them)")
+endif()
+
 # The generator tests also run the csrd binary (a real kill -9 during generation).
 if(TARGET generator_tests AND TARGET csrd)
   target_compile_definitions(generator_tests PRIVATE CSRD_BINARY="$<TARGET_FILE:csrd>")

@@ -330,6 +330,13 @@ rp("metric_unknown_method", rmod(lambda b: b["reid"]["metric"].update(method="ki
 rp("metric_weight_negative", rmod(lambda b: b["reid"]["metric"]["weights"].__setitem__(1, -0.5)), "weights must be >= 0", "/reid/metric/weights")
 rp("metric_projection_row_short", rmod(lambda b: b["reid"]["metric"]["projection"].__setitem__(7, [0.1])), "expected an array of 2 elements", "/reid/metric/projection/7")
 rp("metric_subspace_too_big", rmod(lambda b: b["reid"]["metric"].update(subspace_dims=1000)), "expected 1 ... feature_dims", "/reid/metric/subspace_dims")
+good_cnn = {"network": "reid_csrd2.onnx", "min_similarity": 0.5, "max_angle_deg": 60.0,
+            "selfsup_min_similarity": 0.5, "selfsup_max_angle_deg": 60.0, "selfsup_weights": [1.0] * 128}
+def with_cnn(fn): return rmod(lambda b: (b.update(cnn=json.loads(json.dumps(good_cnn))), fn(b["cnn"])))
+rp("cnn_network_in_other_folder", with_cnn(lambda c: c.update(network="../models/reid.onnx")), "expected a file name beside the parameters file", "/cnn/network")
+rp("cnn_network_missing", with_cnn(lambda c: c.update(network="absent.onnx")), "re-id network not found", file="{dir}/absent.onnx")
+rp("cnn_selfsup_weight_negative", with_cnn(lambda c: c["selfsup_weights"].__setitem__(5, -2.0)), "weights must be >= 0", "/cnn/selfsup_weights/5")
+rp("cnn_missing_gate", with_cnn(lambda c: c.pop("max_angle_deg")), "required field is missing", "/cnn/max_angle_deg")
 
 # ---- regression baselines (csrd regress --baseline) -----------------------------------
 good_bl = {"format": "csrd-regression-baseline", "format_version": 2, "name": "tiny",

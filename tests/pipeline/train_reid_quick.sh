@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# The re-id chain from crops to a registration, with a network trained here: a small
+# dataset, its crops (csrd crops), two quick trainings with the same seed (they must write
+# the same ONNX bytes; the script itself fails when OpenCV DNN and torch disagree), then
+# csrd tune names the network in a parameters file and csrd register runs bevsee with it.
+#   train_reid_quick.sh CSRD_BINARY PYTHON3 SCRIPT WORK_DIR
+set -euo pipefail
+csrd="$1" python="$2" script="$3" work="$4"
+rm -rf "$work"
+mkdir -p "$work"
+fail() { echo "train_reid_quick: $*" >&2; exit 1; }
+run() { "$@" >>"$work/log" 2>&1 || { tail -20 "$work/log"; fail "failed: $*"; }; }
+
+run "$csrd" generate --preset csrd2 --set splits.train=8 --set splits.test=0 --set image.width=512 \
+  --set image.height=384 --set image.samples_per_pixel=1 --out "$work/data"
+run "$csrd" detect --dataset "$work/data" --out "$work/data/detections.jsonl"
+run "$csrd" crops --dataset "$work/data" --out "$work/crops"
+crops=$("$python" -c "import json,sys; print(len(json.load(open(sys.argv[1]))['crops']))" "$work/crops/crops.json")
+((crops >= 50)) || fail "expected >= 50 crops of 8 frames, got $crops"
+
+run "$python" "$script" --crops "$work/crops" --quick --threads 1 --out "$work/a/reid.onnx" --fixture "$work/a/fixture"
+run "$python" "$script" --crops "$work/crops" --quick --threads 1 --out "$work/b/reid.onnx"
+cmp -s "$work/a/reid.onnx" "$work/b/reid.onnx" || fail "two quick trainings with one seed wrote different ONNX files"
+grep -q '"quick": true' "$work/a/reid.json" || fail "the card does not record quick mode"
+
+run "$csrd" tune --dataset "$work/data" --detections "$work/data/detections.jsonl" --no-selfsup \
+  --no-reid --cnn-network "$work/a/reid.onnx" --out "$work/a/params.json"
+grep -q '"network": "reid.onnx"' "$work/a/params.json" || fail "the parameters do not name the network"
+run "$csrd" register --dataset "$work/data" --detections "$work/data/detections.jsonl" --split train \
+  --method bevsee --params "$work/a/params.json" --out "$work/pred.json"
+[[ -s "$work/pred.json" ]] || fail "no predictions"
+echo "train_reid_quick: $crops crops, identical ONNX from two runs, bevsee ran with the network"
