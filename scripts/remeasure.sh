@@ -56,6 +56,9 @@ lane2() {
   stage csrd2_test_detect detect "$work/csrd2_test"
   stage csrd5_shard0 gen "$work/csrd5_shard0" --preset csrd5 --shard 0/2
   stage csrd2_seed31 gen "$work/csrd2_seed31" --preset csrd2 --seed 31 --frame-range 1000:1100
+  # More people for the re-id network: another seed's train split (its own 633 identities).
+  stage c2s11_train300 gen "$work/c2s11_train300" --preset csrd2 --seed 11 --frame-range 0:300
+  stage c2s11_train300_detect detect "$work/c2s11_train300"
   stage csrd5_seed41 gen "$work/csrd5_seed41" --preset csrd5 --seed 41 --frame-range 0:50
 }
 
@@ -69,13 +72,17 @@ wait "$pid2" || status=1
 [[ $status == 0 ]] || exit 1
 
 stage csrd5_merge "$csrd" merge "$work/csrd5_test" "$work/csrd5_shard0" "$work/csrd5_shard1"
-# The re-id network (docs/reid.md): crops of the tuning set's train frames, then training on
-# both cores; it writes the ONNX file, its card and the C++ tests' fixture.
+# The re-id network (docs/reid.md): crops of the tuning set's train frames and of a second
+# seed's (more people), then training on both cores; it writes the ONNX file, its card and
+# the C++ tests' fixture.
 "$root/scripts/setup_reid.sh"
 python="${CSRD_PYTHON:-/usr/bin/python3}"
-stage reid_crops bash -c "rm -rf '$work/reid_crops' && '$csrd' crops --dataset '$work/c2_train600' --out '$work/reid_crops'"
-stage reid_train "$python" "$root/scripts/train_reid.py" --crops "$work/reid_crops" \
-  --out "$models/reid_csrd2.onnx" --fixture "$root/tests/data/reid"
+for d in c2_train600 c2s11_train300; do
+  stage "reid_crops_$d" bash -c "rm -rf '$work/reid_crops_$d' && '$csrd' crops --dataset '$work/$d' --out '$work/reid_crops_$d'"
+done
+stage reid_train "$python" "$root/scripts/train_reid.py" --crops "$work/reid_crops_c2_train600" \
+  --crops "$work/reid_crops_c2s11_train300" --epochs 50 --out "$models/reid_csrd2.onnx" \
+  --fixture "$root/tests/data/reid"
 # Chosen on the train split only; the re-id metric's rank-1 on unseen people is reported on
 # the test split's people (never used to choose anything).
 stage tune "$csrd" tune --dataset "$work/c2_train600" \
