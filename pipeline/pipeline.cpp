@@ -414,6 +414,7 @@ FrameObservation make_observation(int frame, const std::vector<ViewFeatures>& vi
   if (mode == AppearanceMode::kLearnedMetric)
     for (size_t v = 0; v < order.size(); ++v)
       for (const VecX& f : order[v]->appearance) embedded[v].push_back(tuned.reid_metric.embed(f));
+  const bool cnn = uses_reid_network(mode);
   for (size_t a = 0; a < order.size(); ++a)
     for (size_t b = a + 1; b < order.size(); ++b) {
       const int na = static_cast<int>(order[a]->points.size());
@@ -424,7 +425,6 @@ FrameObservation make_observation(int frame, const std::vector<ViewFeatures>& vi
                                   : !order[a]->appearance.empty() && !order[b]->appearance.empty();
       for (int i = 0; i < na; ++i)
         for (int j = 0; j < nb; ++j) {
-          const bool cnn = uses_reid_network(mode);
           const VecX* fa = !have_appearance ? nullptr
                            : cnn            ? &order[a]->reid[i]
                                             : &order[a]->appearance[i];

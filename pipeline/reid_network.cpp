@@ -1,7 +1,6 @@
 #include "pipeline/reid_network.h"
 
 #include <cmath>
-#include <cstdlib>
 
 #include <tbb/enumerable_thread_specific.h>
 #include <opencv2/core.hpp>
@@ -9,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/sha256.h"
+#include "pipeline/loconet.h"
 #include "pipeline/reid_crops.h"
 
 namespace csrd {
@@ -140,9 +140,7 @@ double ReidNetwork::similarity(const VecX& a, const VecX& b, const VecX& weights
 }
 
 std::filesystem::path default_reid_network_path(const std::string& preset) {
-  std::filesystem::path root = CSRD_DEFAULT_DATA_DIR;
-  if (const char* env = std::getenv("CSRD_DATA_DIR"); env && *env) root = env;
-  return root / "assets" / "models" / ("reid_" + preset + ".onnx");
+  return default_loconet_path(preset).parent_path() / ("reid_" + preset + ".onnx");
 }
 
 }  // namespace csrd

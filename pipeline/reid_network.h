@@ -55,7 +55,7 @@ class ReidNetwork {
 // Weighted cosine of two embeddings (weights empty = plain cosine); 0 for a zero vector.
 double weighted_cosine(const VecX& a, const VecX& b, const VecX& weights);
 
-// assets/models/reid_<preset>.onnx under the data directory.
+// assets/models/reid_<preset>.onnx, beside the preset's LocoNet weights.
 std::filesystem::path default_reid_network_path(const std::string& preset);
 
 }  // namespace csrd
