@@ -370,12 +370,12 @@ BENCHMARK(BM_GenerateFrame)->Name("generate/frame")->Unit(benchmark::kMillisecon
 
 // ---- detection model -----------------------------------------------------------------
 
-void BM_SimulateDetections(benchmark::State& state) {
+void simulate_detections(benchmark::State& state, const DetectorParams& params) {
   const SpeedData& d = speed_data();
   size_t k = 0, people = 0;
   for (auto _ : state) {
     const FrameDetectionResult r = simulate_frame_detections(
-        d.annotations[k++ % d.annotations.size()], d.detector, d.manifest.seed);
+        d.annotations[k++ % d.annotations.size()], params, d.manifest.seed);
     people += r.people.size();
     benchmark::DoNotOptimize(r.detections.views.data());
   }
@@ -383,8 +383,21 @@ void BM_SimulateDetections(benchmark::State& state) {
   state.counters["frames/s"] = benchmark::Counter(k, benchmark::Counter::kIsRate);
   state.counters["people/s"] = benchmark::Counter(people, benchmark::Counter::kIsRate);
 }
+void BM_SimulateDetections(benchmark::State& state) {
+  simulate_detections(state, speed_data().detector);
+}
 BENCHMARK(BM_SimulateDetections)
     ->Name("detect/simulate_frame")
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
+
+// The default model, calibrated against the real detector (recall model, duplicates).
+void BM_SimulateDetectionsMovenet(benchmark::State& state) {
+  static const DetectorParams movenet = detector_params_for_model("movenet", "csrd_speed");
+  simulate_detections(state, movenet);
+}
+BENCHMARK(BM_SimulateDetectionsMovenet)
+    ->Name("detect/simulate_frame_movenet")
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
 

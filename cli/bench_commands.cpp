@@ -53,8 +53,8 @@ void add_bench(CLI::App& app) {
   c->add_option("--seed", a->seed, "Dataset seed (default: the preset's)");
   c->add_option("--dataset", a->dataset, "Use this existing dataset instead of generating one");
   c->add_option("--detector", a->request.detector,
-                "Simulated detector model (none, pifpaf, hard) or real (a pretrained detector on "
-                "the images; scripts/setup_real_detector.sh)")
+                "Simulated detector model (movenet, pifpaf, hard, none, or a calibration file) or "
+                "real (a pretrained detector on the images; scripts/setup_real_detector.sh)")
       ->capture_default_str();
   c->add_option("--detector-set", a->request.detector_set,
                 "Detector parameter override, e.g. --detector-set sigma_height_frac=0.02");

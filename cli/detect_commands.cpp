@@ -13,13 +13,14 @@
 #include "detectors/real_detector.h"
 #include "generator/detections_import.h"
 #include "generator/detector_model.h"
+#include "suite/detector_calibration.h"
 
 namespace csrd::cli {
 namespace {
 
 struct DetectArgs {
   std::string dataset;
-  std::string model = "pifpaf";
+  std::string model = kDefaultDetectorModel;
   std::string out;
   std::string from;
   std::string split = "all";
@@ -39,8 +40,9 @@ void add_detect(CLI::App& app) {
       "Detections (boxes + 17 keypoints per view, no ids) and the id sidecar of a dataset");
   cmd->add_option("--dataset", args->dataset, "Dataset folder (holding dataset.json)");
   cmd->add_option("--model", args->model,
-                  "Simulated detector: none (ground truth), pifpaf, hard; or real (a pretrained "
-                  "detector run on the images, docs/detections.md)")
+                  "Simulated detector: movenet (calibrated against the real detector), pifpaf, "
+                  "hard, none (ground truth), or a calibration file (csrd calibrate-detector); or "
+                  "real (a pretrained detector run on the images, docs/detections.md)")
       ->capture_default_str();
   cmd->add_option("--real-detector", args->real_detector,
                   "--model real: topdown (CenterNet boxes + MoveNet Thunder) or multipose "
@@ -77,7 +79,9 @@ void add_detect(CLI::App& app) {
     const Split split = args->split;
     const std::filesystem::path out =
         args->out.empty()
-            ? root / ("detections_" + (args->from.empty() ? args->model : std::string("from")) +
+            ? root / ("detections_" +
+                      (args->from.empty() ? std::filesystem::path(args->model).stem().string()
+                                          : std::string("from")) +
                       ".jsonl")
             : std::filesystem::path(args->out);
     const std::filesystem::path ids_path = default_detection_ids_path(out);
@@ -138,7 +142,78 @@ void add_detect(CLI::App& app) {
   });
 }
 
-const RegisterCommands registration([](CLI::App& app) { add_detect(app); });
+void add_calibrate_detector(CLI::App& app) {
+  struct Args {
+    std::vector<std::string> datasets, detections;
+    std::string out, split = "all", name = "movenet";
+    uint64_t seed = 1;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "calibrate-detector",
+      "Fit the simulated detector to a real detector's output on a dataset (recall by size, "
+      "visibility and crowding; swaps by facing; joint offsets, noise and drops; duplicates "
+      "and false positives) and write a calibration file for `csrd detect --model FILE`");
+  cmd->add_option("--dataset", a->datasets,
+                  "Dataset the detections were made on (repeatable, one per --detections)")
+      ->required();
+  cmd->add_option("--detections", a->detections,
+                  "The real detector's detections on it (csrd detect --model real; id sidecar "
+                  "beside)")
+      ->required();
+  cmd->add_option("--out", a->out, "Calibration file to write (JSON)")->required();
+  cmd->add_option("--split", a->split, "Frames of this split (all, train, test)")
+      ->capture_default_str();
+  cmd->add_option("--name", a->name, "Model name the parameters carry")->capture_default_str();
+  cmd->add_option("--seed", a->seed, "Seed of the simulation runs that correct the fit")
+      ->capture_default_str();
+  cmd->callback([a] {
+    if (a->datasets.size() != a->detections.size())
+      throw InputError("command line", "--detections", "give one --detections per --dataset");
+    std::vector<OutputPath> outputs = {{a->out, "--out"}};
+    std::vector<InputPath> inputs;
+    for (size_t i = 0; i < a->datasets.size(); ++i) {
+      inputs.push_back({a->datasets[i], "--dataset", InputKind::kDataset});
+      inputs.push_back({a->detections[i], "--detections", InputKind::kFile});
+      inputs.push_back(
+          {default_detection_ids_path(a->detections[i]), "--detections (its id sidecar)"});
+    }
+    check_outputs_avoid_inputs(outputs, inputs);
+    std::vector<DetectorFitSet> sets;
+    Json fitted_on = Json::array();
+    for (size_t i = 0; i < a->datasets.size(); ++i) {
+      const DatasetManifest manifest = read_dataset_manifest(a->datasets[i]);
+      DetectorFitSet set;
+      set.frames = read_dataset_frames(a->datasets[i], manifest, Split(a->split));
+      set.detections = read_detections(a->detections[i]);
+      const std::filesystem::path ids_path = default_detection_ids_path(a->detections[i]);
+      set.ids = read_detection_ids(ids_path);
+      check_detection_ids_cover(set.detections, set.ids, ids_path.string());
+      fitted_on.push_back(
+          {{"dataset_id", manifest.dataset_id},
+           {"preset", manifest.preset},
+           {"seed", manifest.seed},
+           {"split", a->split},
+           {"frames", set.frames.size()},
+           {"detections", std::filesystem::path(a->detections[i]).filename().string()}});
+      sets.push_back(std::move(set));
+    }
+    DetectorCalibrationOptions options;
+    options.model_name = a->name;
+    options.seed = a->seed;
+    DetectorCalibration c = calibrate_detector(std::move(sets), options);
+    c.file["fitted_on"]["sets"] = fitted_on;
+    write_json_atomic(a->out, c.file);
+    std::printf("csrd calibrate-detector: %d frames, %d images, %d people -> %s\n%s", c.real.frames,
+                c.real.images, c.real.people, a->out.c_str(),
+                detection_statistics_table({c.real, c.simulated}).c_str());
+  });
+}
+
+const RegisterCommands registration([](CLI::App& app) {
+  add_detect(app);
+  add_calibrate_detector(app);
+});
 
 }  // namespace
 }  // namespace csrd::cli

@@ -16,6 +16,7 @@ add_library(csrd_core
   geometry.cpp
   json_io.cpp
   output_paths.cpp
+  person_view_context.cpp
   rng.cpp
   safe_name.cpp
   split.cpp

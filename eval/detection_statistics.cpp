@@ -27,32 +27,31 @@ double iou(const Box& a, const Box& b) {
   return uni > 0 ? inter / uni : 0;
 }
 
-// The visible box, else the full box clipped to the image.
-Box visible_box(const ViewSubjectAnnotation& a, const PinholeCamera& camera) {
-  if (a.bbox_visible) return *a.bbox_visible;
-  return {std::clamp(a.bbox_full[0], 0.0, double(camera.width)),
-          std::clamp(a.bbox_full[1], 0.0, double(camera.height)),
-          std::clamp(a.bbox_full[2], 0.0, double(camera.width)),
-          std::clamp(a.bbox_full[3], 0.0, double(camera.height))};
-}
+// Torso joints as (left, right) pairs: COCO l/r shoulder and hip.
+constexpr std::array<std::pair<int, int>, 2> kTorsoPairs = {{{5, 6}, {11, 12}}};
 
 int height_bucket(double h) { return h < 50 ? 0 : h < 100 ? 1 : h < 200 ? 2 : 3; }
 int visible_bucket(double f) { return f < 0.25 ? 0 : f < 0.5 ? 1 : f < 0.75 ? 2 : 3; }
 
-// 0 front, 1 side, 2 back: the angle between the person's facing and the direction to the
-// camera.
-int facing_bucket(const SubjectAnnotation& s, const CameraAnnotation& c) {
-  const Vec2 to_camera = c.position.head<2>() - s.position;
-  if (to_camera.norm() < 1e-9) return 1;
-  const double cosine = heading_vector(s.yaw_deg).dot(to_camera.normalized());
-  return cosine >= std::cos(deg_to_rad(45.0)) ? 0 : cosine <= std::cos(deg_to_rad(135.0)) ? 2 : 1;
+std::string fmt(double v, int digits = 1) {
+  if (!std::isfinite(v)) return "-";
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(digits) << v;
+  return o.str();
 }
 
-// Torso joints as (left, right) pairs: COCO l/r shoulder and hip.
-constexpr std::array<std::pair<int, int>, 2> kTorsoPairs = {{{5, 6}, {11, 12}}};
+std::string rate(const RateCount& r) {
+  if (r.total == 0) return "-";
+  return fmt(r.percent()) + " % (" + std::to_string(r.total) + ")";
+}
 
-// +1 swapped, 0 not, -1 undecidable (no pair with both joints detected and apart in truth).
-int swap_decision(const ViewSubjectAnnotation& truth, const Detection& d) {
+}  // namespace
+
+bool is_clean(const PersonViewContext& c) {
+  return c.visible_height_px >= 50 && c.visible_fraction >= 0.5 && !c.truncated;
+}
+
+int left_right_swap_decision(const ViewSubjectAnnotation& truth, const Detection& d) {
   double direct = 0, swapped = 0;
   bool usable = false;
   auto dist = [](const DetectedKeypoint& k, const Keypoint& t) {
@@ -72,20 +71,6 @@ int swap_decision(const ViewSubjectAnnotation& truth, const Detection& d) {
   if (!usable) return -1;
   return swapped < direct ? 1 : 0;
 }
-
-std::string fmt(double v, int digits = 1) {
-  if (!std::isfinite(v)) return "-";
-  std::ostringstream o;
-  o << std::fixed << std::setprecision(digits) << v;
-  return o.str();
-}
-
-std::string rate(const RateCount& r) {
-  if (r.total == 0) return "-";
-  return fmt(r.percent()) + " % (" + std::to_string(r.total) + ")";
-}
-
-}  // namespace
 
 double RateCount::percent() const {
   return total ? 100.0 * hits / total : std::numeric_limits<double>::quiet_NaN();
@@ -133,6 +118,7 @@ DetectionStatistics detection_statistics(const std::vector<FrameAnnotation>& fra
       const ViewDetections* vd = fd.find_view(view.view);
       const std::vector<Detection> none;
       const std::vector<Detection>& dets = vd ? vd->detections : none;
+      const std::vector<PersonViewContext> contexts = person_view_contexts(frame, view, *camera);
       std::map<int, const Detection*> detected;  // subject id -> its (first) detection
       for (size_t i = 0; i < dets.size(); ++i) {
         ++s.detections;
@@ -144,37 +130,30 @@ DetectionStatistics detection_statistics(const std::vector<FrameAnnotation>& fra
         ++s.false_positives;
         const Box box = {dets[i].bbox[0], dets[i].bbox[1], dets[i].bbox[2], dets[i].bbox[3]};
         bool on_person = false;
-        for (const auto& a : view.annotations)
-          on_person |= iou(box, visible_box(a, camera->camera)) >= 0.3;
+        for (const PersonViewContext& c : contexts) on_person |= iou(box, c.visible_box) >= 0.3;
         s.duplicates += on_person;
       }
-      std::vector<Box> boxes;
-      for (const auto& a : view.annotations) boxes.push_back(visible_box(a, camera->camera));
       for (size_t k = 0; k < view.annotations.size(); ++k) {
         const ViewSubjectAnnotation& a = view.annotations[k];
+        const PersonViewContext& c = contexts[k];
         ++s.people;
         const auto d = detected.find(a.id);
         const bool hit = d != detected.end();
-        const Box& box = boxes[k];
-        const double height = box[3] - box[1];
-        const double visible = a.visible_fraction.value_or(1.0);
         s.recall.add(hit);
-        s.recall_by_height[height_bucket(height)].add(hit);
-        if (a.visible_fraction) s.recall_by_visible[visible_bucket(visible)].add(hit);
-        if (height >= 50 && visible >= 0.5 && !a.truncated) {
+        s.recall_by_height[height_bucket(c.visible_height_px)].add(hit);
+        if (c.has_visible_fraction)
+          s.recall_by_visible[visible_bucket(c.visible_fraction)].add(hit);
+        if (is_clean(c)) {
           s.recall_clean.add(hit);
-          int overlapping = 0;
-          for (size_t j = 0; j < boxes.size(); ++j)
-            if (j != k && intersection(box, boxes[j]) >= 0.1 * area(box)) ++overlapping;
-          s.recall_clean_by_overlap[std::min(overlapping, 2)].add(hit);
+          s.recall_clean_by_overlap[std::min(c.overlapping_people, 2)].add(hit);
         }
         if (!hit) continue;
         const Detection& det = *d->second;
-        const int swap = swap_decision(a, det);
-        const SubjectAnnotation* subject = frame.find_subject(a.id);
+        const int swap = left_right_swap_decision(a, det);
         if (swap >= 0) {
           s.swapped.add(swap == 1);
-          if (subject) s.swapped_by_facing[facing_bucket(*subject, *camera)].add(swap == 1);
+          if (frame.find_subject(a.id))
+            s.swapped_by_facing[static_cast<int>(c.facing)].add(swap == 1);
         }
         for (const auto& [group, joints] : joint_groups())
           for (int j : joints) {

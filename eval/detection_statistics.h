@@ -14,6 +14,7 @@
 #include "core/annotation.h"
 #include "core/detections.h"
 #include "core/json_io.h"
+#include "core/person_view_context.h"
 #include "eval/dataset_statistics.h"
 
 namespace csrd {
@@ -49,6 +50,14 @@ struct DetectionStatistics {
   double precision_percent() const;
   double false_positives_per_image() const;
 };
+
+// Clean: visible box >= 50 px tall, at least half visible, not cut by the image border.
+bool is_clean(const PersonViewContext& c);
+
+// Whether a detection's shoulders and hips fit the truth better left/right swapped: +1
+// swapped, 0 not, -1 undecidable (no pair with both joints detected and >= 4 px apart in
+// truth).
+int left_right_swap_decision(const ViewSubjectAnnotation& truth, const Detection& detection);
 
 // Joint groups of the tables: head (nose, eyes, ears), shoulders, elbows, wrists, hips,
 // knees, ankles.

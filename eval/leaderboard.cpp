@@ -209,8 +209,10 @@ void add_measured_row(Leaderboard& b, const Json& metrics_json, const std::strin
   // from another version names data the current code does not make.
   const std::string version =
       root.has("csrd_version") ? "csrd " + root.at("csrd_version").as_string() + ", " : "";
-  r.source = "measured on " + r.dataset + " (" + version + "split " +
-             root.at("split").as_string() + ", protocol " + root.at("protocol").as_string() + ")";
+  const std::string detector =
+      root.has("detector") ? ", detector " + root.at("detector").as_string() : "";
+  r.source = "measured on " + r.dataset + " (" + version + "split " + root.at("split").as_string() +
+             ", protocol " + root.at("protocol").as_string() + detector + ")";
   r.command = !command.empty()      ? command
               : root.has("command") ? root.at("command").as_string()
                                     : "";

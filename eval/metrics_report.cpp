@@ -225,6 +225,7 @@ Json metrics_json(const EvalResult& r, const ReportOptions& o) {
   j["protocol"] = protocol_name(r.protocol);
   j["match_gate_m"] = r.match_gate_m;
   if (!o.command.empty()) j["command"] = o.command;
+  if (!o.detector.empty()) j["detector"] = o.detector;
   j["units"] = {{"pos", "meters"}, {"ori", "degrees"}, {"rates", "percent"}};
   Json flat = Json::object();
   for (const auto& [name, value] : flat_metrics(r)) flat[name] = num(value);

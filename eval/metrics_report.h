@@ -33,7 +33,8 @@ std::string metrics_table(const EvalResult& result);
 struct ReportOptions {
   bool per_frame = false;
   bool per_pair = false;
-  std::string command;  // how the numbers were made, kept in metrics.json
+  std::string command;   // how the numbers were made, kept in metrics.json
+  std::string detector;  // what made the detections the method saw (metrics.json "detector")
 };
 
 Json metrics_json(const EvalResult& result, const ReportOptions& options);

@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "core/rng.h"
+#include "generator/scene_config.h"
 
 namespace csrd {
 namespace {
@@ -27,23 +28,54 @@ const std::vector<ParamField>& param_fields() {
       {{"sigma_min_px", "px",
         "Floor of the keypoint noise sigma (heatmap stride / sub-pixel limit)"},
        &P::sigma_min_px},
-      {{"sigma_scale_face", "", "Sigma multiplier of nose, eyes and ears"}, &P::sigma_scale_face},
-      {{"sigma_scale_shoulder", "", "Sigma multiplier of the shoulders"}, &P::sigma_scale_shoulder},
-      {{"sigma_scale_hip", "", "Sigma multiplier of the hips"}, &P::sigma_scale_hip},
-      {{"sigma_scale_elbow_knee", "", "Sigma multiplier of elbows and knees"},
-       &P::sigma_scale_elbow_knee},
-      {{"sigma_scale_wrist_ankle", "", "Sigma multiplier of wrists and ankles"},
-       &P::sigma_scale_wrist_ankle},
-      {{"occluded_sigma_scale", "",
-        "Extra sigma multiplier of occluded (vis 1) joints that are kept"},
-       &P::occluded_sigma_scale},
+      {{"sigma_scale_head", "", "Sigma multiplier of nose, eyes and ears"}, &P::sigma_scale_head},
+      {{"sigma_scale_shoulders", "", "Sigma multiplier of the shoulders"},
+       &P::sigma_scale_shoulders},
+      {{"sigma_scale_elbows", "", "Sigma multiplier of the elbows"}, &P::sigma_scale_elbows},
+      {{"sigma_scale_wrists", "", "Sigma multiplier of the wrists"}, &P::sigma_scale_wrists},
+      {{"sigma_scale_hips", "", "Sigma multiplier of the hips"}, &P::sigma_scale_hips},
+      {{"sigma_scale_knees", "", "Sigma multiplier of the knees"}, &P::sigma_scale_knees},
+      {{"sigma_scale_ankles", "", "Sigma multiplier of the ankles"}, &P::sigma_scale_ankles},
+      {{"offset_head_frac", "",
+        "Mean offset of nose, eyes and ears down the image, as a share of the person's height"},
+       &P::offset_head_frac},
+      {{"offset_shoulders_frac", "",
+        "Mean offset of the shoulders down the image (share of height)"},
+       &P::offset_shoulders_frac},
+      {{"offset_elbows_frac", "", "Mean offset of the elbows down the image (share of height)"},
+       &P::offset_elbows_frac},
+      {{"offset_wrists_frac", "", "Mean offset of the wrists down the image (share of height)"},
+       &P::offset_wrists_frac},
+      {{"offset_hips_frac", "", "Mean offset of the hips down the image (share of height)"},
+       &P::offset_hips_frac},
+      {{"offset_knees_frac", "", "Mean offset of the knees down the image (share of height)"},
+       &P::offset_knees_frac},
+      {{"offset_ankles_frac", "", "Mean offset of the ankles down the image (share of height)"},
+       &P::offset_ankles_frac},
+      {{"occluded_scale_head", "", "Extra sigma multiplier of kept occluded (vis 1) head joints"},
+       &P::occluded_scale_head},
+      {{"occluded_scale_shoulders", "", "The same for occluded shoulders"},
+       &P::occluded_scale_shoulders},
+      {{"occluded_scale_elbows", "", "The same for occluded elbows"}, &P::occluded_scale_elbows},
+      {{"occluded_scale_wrists", "", "The same for occluded wrists"}, &P::occluded_scale_wrists},
+      {{"occluded_scale_hips", "", "The same for occluded hips"}, &P::occluded_scale_hips},
+      {{"occluded_scale_knees", "", "The same for occluded knees"}, &P::occluded_scale_knees},
+      {{"occluded_scale_ankles", "", "The same for occluded ankles"}, &P::occluded_scale_ankles},
+
       {{"outlier_prob", "",
         "Probability that a joint's error is outlier_sigma_scale times larger (heavy tail)"},
        &P::outlier_prob},
+      {{"outlier_prob_overlap_1", "", "The same for a person one other person covers"},
+       &P::outlier_prob_overlap_1},
+      {{"outlier_prob_overlap_2", "", "The same for a person two or more other people cover"},
+       &P::outlier_prob_overlap_2},
       {{"outlier_sigma_scale", "", "Sigma multiplier of outlier joints"}, &P::outlier_sigma_scale},
-      {{"left_right_swap_prob", "",
-        "Probability that a person's left and right joints are swapped"},
-       &P::left_right_swap_prob},
+      {{"swap_prob_front", "",
+        "Probability that the left and right joints of a person facing the camera are swapped"},
+       &P::swap_prob_front},
+      {{"swap_prob_side", "", "The same for a person seen side on"}, &P::swap_prob_side},
+      {{"swap_prob_back", "", "The same for a person with their back to the camera"},
+       &P::swap_prob_back},
       {{"visible_conf_min", "", "Lowest confidence of a visible (vis 2) joint"},
        &P::visible_conf_min},
       {{"visible_conf_max", "", "Highest confidence of a visible joint"}, &P::visible_conf_max},
@@ -67,6 +99,35 @@ const std::vector<ParamField>& param_fields() {
        &P::min_visible_joints},
       {{"miss_prob", "", "Probability that an otherwise detectable person is missed"},
        &P::miss_prob},
+      {{"recall_model", "0/1",
+        "1: detectable people are found with the logistic probability of the recall_* terms"},
+       nullptr,
+       &P::recall_model},
+      {{"recall_bias", "logit", "Recall model: intercept (a person 100 px tall, fully visible)"},
+       &P::recall_bias},
+      {{"recall_log_height", "logit", "Recall model: per unit of l = ln(visible height / 100 px)"},
+       &P::recall_log_height},
+      {{"recall_height_lt50", "logit", "Recall model: visible height < 50 px"},
+       &P::recall_height_lt50},
+      {{"recall_height_50_100", "logit", "Recall model: visible height 50-100 px"},
+       &P::recall_height_50_100},
+      {{"recall_visible", "logit", "Recall model: per unit of (visible fraction - 1)"},
+       &P::recall_visible},
+      {{"recall_visible_lt25", "logit", "Recall model: less than 25 % visible"},
+       &P::recall_visible_lt25},
+      {{"recall_visible_25_50", "logit", "Recall model: 25-50 % visible"},
+       &P::recall_visible_25_50},
+      {{"recall_visible_50_75", "logit", "Recall model: 50-75 % visible"},
+       &P::recall_visible_50_75},
+      {{"recall_log_height_visible", "logit",
+        "Recall model: per unit of l * (visible fraction - 1)"},
+       &P::recall_log_height_visible},
+      {{"recall_overlap_1", "logit", "Recall model: one other person covers >= 10 % of the box"},
+       &P::recall_overlap_1},
+      {{"recall_overlap_2", "logit", "Recall model: two or more other people cover the box"},
+       &P::recall_overlap_2},
+      {{"recall_truncated", "logit", "Recall model: the person is cut by the image border"},
+       &P::recall_truncated},
       {{"min_detected_joints", "joints",
         "Detections with fewer detected joints (after drops) are discarded"},
        nullptr,
@@ -81,7 +142,15 @@ const std::vector<ParamField>& param_fields() {
        &P::box_margin_frac},
       {{"instance_threshold", "", "Detections with a lower score are discarded"},
        &P::instance_threshold},
-      {{"false_positives_per_image", "", "Expected number of false detections per image (Poisson)"},
+      {{"duplicate_prob", "",
+        "Probability that a detected person gets a second, lower-scored detection (a false "
+        "positive on that person)"},
+       &P::duplicate_prob},
+      {{"duplicate_sigma_frac", "",
+        "Joint noise of a duplicate detection, as a share of the person's height"},
+       &P::duplicate_sigma_frac},
+      {{"false_positives_per_image", "",
+        "Expected number of false detections on the background per image (Poisson)"},
        &P::false_positives_per_image},
       {{"false_positive_height_min_px", "px", "Smallest false detection height"},
        &P::false_positive_height_min_px},
@@ -97,14 +166,30 @@ const ParamField* find_field(const std::string& name) {
   return nullptr;
 }
 
-// Joint groups in COCO order.
+// The joint group of COCO joint j: 0 head, 1 shoulders, 2 elbows, 3 wrists, 4 hips,
+// 5 knees, 6 ankles.
+int joint_group(int j) { return j <= kRightEar ? 0 : 1 + (j - kLeftShoulder) / 2; }
+
 double joint_sigma_scale(const DetectorParams& p, int joint) {
-  if (joint <= kRightEar) return p.sigma_scale_face;
-  if (joint <= kRightShoulder) return p.sigma_scale_shoulder;
-  if (joint == kLeftElbow || joint == kRightElbow || joint == kLeftKnee || joint == kRightKnee)
-    return p.sigma_scale_elbow_knee;
-  if (joint == kLeftHip || joint == kRightHip) return p.sigma_scale_hip;
-  return p.sigma_scale_wrist_ankle;  // wrists, ankles
+  const double scales[] = {p.sigma_scale_head,   p.sigma_scale_shoulders, p.sigma_scale_elbows,
+                           p.sigma_scale_wrists, p.sigma_scale_hips,      p.sigma_scale_knees,
+                           p.sigma_scale_ankles};
+  return scales[joint_group(joint)];
+}
+
+double joint_occluded_scale(const DetectorParams& p, int joint) {
+  const double scales[] = {p.occluded_scale_head,   p.occluded_scale_shoulders,
+                           p.occluded_scale_elbows, p.occluded_scale_wrists,
+                           p.occluded_scale_hips,   p.occluded_scale_knees,
+                           p.occluded_scale_ankles};
+  return scales[joint_group(joint)];
+}
+
+double joint_offset_frac(const DetectorParams& p, int joint) {
+  const double offsets[] = {p.offset_head_frac,   p.offset_shoulders_frac, p.offset_elbows_frac,
+                            p.offset_wrists_frac, p.offset_hips_frac,      p.offset_knees_frac,
+                            p.offset_ankles_frac};
+  return offsets[joint_group(joint)];
 }
 
 // OpenPifPaf's instance score: a weighted mean of the sorted joint confidences with the
@@ -201,6 +286,25 @@ bool false_positive(Rng& rng, const DetectorParams& p, const PinholeCamera& came
   return true;
 }
 
+// A second detection of the same person: its joints moved, its box from them, a lower score.
+bool duplicate_of(const Detection& d, const DetectorParams& p, double height_px,
+                  const PinholeCamera& camera, Rng& rng, Detection& dup) {
+  const double sigma = p.duplicate_sigma_frac * height_px;
+  for (int j = 0; j < kNumCocoJoints; ++j) {
+    const double nx = rng.normal(), ny = rng.normal();
+    if (d.keypoints[j].conf <= 0.0) continue;
+    dup.keypoints[j] = {
+        std::clamp(d.keypoints[j].u + sigma * nx, 0.0, std::nextafter(double(camera.width), 0.0)),
+        std::clamp(d.keypoints[j].v + sigma * ny, 0.0, std::nextafter(double(camera.height), 0.0)),
+        d.keypoints[j].conf};
+  }
+  const double score = d.bbox[4] * rng.uniform(0.3, 0.9);
+  Box box;
+  if (!keypoint_box(dup.keypoints, p.box_margin_frac, camera, box)) return false;
+  dup.bbox = {box[0], box[1], box[2], box[3], score};
+  return true;
+}
+
 struct Candidate {
   Detection detection;
   int subject_id = 0;  // 0 = false positive
@@ -218,16 +322,33 @@ const std::vector<DetectorParamInfo>& detector_param_infos() {
   return infos;
 }
 
-std::vector<std::string> detector_model_names() { return {"none", "pifpaf", "hard"}; }
+std::vector<std::string> detector_model_names() { return {"none", "pifpaf", "hard", "movenet"}; }
+
+std::filesystem::path detector_calibration_path(const std::string& model) {
+  return data_dir() / "assets" / "models" / ("detector_" + model + ".json");
+}
 
 DetectorParams detector_params_for_model(const std::string& model, const std::string& source) {
+  const bool is_file = model.size() > 5 && model.substr(model.size() - 5) == ".json";
+  if (is_file || model == "movenet") {
+    const std::filesystem::path path =
+        is_file ? std::filesystem::path(model) : detector_calibration_path(model);
+    if (!std::filesystem::exists(path))
+      throw InputError(path.string(), "",
+                       "detector calibration file not found (--model " + model +
+                           (is_file ? "" : "; it ships with csrd") + ")");
+    const DetectorParams p = detector_params_from_json(read_json_file(path), path.string());
+    validate_detector_params(p, path.string());
+    return p;
+  }
   DetectorParams p;  // pifpaf defaults
   p.model = model;
   if (model == "pifpaf") return p;
   if (model == "none") {
     // Ground truth: exact joints, confidence 1 (visible) / 0.5 (occluded), the visible box.
-    p.sigma_height_frac = 0.0, p.sigma_min_px = 0.0, p.outlier_prob = 0.0;
-    p.left_right_swap_prob = 0.0;
+    p.sigma_height_frac = 0.0, p.sigma_min_px = 0.0;
+    p.outlier_prob = p.outlier_prob_overlap_1 = p.outlier_prob_overlap_2 = 0.0;
+    p.swap_prob_front = p.swap_prob_side = p.swap_prob_back = 0.0;
     p.visible_conf_min = p.visible_conf_max = 1.0, p.visible_drop_prob = 0.0;
     p.occluded_drop_prob = 0.0, p.occluded_conf_min = p.occluded_conf_max = 0.5;
     p.keypoint_threshold = 0.0;
@@ -238,8 +359,14 @@ DetectorParams detector_params_for_model(const std::string& model, const std::st
   }
   if (model == "hard") {
     // A weaker detector or harder footage: blur, low light, crowds.
-    p.sigma_height_frac = 0.03, p.sigma_min_px = 1.0, p.occluded_sigma_scale = 2.5;
-    p.outlier_prob = 0.06, p.outlier_sigma_scale = 6.0, p.left_right_swap_prob = 0.06;
+    p.sigma_height_frac = 0.03, p.sigma_min_px = 1.0;
+    for (double* s : {&p.occluded_scale_head, &p.occluded_scale_shoulders, &p.occluded_scale_elbows,
+                      &p.occluded_scale_wrists, &p.occluded_scale_hips, &p.occluded_scale_knees,
+                      &p.occluded_scale_ankles})
+      *s = 2.5;
+    p.outlier_prob = p.outlier_prob_overlap_1 = p.outlier_prob_overlap_2 = 0.06;
+    p.outlier_sigma_scale = 6.0;
+    p.swap_prob_front = p.swap_prob_side = p.swap_prob_back = 0.06;
     p.visible_conf_min = 0.35, p.visible_conf_max = 0.9, p.visible_drop_prob = 0.08;
     p.occluded_drop_prob = 0.75, p.occluded_conf_min = 0.15, p.occluded_conf_max = 0.35;
     p.min_box_height_px = 50.0, p.min_visible_fraction = 0.3, p.min_visible_joints = 6;
@@ -282,13 +409,22 @@ double detector_param_value(const DetectorParams& params, const std::string& nam
 void validate_detector_params(const DetectorParams& p, const std::string& source) {
   for (const auto& f : param_fields()) {
     const double v = detector_param_value(p, f.info.name);
-    if (v < 0.0) throw InputError(source, f.info.name, "must not be negative");
+    if (!std::isfinite(v)) throw InputError(source, f.info.name, "must be a finite number");
+    // Logits and offsets are signed.
+    const bool is_signed =
+        (f.info.name.rfind("recall_", 0) == 0 && f.info.name != "recall_model") ||
+        f.info.name.rfind("offset_", 0) == 0;
+    if (!is_signed && v < 0.0) throw InputError(source, f.info.name, "must not be negative");
   }
   const auto prob = [&](double v, const char* name) {
     if (v > 1.0)
       throw InputError(source, name, "is a probability or confidence, must be in [0, 1]");
   };
-  prob(p.outlier_prob, "outlier_prob"), prob(p.left_right_swap_prob, "left_right_swap_prob");
+  prob(p.outlier_prob, "outlier_prob"), prob(p.swap_prob_front, "swap_prob_front");
+  prob(p.outlier_prob_overlap_1, "outlier_prob_overlap_1");
+  prob(p.outlier_prob_overlap_2, "outlier_prob_overlap_2");
+  prob(p.swap_prob_side, "swap_prob_side"), prob(p.swap_prob_back, "swap_prob_back");
+  prob(p.duplicate_prob, "duplicate_prob");
   prob(p.visible_conf_min, "visible_conf_min"), prob(p.visible_conf_max, "visible_conf_max");
   prob(p.visible_drop_prob, "visible_drop_prob"), prob(p.occluded_drop_prob, "occluded_drop_prob");
   prob(p.occluded_conf_min, "occluded_conf_min"), prob(p.occluded_conf_max, "occluded_conf_max");
@@ -307,16 +443,20 @@ void validate_detector_params(const DetectorParams& p, const std::string& source
                      "must not exceed false_positive_height_max_px");
   if (p.box_from_keypoints != 0 && p.box_from_keypoints != 1)
     throw InputError(source, "box_from_keypoints", "must be 0 or 1");
+  if (p.recall_model != 0 && p.recall_model != 1)
+    throw InputError(source, "recall_model", "must be 0 or 1");
   if (p.min_visible_joints > kNumCocoJoints || p.min_detected_joints > kNumCocoJoints)
     throw InputError(source, "min_visible_joints", "at most 17 joints");
 }
 
 std::string detector_params_markdown() {
   std::ostringstream out;
-  out << "| parameter | unit | none | pifpaf | hard | meaning |\n|---|---|---|---|---|---|\n";
+  out << "| parameter | unit | none | pifpaf | hard | movenet | meaning |\n"
+         "|---|---|---|---|---|---|---|\n";
   const DetectorParams none = detector_params_for_model("none", ""),
                        pifpaf = detector_params_for_model("pifpaf", ""),
-                       hard = detector_params_for_model("hard", "");
+                       hard = detector_params_for_model("hard", ""),
+                       movenet = detector_params_for_model("movenet", "");
   for (const auto& f : param_fields()) {
     const auto v = [&](const DetectorParams& p) {
       std::ostringstream s;
@@ -324,7 +464,7 @@ std::string detector_params_markdown() {
       return s.str();
     };
     out << "| `" << f.info.name << "` | " << f.info.unit << " | " << v(none) << " | " << v(pifpaf)
-        << " | " << v(hard) << " | " << f.info.doc << " |\n";
+        << " | " << v(hard) << " | " << v(movenet) << " | " << f.info.doc << " |\n";
   }
   return out.str();
 }
@@ -345,19 +485,10 @@ const char* miss_reason_name(MissReason reason) {
       return "low_score";
     case MissReason::kNotMatched:
       return "not_matched";
+    case MissReason::kRecallModel:
+      return "recall_model";
   }
   return "?";
-}
-
-bool detector_visible_box(const ViewSubjectAnnotation& a, const PinholeCamera& camera, Box& box) {
-  if (a.bbox_visible) {
-    box = *a.bbox_visible;
-  } else {
-    box = {std::max(0.0, a.bbox_full[0]), std::max(0.0, a.bbox_full[1]),
-           std::min<double>(camera.width, a.bbox_full[2]),
-           std::min<double>(camera.height, a.bbox_full[3])};
-  }
-  return box[2] > box[0] && box[3] > box[1];
 }
 
 FrameDetectionResult simulate_frame_detections(const FrameAnnotation& frame,
@@ -371,7 +502,10 @@ FrameDetectionResult simulate_frame_detections(const FrameAnnotation& frame,
                         std::to_string(view.view));
     const PinholeCamera& camera = cam->camera;
     std::vector<Candidate> candidates;
-    for (const auto& a : view.annotations) {
+    const std::vector<PersonViewContext> contexts = person_view_contexts(frame, view, *cam);
+    for (size_t k = 0; k < view.annotations.size(); ++k) {
+      const ViewSubjectAnnotation& a = view.annotations[k];
+      const PersonViewContext& context = contexts[k];
       SimulatedPerson person;
       person.view = view.view;
       person.subject_id = a.id;
@@ -383,9 +517,11 @@ FrameDetectionResult simulate_frame_detections(const FrameAnnotation& frame,
         person.joints_in_image += k.vis != kOutsideImage;
         visible_joints += k.vis == kVisible;
       }
-      Box vbox;
-      const bool has_box = detector_visible_box(a, camera, vbox);
-      const bool swap = rng.bernoulli(p.left_right_swap_prob);
+      const Box& vbox = context.visible_box;
+      const bool has_box = vbox[2] > vbox[0] && vbox[3] > vbox[1];
+      const double swap_probs[kNumFacings] = {p.swap_prob_front, p.swap_prob_side,
+                                              p.swap_prob_back};
+      const bool swap = rng.bernoulli(swap_probs[static_cast<int>(context.facing)]);
       const bool random_miss = rng.bernoulli(p.miss_prob);
       if (!has_box || vbox[3] - vbox[1] < p.min_box_height_px) {
         person.miss = MissReason::kTooSmall;
@@ -395,6 +531,8 @@ FrameDetectionResult simulate_frame_detections(const FrameAnnotation& frame,
         person.miss = MissReason::kTooFewJoints;
       } else if (random_miss) {
         person.miss = MissReason::kRandom;
+      } else if (p.recall_model && !rng.bernoulli(recall_probability(p, context))) {
+        person.miss = MissReason::kRecallModel;
       }
       if (person.miss != MissReason::kNone) {
         result.people.push_back(person);
@@ -403,6 +541,9 @@ FrameDetectionResult simulate_frame_detections(const FrameAnnotation& frame,
       const double height_px =
           std::min(a.bbox_full[3] - a.bbox_full[1], 2.0 * camera.height);  // near people: cap
       const double base_sigma = std::max(p.sigma_min_px, p.sigma_height_frac * height_px);
+      const double outlier_prob = context.overlapping_people == 0   ? p.outlier_prob
+                                  : context.overlapping_people == 1 ? p.outlier_prob_overlap_1
+                                                                    : p.outlier_prob_overlap_2;
       Detection d;
       int detected = 0;
       for (int j = 0; j < kNumCocoJoints; ++j) {
@@ -418,13 +559,13 @@ FrameDetectionResult simulate_frame_detections(const FrameAnnotation& frame,
                     : p.occluded_conf_min + (p.occluded_conf_max - p.occluded_conf_min) * u_conf;
         if (conf <= 0.0 || conf < p.keypoint_threshold) continue;
         double sigma =
-            base_sigma * joint_sigma_scale(p, j) * (visible ? 1.0 : p.occluded_sigma_scale);
-        if (u_outlier < p.outlier_prob) sigma *= p.outlier_sigma_scale;
+            base_sigma * joint_sigma_scale(p, j) * (visible ? 1.0 : joint_occluded_scale(p, j));
+        if (u_outlier < outlier_prob) sigma *= p.outlier_sigma_scale;
         // A detector reports joints inside the image only.
         const double u =
             std::clamp(gt.u + sigma * nx, 0.0, std::nextafter(double(camera.width), 0.0));
-        const double v =
-            std::clamp(gt.v + sigma * ny, 0.0, std::nextafter(double(camera.height), 0.0));
+        const double v = std::clamp(gt.v + joint_offset_frac(p, j) * height_px + sigma * ny, 0.0,
+                                    std::nextafter(double(camera.height), 0.0));
         d.keypoints[j] = {u, v, conf};
         ++detected;
       }
@@ -458,6 +599,13 @@ FrameDetectionResult simulate_frame_detections(const FrameAnnotation& frame,
       d.bbox = {box[0], box[1], box[2], box[3], score};
       result.people.push_back(person);
       candidates.push_back({d, a.id, static_cast<int>(result.people.size()) - 1});
+      if (p.duplicate_prob > 0.0 && rng.bernoulli(p.duplicate_prob)) {
+        Detection dup;
+        if (duplicate_of(d, p, height_px, camera, rng, dup)) {
+          candidates.push_back({dup, 0, -1});
+          ++result.false_positives;
+        }
+      }
     }
     // False positives draw from stream id 0 (subject ids start at 1).
     Rng fp_rng = Rng::stream({seed, kDetectStream, static_cast<uint64_t>(frame.frame),
@@ -578,6 +726,51 @@ Json detector_params_json(const DetectorParams& params) {
   for (const auto& info : detector_param_infos())
     j[info.name] = detector_param_value(params, info.name);
   return j;
+}
+
+DetectorParams detector_params_from_json(const Json& json, const std::string& file) {
+  if (!json.is_object())
+    throw InputError(file, "", "expected a JSON object of detector parameters");
+  const Json& params = json.contains("params") ? json["params"] : json;
+  if (!params.is_object()) throw InputError(file, "/params", "expected an object");
+  DetectorParams p;
+  if (!params.contains("model") || !params["model"].is_string())
+    throw InputError(file, "/params/model", "expected the model's name (a string)");
+  p.model = params["model"].get<std::string>();
+  for (const auto& [name, value] : params.items()) {
+    if (name == "model") continue;
+    const ParamField* f = find_field(name);
+    if (!f) throw InputError(file, "/params/" + name, "unknown detector parameter");
+    if (!value.is_number()) throw InputError(file, "/params/" + name, "expected a number");
+    const double v = value.get<double>();
+    if (f->real) {
+      p.*(f->real) = v;
+    } else {
+      if (v != std::floor(v)) throw InputError(file, "/params/" + name, "expected an integer");
+      p.*(f->integer) = static_cast<int>(v);
+    }
+  }
+  for (const auto& f : param_fields())
+    if (!params.contains(f.info.name))
+      throw InputError(file, "/params/" + f.info.name,
+                       "missing (a calibration file lists every parameter)");
+  return p;
+}
+
+double recall_probability(const DetectorParams& p, const PersonViewContext& c) {
+  const double l = std::log(std::max(1.0, c.visible_height_px) / 100.0);
+  const double h = c.visible_height_px, v = c.visible_fraction;
+  const double logit = p.recall_bias + p.recall_log_height * l +
+                       (h < 50 ? p.recall_height_lt50 : 0.0) +
+                       (h >= 50 && h < 100 ? p.recall_height_50_100 : 0.0) +
+                       p.recall_visible * (v - 1.0) + (v < 0.25 ? p.recall_visible_lt25 : 0.0) +
+                       (v >= 0.25 && v < 0.5 ? p.recall_visible_25_50 : 0.0) +
+                       (v >= 0.5 && v < 0.75 ? p.recall_visible_50_75 : 0.0) +
+                       p.recall_log_height_visible * l * (v - 1.0) +
+                       (c.overlapping_people == 1 ? p.recall_overlap_1 : 0.0) +
+                       (c.overlapping_people >= 2 ? p.recall_overlap_2 : 0.0) +
+                       (c.truncated ? p.recall_truncated : 0.0);
+  return 1.0 / (1.0 + std::exp(-logit));
 }
 
 }  // namespace csrd

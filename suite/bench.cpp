@@ -115,7 +115,7 @@ std::string bench_command_line(const BenchRequest& r) {
   if (r.frames) c << " --frames " << *r.frames;
   if (r.seed) c << " --seed " << *r.seed;
   for (const auto& s : r.set) c << " --set " << s;
-  if (r.detector != "pifpaf") c << " --detector " << r.detector;
+  if (r.detector != kDefaultDetectorModel) c << " --detector " << r.detector;
   for (const auto& s : r.detector_set) c << " --detector-set " << s;
   return c.str();
 }
@@ -382,6 +382,7 @@ BenchResult run_bench(const BenchRequest& req) {
     m.result = evaluate(data, eo);
     m.predicted = data.predictions;
     ReportOptions ro;
+    ro.detector = real_detector ? "real " + real_options.detector : req.detector;
     ro.command = command + (m.user ? " --pred " + m.name + "=" + m.predictions.string()
                                    : " --methods " + m.name);
     const fs::path dir = req.out / "methods" / m.name;

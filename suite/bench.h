@@ -8,6 +8,8 @@
 // chain a user would type by hand.
 #pragma once
 
+#include "generator/detector_model.h"
+
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -24,14 +26,14 @@ namespace csrd {
 
 struct BenchRequest {
   std::string preset = "csrd2";
-  std::string scene_file;                 // optional user scene overlay
-  std::vector<std::string> set;           // config overrides ("image.width=512")
-  std::optional<int> frames;              // all frames of the preset when empty
-  std::optional<uint64_t> seed;           // the preset's when empty
-  std::filesystem::path dataset;          // use this existing dataset instead of generating
-  std::string detector = "pifpaf";        // simulated detector model
-  std::vector<std::string> detector_set;  // detector parameter overrides
-  std::vector<std::string> methods;       // bundled methods; empty = default_bench_methods()
+  std::string scene_file;                        // optional user scene overlay
+  std::vector<std::string> set;                  // config overrides ("image.width=512")
+  std::optional<int> frames;                     // all frames of the preset when empty
+  std::optional<uint64_t> seed;                  // the preset's when empty
+  std::filesystem::path dataset;                 // use this existing dataset instead of generating
+  std::string detector = kDefaultDetectorModel;  // simulated detector model
+  std::vector<std::string> detector_set;         // detector parameter overrides
+  std::vector<std::string> methods;              // bundled methods; empty = default_bench_methods()
   std::map<std::string, std::filesystem::path> user_predictions;  // --pred NAME=FILE
   Split split = "test";
   std::filesystem::path out;    // report folder

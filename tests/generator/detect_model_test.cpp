@@ -4,11 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <set>
 
 #include "core/error.h"
 #include "core/json_io.h"
 #include "generator/detector_model.h"
+#include "generator/scene_config.h"
 #include "tests/generator/small_dataset.h"
 
 namespace csrd {
@@ -110,7 +113,8 @@ TEST(DetectModel, PifpafNoiseStatisticsAreInTheDocumentedRange) {
   // Without outliers and swaps, errors of visible joints over their sigma follow a
   // Rayleigh distribution: median sqrt(2 ln 2) = 1.177.
   DetectorParams q = p;
-  q.outlier_prob = 0.0, q.left_right_swap_prob = 0.0;
+  q.outlier_prob = q.outlier_prob_overlap_1 = q.outlier_prob_overlap_2 = 0.0;
+  q.swap_prob_front = q.swap_prob_side = q.swap_prob_back = 0.0;
   std::vector<double> ratios;
   for (const auto& f : fs_) {
     const FrameDetectionResult r = simulate_frame_detections(f, q, 6);
@@ -129,13 +133,10 @@ TEST(DetectModel, PifpafNoiseStatisticsAreInTheDocumentedRange) {
       for (int j = 0; j < kNumCocoJoints; ++j) {
         const Keypoint& t = a->keypoints[j];
         if (t.vis != kVisible || d.keypoints[j].conf <= 0.0) continue;
-        const double scale =
-            j <= kRightEar                      ? q.sigma_scale_face
-            : j <= kRightShoulder               ? q.sigma_scale_shoulder
-            : (j == kLeftHip || j == kRightHip) ? q.sigma_scale_hip
-            : (j == kLeftWrist || j == kRightWrist || j == kLeftAnkle || j == kRightAnkle)
-                ? q.sigma_scale_wrist_ankle
-                : q.sigma_scale_elbow_knee;
+        const double by_group[] = {
+            q.sigma_scale_head, q.sigma_scale_shoulders, q.sigma_scale_elbows, q.sigma_scale_wrists,
+            q.sigma_scale_hips, q.sigma_scale_knees,     q.sigma_scale_ankles};
+        const double scale = by_group[j <= kRightEar ? 0 : 1 + (j - kLeftShoulder) / 2];
         // Joints near the image border are clamped: skip them.
         if (t.u < 30 || t.v < 30 || t.u > cam.width - 30 || t.v > cam.height - 30) continue;
         ratios.push_back(std::hypot(d.keypoints[j].u - t.u, d.keypoints[j].v - t.v) /
@@ -199,6 +200,73 @@ TEST(DetectModel, ParametersAreCheckedAndDocumented) {
   const std::string md = detector_params_markdown();
   for (const auto& info : detector_param_infos())
     EXPECT_NE(md.find("`" + info.name + "`"), std::string::npos);
+  // Logits and offsets are signed; a probability is not.
+  p.false_positives_per_image = 0.5;
+  p.recall_overlap_1 = -2.0, p.offset_ankles_frac = -0.02;
+  EXPECT_NO_THROW(validate_detector_params(p, "--set"));
+  p.duplicate_prob = -0.1;
+  EXPECT_THROW(validate_detector_params(p, "--set"), InputError);
+}
+
+// docs/detections.md carries the parameter table as `csrd detect --params` prints it.
+TEST(DetectModel, DocumentedParameterTableIsCurrent) {
+  const std::filesystem::path doc = data_dir() / "docs" / "detections.md";
+  std::ifstream in(doc);
+  ASSERT_TRUE(in) << doc;
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find(detector_params_markdown()), std::string::npos)
+      << doc << " is stale: paste the output of `csrd detect --params` into it";
+}
+
+// The shipped calibration reads, validates and round-trips through its JSON; a file
+// missing a parameter or naming an unknown one is refused with the field named.
+TEST(DetectModel, CalibrationFilesRoundTripAndBadOnesAreNamed) {
+  const DetectorParams movenet = detector_params_for_model("movenet", "test");
+  EXPECT_EQ(movenet.model, "movenet");
+  EXPECT_EQ(movenet.recall_model, 1);
+  const Json j = detector_params_json(movenet);
+  const DetectorParams back = detector_params_from_json(j, "mem.json");
+  for (const auto& info : detector_param_infos())
+    EXPECT_EQ(detector_param_value(back, info.name), detector_param_value(movenet, info.name))
+        << info.name;
+  Json missing = j;
+  missing.erase("swap_prob_side");
+  try {
+    detector_params_from_json(missing, "mem.json");
+    ADD_FAILURE() << "a missing parameter was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/params/swap_prob_side"), std::string::npos) << e.what();
+  }
+  Json unknown = j;
+  unknown["sigma_scale_face"] = 0.8;  // the name before the per-group scales
+  EXPECT_THROW(detector_params_from_json(unknown, "mem.json"), InputError);
+  Json not_number = j;
+  not_number["recall_bias"] = "high";
+  EXPECT_THROW(detector_params_from_json(not_number, "mem.json"), InputError);
+  EXPECT_THROW(detector_params_for_model("/no/such/calibration.json", "test"), InputError);
+}
+
+// The recall model is the logistic of its terms: analytic values.
+TEST(DetectModel, RecallModelIsTheLogisticOfItsTerms) {
+  DetectorParams p = detector_params_for_model("pifpaf", "test");
+  p.recall_model = 1;
+  PersonViewContext c;
+  c.visible_height_px = 100.0, c.visible_fraction = 1.0;
+  EXPECT_DOUBLE_EQ(recall_probability(p, c), 0.5);  // every term zero
+  p.recall_bias = std::log(3.0);
+  EXPECT_NEAR(recall_probability(p, c), 0.75, 1e-12);
+  p.recall_overlap_2 = -std::log(3.0);
+  c.overlapping_people = 1;
+  EXPECT_NEAR(recall_probability(p, c), 0.75, 1e-12);  // one other person: not this term
+  c.overlapping_people = 3;
+  EXPECT_NEAR(recall_probability(p, c), 0.5, 1e-12);
+  c.overlapping_people = 0;
+  p.recall_log_height = 1.0;
+  c.visible_height_px = 100.0 * std::exp(1.0);
+  EXPECT_NEAR(recall_probability(p, c), 1.0 / (1.0 + 1.0 / (3.0 * std::exp(1.0))), 1e-12);
+  c.visible_height_px = 40.0;
+  p.recall_log_height = 0.0, p.recall_height_lt50 = -std::log(3.0);
+  EXPECT_NEAR(recall_probability(p, c), 0.5, 1e-12);
 }
 
 }  // namespace
