@@ -3,11 +3,12 @@
 # (LocoNet weights, the re-id network, tuned registration parameters and re-id metric) and the measured
 # leaderboard rows (full test splits of csrd2 and csrd5, plus a second seed of each).
 #
-#   scripts/remeasure.sh [WORK_DIR]      (default out/remeasure; about 1.5 h on 2 cores)
+#   scripts/remeasure.sh [WORK_DIR]      (default out/remeasure; about 2 h on 2 cores)
 #
 # Writes assets/models/loconet_csrd2.bin, reid_csrd2.onnx (+ its card), registration_csrd2.json,
 # tests/data/reid/ (the network's test fixture) and
-# WORK_DIR/bench_*/ (leaderboard.md, report.html, methods/*/metrics.json). Two lanes run in
+# WORK_DIR/bench_*/ (leaderboard.md, report.html, methods/*/metrics.json; bench_real_*: on the
+# real detector's detections). Two lanes run in
 # parallel, one thread each (csrd train uses one core); logs go to WORK_DIR/logs/. Stages whose
 # output exists are skipped, so an interrupted run resumes. `scripts/update_leaderboards.sh
 # WORK_DIR` then replaces the boards' measured rows with these.
@@ -90,6 +91,15 @@ stage tune "$csrd" tune --dataset "$work/c2_train600" \
   --out "$models/registration_csrd2.json"
 for d in csrd2_test csrd5_test csrd2_seed31 csrd5_seed41; do
   stage "bench_$d" "$csrd" bench --dataset "$work/$d" --out "$work/bench_$d" \
+    --cache "$work/cache"
+done
+# The real detector's boards (docs/detections.md): 200 csrd2 and 100 csrd5 test frames (the
+# same bytes as those frames of the full splits) and the second seeds.
+"$root/scripts/setup_real_detector.sh" >"$work/logs/setup_real_detector.log"
+stage csrd2_test200 gen "$work/csrd2_test200" --preset csrd2 --frame-range 1000:1200
+stage csrd5_test100 gen "$work/csrd5_test100" --preset csrd5 --frame-range 0:100
+for d in csrd2_test200 csrd5_test100 csrd2_seed31 csrd5_seed41; do
+  stage "real_$d" "$csrd" bench --dataset "$work/$d" --detector real --out "$work/bench_real_$d" \
     --cache "$work/cache"
 done
 echo "done: $work/bench_*/leaderboard.md" >&2
