@@ -61,6 +61,11 @@ const std::vector<ParamField>& param_fields() {
       {{"occluded_scale_hips", "", "The same for occluded hips"}, &P::occluded_scale_hips},
       {{"occluded_scale_knees", "", "The same for occluded knees"}, &P::occluded_scale_knees},
       {{"occluded_scale_ankles", "", "The same for occluded ankles"}, &P::occluded_scale_ankles},
+      {{"occluded_scale_overlap_1", "",
+        "Occluded joints' sigma multiplier when one other person covers the person"},
+       &P::occluded_scale_overlap_1},
+      {{"occluded_scale_overlap_2", "", "The same when two or more other people cover the person"},
+       &P::occluded_scale_overlap_2},
 
       {{"outlier_prob", "",
         "Probability that a joint's error is outlier_sigma_scale times larger (heavy tail)"},
@@ -541,6 +546,9 @@ FrameDetectionResult simulate_frame_detections(const FrameAnnotation& frame,
       const double height_px =
           std::min(a.bbox_full[3] - a.bbox_full[1], 2.0 * camera.height);  // near people: cap
       const double base_sigma = std::max(p.sigma_min_px, p.sigma_height_frac * height_px);
+      const double occluded_crowd = context.overlapping_people == 0   ? 1.0
+                                    : context.overlapping_people == 1 ? p.occluded_scale_overlap_1
+                                                                      : p.occluded_scale_overlap_2;
       const double outlier_prob = context.overlapping_people == 0   ? p.outlier_prob
                                   : context.overlapping_people == 1 ? p.outlier_prob_overlap_1
                                                                     : p.outlier_prob_overlap_2;
@@ -558,8 +566,8 @@ FrameDetectionResult simulate_frame_detections(const FrameAnnotation& frame,
             visible ? p.visible_conf_min + (p.visible_conf_max - p.visible_conf_min) * u_conf
                     : p.occluded_conf_min + (p.occluded_conf_max - p.occluded_conf_min) * u_conf;
         if (conf <= 0.0 || conf < p.keypoint_threshold) continue;
-        double sigma =
-            base_sigma * joint_sigma_scale(p, j) * (visible ? 1.0 : joint_occluded_scale(p, j));
+        double sigma = base_sigma * joint_sigma_scale(p, j) *
+                       (visible ? 1.0 : joint_occluded_scale(p, j) * occluded_crowd);
         if (u_outlier < outlier_prob) sigma *= p.outlier_sigma_scale;
         // A detector reports joints inside the image only.
         const double u =

@@ -49,6 +49,9 @@ struct DetectorParams {
   double occluded_scale_head = 2.0, occluded_scale_shoulders = 2.0, occluded_scale_elbows = 2.0,
          occluded_scale_wrists = 2.0, occluded_scale_hips = 2.0, occluded_scale_knees = 2.0,
          occluded_scale_ankles = 2.0;
+  // ... times these when one / two or more other people cover the person: a joint hidden
+  // by another person is guessed worse than one the body itself hides.
+  double occluded_scale_overlap_1 = 1.0, occluded_scale_overlap_2 = 1.0;
   // Heavy tail: with this probability a joint lands outlier_sigma_scale times farther.
   // (outlier_prob for a person alone in the box, _overlap_1 / _overlap_2 when one / two or
   // more other people cover it: in crowds joints jump to a neighbour).

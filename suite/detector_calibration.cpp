@@ -277,6 +277,27 @@ DetectionStatistics simulate(const std::vector<FrameAnnotation>& frames, const D
   return statistics_of(frames, sim.detections, sim.ids, "simulated");
 }
 
+// Median error of detected occluded joints in person heights, by crowd class (alone, one,
+// two or more other people on the box).
+std::array<double, 3> occluded_error_by_crowd(const std::vector<PersonSample>& samples) {
+  std::array<std::vector<double>, 3> e;
+  for (const PersonSample& s : samples) {
+    if (!s.detection) continue;
+    const double h = noise_height_px(s);
+    if (!(h > 1.0)) continue;
+    for (int j = 0; j < kNumCocoJoints; ++j) {
+      const Keypoint& t = s.truth->keypoints[j];
+      const DetectedKeypoint& k = s.detection->keypoints[j];
+      if (t.vis == kOccluded && k.conf > 0)
+        e[std::min(s.context.overlapping_people, 2)].push_back(std::hypot(k.u - t.u, k.v - t.v) /
+                                                               h);
+    }
+  }
+  std::array<double, 3> out{};
+  for (int c = 0; c < 3; ++c) out[c] = e[c].size() >= 20 ? median_of(e[c]) : 0.0;
+  return out;
+}
+
 double rate_or(const RateCount& r, double fallback) {
   return r.total ? static_cast<double>(r.hits) / r.total : fallback;
 }
@@ -348,8 +369,21 @@ DetectorCalibration calibrate_detector(std::vector<DetectorFitSet> sets,
   }
   // Corrections by what the whole simulation does on the same frames.
   DetectionStatistics sim;
+  const std::array<double, 3> real_occluded = occluded_error_by_crowd(samples);
   for (int round = 0; round < options.correction_rounds; ++round) {
-    sim = simulate(frames, p, options.seed);
+    const DatasetDetections sim_detections = simulate_dataset_detections(frames, p, options.seed);
+    sim = statistics_of(frames, sim_detections.detections, sim_detections.ids, "simulated");
+    // Occluded joints in crowds: the classes' errors relative to people alone, as measured.
+    const std::array<double, 3> sim_occluded = occluded_error_by_crowd(
+        person_samples(frames, sim_detections.detections, sim_detections.ids));
+    double* crowd_scales[2] = {&p.occluded_scale_overlap_1, &p.occluded_scale_overlap_2};
+    for (int c = 1; c < 3; ++c)
+      if (real_occluded[0] > 0 && sim_occluded[0] > 0 && real_occluded[c] > 0 &&
+          sim_occluded[c] > 0)
+        *crowd_scales[c - 1] =
+            std::clamp(*crowd_scales[c - 1] * (real_occluded[c] / real_occluded[0]) /
+                           (sim_occluded[c] / sim_occluded[0]),
+                       1.0, 10.0);
     p.recall_bias += logit(real_recall) - logit(rate_or(sim.recall, 0.5));
     double* probs[kNumFacings] = {&p.swap_prob_front, &p.swap_prob_side, &p.swap_prob_back};
     for (int f = 0; f < kNumFacings; ++f)

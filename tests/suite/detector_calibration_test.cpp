@@ -37,6 +37,8 @@ DetectorParams known_detector() {
   p.offset_knees_frac = 0.02, p.offset_ankles_frac = -0.015;
   p.duplicate_prob = 0.1;
   p.false_positives_per_image = 0.5;
+  p.outlier_prob = 0.01, p.outlier_prob_overlap_1 = 0.05, p.outlier_prob_overlap_2 = 0.15;
+  p.occluded_scale_overlap_2 = 3.0;
   return p;
 }
 
@@ -60,6 +62,11 @@ TEST(DetectorCalibration, RecoversAKnownSimulatedDetector) {
   EXPECT_NEAR(fit.false_positives_per_image, truth.false_positives_per_image, 0.2);
   EXPECT_NEAR(fit.visible_drop_prob, truth.visible_drop_prob, 0.02);
   EXPECT_NEAR(fit.occluded_drop_prob, truth.occluded_drop_prob, 0.05);
+  // Crowds: more far-off joints, worse occluded joints.
+  EXPECT_LT(fit.outlier_prob, fit.outlier_prob_overlap_1);
+  EXPECT_LT(fit.outlier_prob_overlap_1, fit.outlier_prob_overlap_2);
+  EXPECT_GT(fit.occluded_scale_overlap_2, 1.8);
+  EXPECT_LT(fit.occluded_scale_overlap_1, 1.5);
   // Crowding lowers recall in the fit as it does in the truth.
   EXPECT_LT(fit.recall_overlap_2, fit.recall_overlap_1);
   EXPECT_LT(fit.recall_overlap_1, -0.4);
