@@ -22,7 +22,9 @@
 #include "generator/detector_model.h"
 #include "generator/scene_config.h"
 #include "pipeline/pipeline.h"
+#include "pipeline/reid_network.h"
 #include "suite/bench_report.h"
+#include "suite/fingerprints.h"
 
 namespace csrd {
 namespace fs = std::filesystem;
@@ -232,6 +234,9 @@ BenchResult run_bench(const BenchRequest& req) {
   const Json det_key_json = {
       {"stage", "detect"},
       {"dataset", manifest.dataset_id},
+      // Datasets of one id can hold different frames (a --frame-range or a shard): the
+      // frames' bytes are part of the key.
+      {"frames", dataset_fingerprint(manifest)},
       {"params", real_detector ? Json{{"real", real_options.detector}, {"version", real_version}}
                                : detector_params_json(det_params)},
       {"seed", manifest.seed},
@@ -306,6 +311,7 @@ BenchResult run_bench(const BenchRequest& req) {
                            {"split", req.split.name()},
                            {"loconet", file_sha_or_missing(loconet_file)},
                            {"params", file_sha_or_missing(params_file)},
+                           {"reid_network", file_sha_or_missing(default_reid_network_path(mp))},
                            {"build", bench_build_identity()}};
     const fs::path dir =
         cache / "predictions" / manifest.dataset_id / (name + "-" + key_of(key_json));

@@ -163,6 +163,27 @@ TEST(Bench, SecondRunIsServedFromTheCacheWithTheSameNumbers) {
 
 // --split all scores every frame (the tiny dataset has test frames only, so the numbers
 // are the test split's).
+// A dataset holding some frames of another (a --frame-range or a shard) has the same id;
+// its stages must not be served from the other's cache.
+TEST(Bench, AFrameSubsetOfACachedDatasetIsNotServedItsStages) {
+  const BenchResult& full = first_run();
+  const fs::path subset = scratch() / "subset_dataset";
+  fs::remove_all(subset);
+  fs::copy(full.dataset_dir, subset, fs::copy_options::recursive);
+  Json manifest = read_json_file(subset / "dataset.json");
+  ASSERT_EQ(manifest["frames"].size(), 3u);
+  manifest["frames"].erase(2);
+  manifest["complete"] = false;
+  write_json_atomic(subset / "dataset.json", manifest);
+  BenchRequest r = tiny_request("run_subset");
+  r.dataset = subset;
+  const BenchResult sub = run_bench(r);
+  EXPECT_EQ(sub.dataset_id, full.dataset_id);
+  ASSERT_EQ(sub.methods.size(), 2u);
+  for (const auto& m : sub.methods) EXPECT_EQ(m.result.frames_expected, 2) << m.name;
+  EXPECT_NE(sub.detections, full.detections);
+}
+
 TEST(Bench, SplitAllScoresEveryFrame) {
   const BenchResult& a = first_run();
   BenchRequest r = tiny_request("run_all");
