@@ -32,7 +32,9 @@ stage() {
   touch "$work/logs/$name.done"
 }
 gen() { rm -rf "$1" && "$csrd" generate --threads 1 --out "$@"; }
-detect() { "$csrd" detect --dataset "$1" --model pifpaf --out "$1/detections.jsonl"; }
+# The default simulated detector (movenet, calibrated against the real one) for every training
+# and tuning set, as the benches use it.
+detect() { "$csrd" detect --dataset "$1" --out "$1/detections.jsonl"; }
 
 # Lane 1: LocoNet (annotation-only train sets of seeds other than the preset's), then the
 # tuning set (600 csrd2 train frames with images), then half of csrd5's test split.

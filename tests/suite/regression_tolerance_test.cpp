@@ -52,6 +52,9 @@ const Fixture& fixture() {
     auto* x = new Fixture;
     RegressionBaseline b = read_baseline(committed_baseline("csrd5-small.json"));
     b.methods = {"bevsee", "bevsee-random", "oracle-ids"};
+    // The mild pifpaf detections: bevsee then associates enough people that breaking its
+    // fusion shows beyond its spread (under the calibrated detector it finds too few).
+    b.detector = "pifpaf";
     BenchRequest r = bench_request_of(b);
     r.out = scratch() / "bench";
     r.cache = scratch() / "cache";
