@@ -20,17 +20,8 @@ work="$(realpath -m "${1:-$root/out/calibrate}")"
 mkdir -p "$work/logs"
 "$root/scripts/setup_real_detector.sh" >"$work/logs/setup_real_detector.log"
 
-stage() {
-  local name="$1"
-  shift
-  if [[ -e "$work/logs/$name.done" ]]; then return 0; fi
-  echo "[$(date -u +%H:%M:%S)] $name" >&2
-  "$@" >"$work/logs/$name.log" 2>&1 || {
-    echo "stage $name failed; see $work/logs/$name.log" >&2
-    return 1
-  }
-  touch "$work/logs/$name.done"
-}
+# shellcheck source=scripts/stages.sh
+source "$root/scripts/stages.sh"
 gen() { rm -rf "$1" && "$csrd" generate --out "$@"; }
 real() { "$csrd" detect --dataset "$1" --model real --out "$work/$(basename "$1").real.jsonl"; }
 

@@ -19,18 +19,8 @@ work="$(realpath -m "${1:-$root/out/remeasure}")"
 mkdir -p "$work/logs"
 models="$root/assets/models"
 
-# Runs a stage unless its marker exists; the marker is written only on success.
-stage() {
-  local name="$1"
-  shift
-  if [[ -e "$work/logs/$name.done" ]]; then return 0; fi
-  echo "[$(date -u +%H:%M:%S)] $name" >&2
-  "$@" >"$work/logs/$name.log" 2>&1 || {
-    echo "stage $name failed; see $work/logs/$name.log" >&2
-    return 1
-  }
-  touch "$work/logs/$name.done"
-}
+# shellcheck source=scripts/stages.sh
+source "$root/scripts/stages.sh"
 gen() { rm -rf "$1" && "$csrd" generate --threads 1 --out "$@"; }
 # The default simulated detector (movenet, calibrated against the real one) for every training
 # and tuning set, as the benches use it.

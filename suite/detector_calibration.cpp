@@ -109,40 +109,46 @@ std::array<double*, kGroups> occluded_scales(DetectorParams& p) {
           &p.occluded_scale_ankles};
 }
 
-// Joint noise: offsets, per-group scales, occluded scale and the heavy tail, from the
-// non-swapped real detections.
-void fit_keypoint_noise(const std::vector<PersonSample>& samples, DetectorParams& p) {
-  std::array<std::vector<double>, kGroups> dv_visible;
+// Calls fn(sample, joint, truth, detected, person height) for every detected in-image joint
+// of the matched people (of those not left/right swapped when skip_swapped).
+template <typename Fn>
+void for_each_detected_joint(const std::vector<PersonSample>& samples, bool skip_swapped, Fn fn) {
   for (const PersonSample& s : samples) {
-    if (!s.detection || left_right_swap_decision(*s.truth, *s.detection) == 1) continue;
+    if (!s.detection) continue;
+    if (skip_swapped && left_right_swap_decision(*s.truth, *s.detection) == 1) continue;
     const double h = noise_height_px(s);
     if (!(h > 1.0)) continue;
     for (int j = 0; j < kNumCocoJoints; ++j) {
       const Keypoint& t = s.truth->keypoints[j];
       const DetectedKeypoint& k = s.detection->keypoints[j];
-      if (t.vis == kVisible && k.conf > 0) dv_visible[group_of(j)].push_back((k.v - t.v) / h);
+      if (t.vis != kOutsideImage && k.conf > 0) fn(s, j, t, k, h);
     }
   }
+}
+
+// Joint noise: offsets, per-group scales, occluded scale and the heavy tail, from the
+// non-swapped real detections.
+void fit_keypoint_noise(const std::vector<PersonSample>& samples, DetectorParams& p) {
+  std::array<std::vector<double>, kGroups> dv_visible;
+  for_each_detected_joint(
+      samples, true,
+      [&](const PersonSample&, int j, const Keypoint& t, const DetectedKeypoint& k, double h) {
+        if (t.vis == kVisible) dv_visible[group_of(j)].push_back((k.v - t.v) / h);
+      });
   std::array<double, kGroups> offset{};
   for (int g = 0; g < kGroups; ++g)
     offset[g] = dv_visible[g].empty() ? 0.0 : median_of(dv_visible[g]);
   // Radii about the offset point, in units of the person height.
   std::array<std::vector<double>, kGroups> r_visible, r_occluded;
   std::array<std::vector<std::pair<int, double>>, kGroups> r_visible_by_crowd;  // (class, r)
-  for (const PersonSample& s : samples) {
-    if (!s.detection || left_right_swap_decision(*s.truth, *s.detection) == 1) continue;
-    const double h = noise_height_px(s);
-    if (!(h > 1.0)) continue;
-    for (int j = 0; j < kNumCocoJoints; ++j) {
-      const Keypoint& t = s.truth->keypoints[j];
-      const DetectedKeypoint& k = s.detection->keypoints[j];
-      if (t.vis == kOutsideImage || k.conf <= 0) continue;
-      const double r = std::hypot(k.u - t.u, k.v - (t.v + offset[group_of(j)] * h)) / h;
-      (t.vis == kVisible ? r_visible : r_occluded)[group_of(j)].push_back(r);
-      if (t.vis == kVisible)
-        r_visible_by_crowd[group_of(j)].push_back({std::min(s.context.overlapping_people, 2), r});
-    }
-  }
+  for_each_detected_joint(
+      samples, true,
+      [&](const PersonSample& s, int j, const Keypoint& t, const DetectedKeypoint& k, double h) {
+        const double r = std::hypot(k.u - t.u, k.v - (t.v + offset[group_of(j)] * h)) / h;
+        (t.vis == kVisible ? r_visible : r_occluded)[group_of(j)].push_back(r);
+        if (t.vis == kVisible)
+          r_visible_by_crowd[group_of(j)].push_back({std::min(s.context.overlapping_people, 2), r});
+      });
   std::vector<double> all;
   for (const auto& g : r_visible) all.insert(all.end(), g.begin(), g.end());
   if (all.size() < 50)
@@ -281,18 +287,13 @@ DetectionStatistics simulate(const std::vector<FrameAnnotation>& frames, const D
 // two or more other people on the box).
 std::array<double, 3> occluded_error_by_crowd(const std::vector<PersonSample>& samples) {
   std::array<std::vector<double>, 3> e;
-  for (const PersonSample& s : samples) {
-    if (!s.detection) continue;
-    const double h = noise_height_px(s);
-    if (!(h > 1.0)) continue;
-    for (int j = 0; j < kNumCocoJoints; ++j) {
-      const Keypoint& t = s.truth->keypoints[j];
-      const DetectedKeypoint& k = s.detection->keypoints[j];
-      if (t.vis == kOccluded && k.conf > 0)
-        e[std::min(s.context.overlapping_people, 2)].push_back(std::hypot(k.u - t.u, k.v - t.v) /
-                                                               h);
-    }
-  }
+  for_each_detected_joint(
+      samples, false,
+      [&](const PersonSample& s, int, const Keypoint& t, const DetectedKeypoint& k, double h) {
+        if (t.vis == kOccluded)
+          e[std::min(s.context.overlapping_people, 2)].push_back(std::hypot(k.u - t.u, k.v - t.v) /
+                                                                 h);
+      });
   std::array<double, 3> out{};
   for (int c = 0; c < 3; ++c) out[c] = e[c].size() >= 20 ? median_of(e[c]) : 0.0;
   return out;
