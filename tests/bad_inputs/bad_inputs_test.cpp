@@ -18,6 +18,7 @@
 #include "core/predictions.h"
 #include "eval/leaderboard.h"
 #include "generator/detections_import.h"
+#include "generator/detector_model.h"
 #include "generator/scene_config.h"
 #include "pipeline/loconet.h"
 #include "pipeline/pipeline.h"
@@ -119,6 +120,8 @@ void run_parser(const std::string& kind, const fs::path& path) {
     read_tuned_params(path);
   } else if (kind == "baseline") {
     read_baseline(path);
+  } else if (kind == "detector_calibration") {
+    detector_params_for_model(path.string(), "--model");
   } else if (kind == "loconet") {
     LocoNet::load(path);
   } else if (kind == "gltf") {
@@ -199,6 +202,10 @@ TEST(BadInputCorpus, TheValidBaseFilesAreAccepted) {
   EXPECT_EQ(b.methods, std::vector<std::string>{"bevsee"});
   EXPECT_EQ(b.tolerance_rule->resamples, 200);
   EXPECT_EQ(LocoNet::load(kCorpus / "valid" / "loconet.bin").frame(), LocoNetFrame::kRay);
+  EXPECT_EQ(
+      detector_params_for_model((kCorpus / "valid" / "detector_calibration.json").string(), "test")
+          .recall_model,
+      1);
 }
 
 // Huge inputs, made sparse at test time (no disk use): refused by size before reading.

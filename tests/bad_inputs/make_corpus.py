@@ -402,6 +402,25 @@ ln("nan_weight", good_ln[:-4] + struct.pack("<f", float("nan")), "non-finite wei
 var_at = good_ln.index(b"\n", 11) + 1 + 4 * (4 * 51 + 4 * 4)  # the input block's first running variance
 ln("negative_variance", good_ln[:var_at] + struct.pack("<f", -1.0) + good_ln[var_at + 4:], "negative running variance", "/tensors/5")
 
+# ---- detector calibration files (csrd calibrate-detector; csrd detect --model FILE.json) ----
+good_dc = {"format": "csrd-detector-calibration 1",
+           "params": json.load(open(os.path.join(root, "..", "..", "assets", "models", "detector_movenet.json")))["params"]}
+open(root + "/valid/detector_calibration.json", "w").write(j(good_dc))
+def dcmod(fn): return edited(good_dc, fn)
+def dc(name, obj, expect, field=None, **kw):
+    text = obj if isinstance(obj, str) else j(obj)
+    w("detector_calibration/" + name + ".json", text, "detector_calibration", expect, field, **kw)
+dc("unknown_param", dcmod(lambda b: b["params"].update(sigma_scale_face=0.8)), "unknown detector parameter", "/params/sigma_scale_face")
+dc("missing_param", dcmod(lambda b: b["params"].pop("swap_prob_side")), "missing", "/params/swap_prob_side")
+dc("not_a_number", dcmod(lambda b: b["params"].update(recall_bias="high")), "expected a number", "/params/recall_bias")
+dc("no_model_name", dcmod(lambda b: b["params"].pop("model")), "expected the model's name", "/params/model")
+dc("integer_with_fraction", dcmod(lambda b: b["params"].update(min_visible_joints=2.5)), "expected an integer", "/params/min_visible_joints")
+dc("probability_over_one", dcmod(lambda b: b["params"].update(duplicate_prob=1.5)), "must be in [0, 1]", "duplicate_prob")
+dc("negative_scale", dcmod(lambda b: b["params"].update(occluded_scale_wrists=-1.0)), "must not be negative", "occluded_scale_wrists")
+dc("recall_model_two", dcmod(lambda b: b["params"].update(recall_model=2)), "must be 0 or 1", "recall_model")
+dc("params_not_object", dcmod(lambda b: b.update(params=[1, 2])), "expected an object", "/params")
+dc("truncated", j(good_dc)[:120], "invalid JSON")
+
 with open(os.path.join(root, "expected.json"), "w") as f:
     f.write(json.dumps(expected, indent=1, sort_keys=True) + "\n")
 print(len(expected), "cases")
