@@ -271,16 +271,10 @@ void fit_recall(const std::vector<PersonSample>& samples, DetectorParams& p) {
   for (int i = 0; i < kRecallTerms; ++i) *terms[i] = w[i];
 }
 
-DetectionStatistics statistics_of(const std::vector<FrameAnnotation>& frames,
-                                  const DetectionSet& detections, const DetectionIdSet& ids,
-                                  const std::string& name) {
-  return detection_statistics(frames, detections, ids, name);
-}
-
 DetectionStatistics simulate(const std::vector<FrameAnnotation>& frames, const DetectorParams& p,
                              uint64_t seed) {
   const DatasetDetections sim = simulate_dataset_detections(frames, p, seed);
-  return statistics_of(frames, sim.detections, sim.ids, "simulated");
+  return detection_statistics(frames, sim.detections, sim.ids, "simulated");
 }
 
 // Median error of detected occluded joints in person heights, by crowd class (alone, one,
@@ -350,7 +344,7 @@ DetectorCalibration calibrate_detector(std::vector<DetectorFitSet> sets,
   fit_drops(samples, p);
   fit_recall(samples, p);
 
-  const DetectionStatistics real = statistics_of(frames, detections, ids, "real");
+  const DetectionStatistics real = detection_statistics(frames, detections, ids, "real");
   const double real_recall = rate_or(real.recall, 0.5);
   const int detected_real = real.recall.hits;
   p.duplicate_prob =
@@ -373,7 +367,7 @@ DetectorCalibration calibrate_detector(std::vector<DetectorFitSet> sets,
   const std::array<double, 3> real_occluded = occluded_error_by_crowd(samples);
   for (int round = 0; round < options.correction_rounds; ++round) {
     const DatasetDetections sim_detections = simulate_dataset_detections(frames, p, options.seed);
-    sim = statistics_of(frames, sim_detections.detections, sim_detections.ids, "simulated");
+    sim = detection_statistics(frames, sim_detections.detections, sim_detections.ids, "simulated");
     // Occluded joints in crowds: the classes' errors relative to people alone, as measured.
     const std::array<double, 3> sim_occluded = occluded_error_by_crowd(
         person_samples(frames, sim_detections.detections, sim_detections.ids));
