@@ -11,4 +11,5 @@ add_executable(csrd_speed
 )
 target_include_directories(csrd_speed PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(csrd_speed PRIVATE
-  csrd_generator csrd_pipeline csrd_eval TBB::tbb benchmark::benchmark)
+  csrd_generator csrd_pipeline csrd_eval TBB::tbb benchmark::benchmark
+  opencv_core opencv_imgproc opencv_quality)

@@ -5,6 +5,10 @@
 // files, one whole generated frame, and the simulated detector.
 #include <benchmark/benchmark.h>
 
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/quality/qualityssim.hpp>
+
 #include <tbb/blocked_range2d.h>
 #include <tbb/parallel_for.h>
 
@@ -288,6 +292,69 @@ void BM_RayRateRatio(benchmark::State& state) {
 BENCHMARK(BM_RayRateRatio)
     ->Name("render/ray_rate_ratio")
     ->MinTime(4.0)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// ---- render quality -------------------------------------------------------------------
+
+// The quality guard of the renderer's sampling: the first frame's first first-person view
+// and its top view at the dataset's settings against a brute-force reference of the same
+// view (64 stratified samples on every pixel, each with its sun shadow ray and 2 sky
+// rays, no sky filter); PSNR and SSIM of the 8-bit sRGB images (OpenCV's quality module).
+// Both images are written to <speed cache>/quality/ to be looked at.
+RenderSettings reference_settings() {
+  RenderSettings s;
+  s.samples_per_pixel = 64;
+  s.sky_samples = 128;
+  s.refine_every_pixel = true;
+  return s;
+}
+
+cv::Mat rgb_mat(const RenderedView& r) {
+  cv::Mat rgb(r.height, r.width, CV_8UC3, const_cast<uint8_t*>(r.rgb.data()));
+  cv::Mat bgr;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  return bgr;
+}
+
+void render_quality(benchmark::State& state, const View& v, const std::string& name) {
+  static std::map<std::string, RenderedView> references;
+  auto& reference = references[name];
+  if (reference.rgb.empty())
+    reference = render_view(*v.frame->scene, *v.camera, v.frame->annotation.environment,
+                            reference_settings(), pixel_seed(v));
+  RenderedView r;
+  for (auto _ : state) {
+    r = render_view(*v.frame->scene, *v.camera, v.frame->annotation.environment, render_settings(),
+                    pixel_seed(v));
+    benchmark::DoNotOptimize(r.rgb.data());
+  }
+  const cv::Mat got = rgb_mat(r), want = rgb_mat(reference);
+  const cv::Scalar ssim = cv::quality::QualitySSIM::compute(got, want, cv::noArray());
+  state.counters["psnr_db"] = cv::PSNR(got, want);
+  state.counters["ssim"] = (ssim[0] + ssim[1] + ssim[2]) / 3.0;
+  const std::filesystem::path dir = default_cache_dir() / "quality";
+  std::filesystem::create_directories(dir);
+  write_rgb_image(dir / (name + "_render.png"), r.width, r.height, r.rgb, 95);
+  write_rgb_image(dir / (name + "_reference.png"), reference.width, reference.height, reference.rgb,
+                  95);
+}
+
+void BM_RenderQualityFpv(benchmark::State& state) {
+  render_quality(state, fpv_views().front(), "fpv");
+}
+BENCHMARK(BM_RenderQualityFpv)
+    ->Name("render/quality_fpv")
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+void BM_RenderQualityTop(benchmark::State& state) {
+  render_quality(state, top_views().front(), "top");
+}
+BENCHMARK(BM_RenderQualityTop)
+    ->Name("render/quality_top")
+    ->Iterations(1)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

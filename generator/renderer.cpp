@@ -477,7 +477,7 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
                   (x + 1 < W && differs(c, centre[static_cast<size_t>(y) * W + x + 1])) ||
                   (y > 0 && differs(c, centre[static_cast<size_t>(y - 1) * W + x])) ||
                   (y + 1 < H && differs(c, centre[static_cast<size_t>(y + 1) * W + x]));
-              edge[slot] = e && spp > 1;
+              edge[slot] = (e || settings.refine_every_pixel) && spp > 1;
               PixelRng rng(image_key, x, y);
               first[slot] = static_cast<int>(samples.size());
               if (!edge[slot]) {

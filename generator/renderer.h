@@ -26,6 +26,9 @@ struct RenderSettings {
   bool shade = true;          // false: ids + depth only (rgb stays empty)
   int sky_samples = 2;        // sky-occlusion rays per shaded pixel (filtered over 3x3 pixels)
   float sky_occlusion_radius_m = 3.0f;  // beyond this an occluder does not darken sky light
+  // Every pixel takes the edge path (samples_per_pixel rays, its own sky rays, no sky
+  // filter): the brute-force reference the quality benchmark compares against.
+  bool refine_every_pixel = false;
 };
 
 struct RenderedView {
