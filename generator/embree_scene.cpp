@@ -141,8 +141,22 @@ double tie_window(double t) { return 1e-3 * t + 1e-4; }
 
 }  // namespace
 
-void intersect_exact16(RTCScene scene, const int* valid, RTCRayHit16& rh, RayQuery& query) {
-  rtcIntersect16(valid, scene, &query.context, &rh);
+void set_packet_ray(RTCRay16& ray, int lane, const Eigen::Vector3f& origin,
+                    const Eigen::Vector3f& direction, unsigned mask) {
+  ray.org_x[lane] = origin.x();
+  ray.org_y[lane] = origin.y();
+  ray.org_z[lane] = origin.z();
+  ray.dir_x[lane] = direction.x();
+  ray.dir_y[lane] = direction.y();
+  ray.dir_z[lane] = direction.z();
+  ray.time[lane] = 0.0f;
+  ray.mask[lane] = mask;
+  ray.id[lane] = static_cast<unsigned>(lane);
+  ray.flags[lane] = 0;
+}
+
+void FrameScene::intersect16(const int* valid, RTCRayHit16& rh, RayQuery& query) const {
+  rtcIntersect16(valid, scene_, &query.context, &rh);
   RTCRayHit16 hits;
   RTCRay16& window = hits.ray;
   alignas(64) int window_valid[16];
@@ -151,16 +165,9 @@ void intersect_exact16(RTCScene scene, const int* valid, RTCRayHit16& rh, RayQue
     const ExactHit& best = query.best[i];
     window_valid[i] = valid[i] == -1 && best.hit ? -1 : 0;
     any |= window_valid[i] != 0;
-    window.org_x[i] = rh.ray.org_x[i];
-    window.org_y[i] = rh.ray.org_y[i];
-    window.org_z[i] = rh.ray.org_z[i];
-    window.dir_x[i] = rh.ray.dir_x[i];
-    window.dir_y[i] = rh.ray.dir_y[i];
-    window.dir_z[i] = rh.ray.dir_z[i];
-    window.time[i] = 0.0f;
-    window.mask[i] = rh.ray.mask[i];
-    window.id[i] = static_cast<unsigned>(i);
-    window.flags[i] = 0;
+    set_packet_ray(window, i, Eigen::Vector3f(rh.ray.org_x[i], rh.ray.org_y[i], rh.ray.org_z[i]),
+                   Eigen::Vector3f(rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]),
+                   rh.ray.mask[i]);
     hits.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
     hits.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
     const double w = window_valid[i] ? tie_window(best.t) : 0.0;
@@ -172,10 +179,20 @@ void intersect_exact16(RTCScene scene, const int* valid, RTCRayHit16& rh, RayQue
   }
   if (!any) return;
   query.collect = true;
-  rtcIntersect16(window_valid, scene, &query.context, &hits);
+  rtcIntersect16(window_valid, scene_, &query.context, &hits);
   query.collect = false;
 }
 
+void FrameScene::occluded16(const int* valid, RTCRay16& ray, RayQuery& query) const {
+  // rtcOccluded16 with the COHERENT flag through the city instance never returns
+  // (Embree 3.13.5); occlusion queries are incoherent whatever the caller asked.
+  query.context.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+  rtcOccluded16(valid, scene_, &query.context, &ray);
+}
+
+namespace {
+
+// The single-ray query, with the same window pass as intersect16.
 void intersect_exact1(RTCScene scene, RTCRayHit& rh, RayQuery& query) {
   rtcIntersect1(scene, &query.context, &rh);
   const ExactHit keep = query.best[0];
@@ -191,6 +208,8 @@ void intersect_exact1(RTCScene scene, RTCRayHit& rh, RayQuery& query) {
   rtcIntersect1(scene, &query.context, &window);
   query.collect = false;
 }
+
+}  // namespace
 
 void attach_triangle_mesh(RTCScene scene, const TriangleMesh& mesh, unsigned geom_id,
                           unsigned mask) {

@@ -63,13 +63,10 @@ struct RayQuery {
   void set_range(int lane, float t_near, float t_far, float* embree_tnear, float* embree_tfar);
 };
 
-// Nearest hits (query.best) of the valid lanes of `rh`, whose ranges were set through
-// query.set_range. Embree stops offering candidates beyond its own t of the nearest
-// one, so surfaces within its rounding of each other (creases, parts that interpenetrate)
-// would be ordered by the kernel; a second pass offers every candidate in a narrow window
-// around each nearest hit, and csrd's t orders them.
-void intersect_exact16(RTCScene scene, const int* valid, RTCRayHit16& rh, RayQuery& query);
-void intersect_exact1(RTCScene scene, RTCRayHit& rh, RayQuery& query);
+// Lane `lane` of a ray packet: origin, direction, mask, ray id = lane. The one place
+// packets are filled; ranges go through RayQuery::set_range.
+void set_packet_ray(RTCRay16& ray, int lane, const Eigen::Vector3f& origin,
+                    const Eigen::Vector3f& direction, unsigned mask);
 
 struct SceneHit {
   bool hit = false;
@@ -95,6 +92,16 @@ class FrameScene {
   const std::vector<PersonGeometry>& people() const { return people_; }
   const StaticScene& city() const { return *city_; }
   static unsigned person_mask(size_t person_index) { return 1u << (person_index % 31); }
+
+  // Nearest hits (query.best) of the valid lanes of `rh`, whose ranges were set through
+  // query.set_range. Embree stops offering candidates beyond its own t of the nearest
+  // one, so surfaces within its rounding of each other (creases, parts that
+  // interpenetrate) would be ordered by the kernel; a second pass offers every candidate
+  // in a narrow window around each nearest hit, and csrd's t orders them.
+  void intersect16(const int* valid, RTCRayHit16& rh, RayQuery& query) const;
+  // Occlusion of the valid lanes of `ray` (ranges set through query.set_range): lane i is
+  // blocked when ray.tfar[i] < 0 afterwards.
+  void occluded16(const int* valid, RTCRay16& ray, RayQuery& query) const;
 
   SceneHit intersect(const Vec3& origin, const Vec3& direction, double t_near, double t_far,
                      unsigned mask = 0xFFFFFFFFu) const;

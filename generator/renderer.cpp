@@ -208,7 +208,7 @@ class OcclusionQueue {
     r.dir_z[i % 16] = d.z();
   }
   // Traces every queued ray; afterwards blocked(i) tells whether ray i is occluded.
-  void trace(RTCScene scene) {
+  void trace(const FrameScene& scene) {
     // Incoherent on purpose: rtcOccluded16 with the COHERENT flag through the city
     // instance never returns (Embree 3.13.5).
     RayQuery query(false);
@@ -233,7 +233,7 @@ class OcclusionQueue {
         r.id[i] = i;
         r.flags[i] = 0;
       }
-      rtcOccluded16(valid, scene, &query.context, &r);
+      scene.occluded16(valid, r, query);
     }
   }
   bool blocked(size_t i) const { return packets_[i / 16].tfar[i % 16] < 0.0f; }
@@ -249,25 +249,13 @@ void fill_camera_packet(RTCRayHit16& rh, RayQuery& query, int* valid, const Came
                         const float* u, const float* v, const bool* on, unsigned mask) {
   for (int i = 0; i < 16; ++i) {
     valid[i] = on[i] ? -1 : 0;
-    const Vec3f d = rays.direction(u[i], v[i]);
-    rh.ray.org_x[i] = rays.origin.x();
-    rh.ray.org_y[i] = rays.origin.y();
-    rh.ray.org_z[i] = rays.origin.z();
-    rh.ray.dir_x[i] = d.x();
-    rh.ray.dir_y[i] = d.y();
-    rh.ray.dir_z[i] = d.z();
+    set_packet_ray(rh.ray, i, rays.origin, rays.direction(u[i], v[i]), mask);
     query.set_range(i, 0.0f, kInf, &rh.ray.tnear[i], &rh.ray.tfar[i]);
-    rh.ray.time[i] = 0.0f;
-    rh.ray.mask[i] = mask;
-    rh.ray.id[i] = i;
-    rh.ray.flags[i] = 0;
-    rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
   }
 }
 
 // Traces the centre rays of the 4x4 pixel block at (x0, y0).
-void trace_centre_block(RTCScene scene, const CameraRays& rays, int x0, int y0, int width,
+void trace_centre_block(const FrameScene& scene, const CameraRays& rays, int x0, int y0, int width,
                         int height, unsigned mask, RTCRayHit16& rh, RayQuery& query, bool* on) {
   alignas(64) int valid[16];
   float u[16], v[16];
@@ -278,7 +266,7 @@ void trace_centre_block(RTCScene scene, const CameraRays& rays, int x0, int y0, 
     v[i] = static_cast<float>(y) + 0.5f;
   }
   fill_camera_packet(rh, query, valid, rays, u, v, on, mask);
-  intersect_exact16(scene, valid, rh, query);
+  scene.intersect16(valid, rh, query);
 }
 
 int num_tiles(int n) { return (n + kTile - 1) / kTile; }
@@ -333,7 +321,7 @@ void trace_centre_ids(const FrameScene& scene, const PinholeCamera& camera, int 
       RTCRayHit16 rh;
       RayQuery query(true);
       bool on[16];
-      trace_centre_block(scene.handle(), rays, bx, by, x1, y1, mask, rh, query, on);
+      trace_centre_block(scene, rays, bx, by, x1, y1, mask, rh, query, on);
       for (int i = 0; i < 16; ++i) {
         const ExactHit& hit = query.best[i];
         if (!on[i] || !hit.hit) continue;
@@ -368,7 +356,6 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
   const CameraRays rays(camera);
   const SunSky sky = make_sun_sky(env);
   const Vec3f to_sun = sky.to_sun;
-  const RTCScene handle = scene.handle();
   // The centre hits of the last image, kept per calling thread: allocating and
   // zeroing ~40 MB per image cost more than tracing it. Pass 1 overwrites every entry.
   thread_local std::vector<CentreHit> centre_buffer;
@@ -392,7 +379,7 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
               RTCRayHit16 rh;
               RayQuery query(true);
               bool on[16];
-              trace_centre_block(handle, rays, bx, by, W, H, 0xFFFFFFFFu, rh, query, on);
+              trace_centre_block(scene, rays, bx, by, W, H, 0xFFFFFFFFu, rh, query, on);
               for (int i = 0; i < 16; ++i) {
                 if (!on[i]) continue;
                 ++count;
@@ -424,7 +411,7 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
               }
             }
           // The tile's sun shadow rays in full packets.
-          shadow.trace(handle);
+          shadow.trace(scene);
           for (size_t i = 0; i < shadow.size(); ++i)
             centre[static_cast<size_t>(shadow.tag(i))].sun = !shadow.blocked(i);
           count += shadow.size();
@@ -527,27 +514,16 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
           // Edge samples: trace, then queue their shadow and sky rays.
           for (size_t base = 0; base < primary.size(); base += 16) {
             RTCRayHit16 rh;
-            RayQuery query(false);
+            RayQuery query(true);
             alignas(64) int valid[16];
             for (int i = 0; i < 16; ++i) {
               const bool on = base + i < primary.size();
               valid[i] = on ? -1 : 0;
               const RayRec& rr = primary[on ? base + i : base];
-              rh.ray.org_x[i] = rr.o.x();
-              rh.ray.org_y[i] = rr.o.y();
-              rh.ray.org_z[i] = rr.o.z();
-              rh.ray.dir_x[i] = rr.d.x();
-              rh.ray.dir_y[i] = rr.d.y();
-              rh.ray.dir_z[i] = rr.d.z();
+              set_packet_ray(rh.ray, i, rr.o, rr.d, 0xFFFFFFFFu);
               query.set_range(i, 0.0f, kInf, &rh.ray.tnear[i], &rh.ray.tfar[i]);
-              rh.ray.time[i] = 0.0f;
-              rh.ray.mask[i] = 0xFFFFFFFFu;
-              rh.ray.id[i] = i;
-              rh.ray.flags[i] = 0;
-              rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-              rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
             }
-            intersect_exact16(handle, valid, rh, query);
+            scene.intersect16(valid, rh, query);
             for (int i = 0; i < 16 && base + i < primary.size(); ++i) {
               const RayRec& rr = primary[base + i];
               Sample& s = samples[rr.sample];
@@ -588,10 +564,10 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
               skyr.set_direction(i, cosine_direction(skyr.direction(i), k, n_samples[s.slot], rng));
             }
           }
-          shadow.trace(handle);
+          shadow.trace(scene);
           for (size_t i = 0; i < shadow.size(); ++i)
             samples[shadow.tag(i)].sun = !shadow.blocked(i);
-          skyr.trace(handle);
+          skyr.trace(scene);
           for (size_t i = 0; i < skyr.size(); ++i) {
             Sample& s = samples[skyr.tag(i)];
             s.ao += skyr.blocked(i) ? 0.0f : 1.0f;
