@@ -23,6 +23,9 @@ constexpr int kTilePixels = kTile * kTile;
 constexpr int kMaxSamples = 64;
 constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr uint32_t kSkyKey = 0xFFFFFFFFu;
+// Sky occlusion of centre-shaded pixels is averaged over the (2r+1)^2 pixels of the same
+// surface within the tile.
+constexpr int kSkyFilterRadiusPx = 2;
 
 using Vec3f = Eigen::Vector3f;
 
@@ -291,14 +294,22 @@ struct TileScratch {
   OcclusionQueue shadow, sky;
 };
 
+// Neighbouring centre hits whose normals are further apart than this (~11.5 degrees)
+// lie on either side of a crease.
+constexpr float kCreaseMinCos = 0.98f;
+// A neighbour's hit further off this hit's plane than kPlaneGapM + kPlaneGapPerM * t
+// lies on another surface (t: this hit's range, m).
+constexpr float kPlaneGapM = 0.005f;
+constexpr float kPlaneGapPerM = 0.002f;
+
 // True when two neighbouring centre hits belong to different surfaces (object,
 // material, plane) or lighting (sun visibility): the pixels between them need AA.
 [[gnu::always_inline]] inline bool differs(const CentreHit& a, const CentreHit& b) {
   if (a.key != b.key) return true;
   if (a.key == kSkyKey) return false;
   if (a.sun != b.sun) return true;
-  if (a.ng.dot(b.ng) < 0.98f) return true;
-  return std::abs(a.ng.dot(b.p - a.p)) > 0.005f + 0.002f * a.t;
+  if (a.ng.dot(b.ng) < kCreaseMinCos) return true;
+  return std::abs(a.ng.dot(b.p - a.p)) > kPlaneGapM + kPlaneGapPerM * a.t;
 }
 
 }  // namespace
@@ -333,6 +344,297 @@ void trace_centre_ids(const FrameScene& scene, const PinholeCamera& camera, int 
   check_embree("tracing id rays");
 }
 
+namespace {
+
+// What every pass of one view reads.
+struct ViewContext {
+  const FrameScene& scene;
+  const RenderSettings& settings;
+  CameraRays rays;
+  SunSky sky;
+  int width, height;
+  float pixel_angle;   // radians per pixel at the image centre
+  uint64_t image_key;  // root of every pixel's random stream
+  int spp;             // refinement samples per edge pixel
+  int sky_n;           // sky rays per centre-shaded pixel
+  int sky_per_sample;  // sky rays per refinement sample
+  CentreHit* centre;   // pass 1's hits, one per pixel
+  RenderedView& out;
+};
+
+// One 16x16 tile of pass 2: which pixels are edges, their samples (slot = pixel within
+// the tile; first/n_samples index `samples`) and the rays they queue.
+struct TileContext {
+  int x0, y0, x1, y1;
+  std::array<uint8_t, kTilePixels> edge{};
+  std::array<int, kTilePixels> first{}, n_samples{};
+  std::array<uint32_t, kTilePixels> key;         // centre-hit keys, for the sky filter
+  std::array<float, kTilePixels> sky_visible{};  // filtered, centre-shaded pixels
+  TileScratch& scratch;
+  size_t first_refined_sky = 0;  // sky rays queued from here on belong to refinement samples
+  uint64_t rays = 0;
+  int slot(int x, int y) const { return (y - y0) * kTile + (x - x0); }
+};
+
+// Pass 1 over one tile: the centre ray of every pixel (ids, depth, the centre hit) and,
+// when shading, its sun shadow ray.
+void trace_centres(const ViewContext& v, int tx, int ty, OcclusionQueue& shadow, uint64_t& rays) {
+  const int W = v.width, H = v.height;
+  const bool shade = v.settings.shade;
+  const Vec3f& to_sun = v.sky.to_sun;
+  shadow.clear();
+  for (int by = ty * kTile; by < std::min(H, (ty + 1) * kTile); by += 4)
+    for (int bx = tx * kTile; bx < std::min(W, (tx + 1) * kTile); bx += 4) {
+      RTCRayHit16 rh;
+      RayQuery query(true);
+      bool on[16];
+      trace_centre_block(v.scene, v.rays, bx, by, W, H, 0xFFFFFFFFu, rh, query, on);
+      for (int i = 0; i < 16; ++i) {
+        if (!on[i]) continue;
+        ++rays;
+        const size_t pix = static_cast<size_t>(by + (i >> 2)) * W + bx + (i & 3);
+        const ExactHit& hit = query.best[i];
+        if (!hit.hit) {
+          if (shade) v.centre[pix] = CentreHit();
+          continue;
+        }
+        CentreHit scratch_hit;
+        CentreHit& c = shade ? v.centre[pix] : scratch_hit;
+        const Vec3f d(rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]);
+        c.inst = hit.inst;
+        c.geom = hit.geom;
+        c.prim = hit.prim;
+        c.t = static_cast<float>(hit.t);
+        c.u = hit.u;
+        c.v = hit.v;
+        c.p = v.rays.origin + c.t * d;
+        c.ng = facing_normal(hit.geometric_normal, d);
+        uint16_t material = 0;
+        material_of(v.scene.mesh_of(c.inst, c.geom), c.prim, &material);
+        c.key = key_of(c.inst, c.geom, material);
+        c.sun = 0;
+        v.out.depth[pix] = c.t;
+        v.out.ids[pix] = static_cast<uint16_t>(v.scene.subject_of(c.inst, c.geom));
+        if (!shade || c.ng.dot(to_sun) <= 0.0f) continue;
+        shadow.push(c.p + offset_for(c.t) * c.ng, to_sun, kInf, static_cast<int>(pix));
+      }
+    }
+  // The tile's sun shadow rays in full packets.
+  shadow.trace(v.scene);
+  for (size_t i = 0; i < shadow.size(); ++i)
+    v.centre[static_cast<size_t>(shadow.tag(i))].sun = !shadow.blocked(i);
+  rays += shadow.size();
+}
+
+// Edge classification: a pixel whose centre hit differs from a 4-neighbour's is refined
+// (when there is more than one sample per pixel).
+void classify_edges(const ViewContext& v, TileContext& tile) {
+  const int W = v.width, H = v.height;
+  for (int y = tile.y0; y < tile.y1; ++y)
+    for (int x = tile.x0; x < tile.x1; ++x) {
+      const int slot = tile.slot(x, y);
+      const CentreHit* c = &v.centre[static_cast<size_t>(y) * W + x];
+      tile.key[slot] = c->key;
+      const bool e = (x > 0 && differs(*c, c[-1])) || (x + 1 < W && differs(*c, c[1])) ||
+                     (y > 0 && differs(*c, c[-W])) || (y + 1 < H && differs(*c, c[W]));
+      tile.edge[slot] = (e || v.settings.refine_every_pixel) && v.spp > 1;
+    }
+}
+
+// The samples of every pixel: the centre hit, shaded here with its sky rays queued, or
+// on edges `spp` Latin-hypercube sub-pixel rays queued for refinement.
+void queue_samples(const ViewContext& v, TileContext& tile) {
+  auto& samples = tile.scratch.samples;
+  const Vec3f& to_sun = v.sky.to_sun;
+  const float radius = v.settings.sky_occlusion_radius_m;
+  for (int y = tile.y0; y < tile.y1; ++y)
+    for (int x = tile.x0; x < tile.x1; ++x) {
+      const int slot = tile.slot(x, y);
+      const CentreHit& c = v.centre[static_cast<size_t>(y) * v.width + x];
+      PixelRng rng(v.image_key, x, y);
+      tile.first[slot] = static_cast<int>(samples.size());
+      if (!tile.edge[slot]) {
+        Sample s;
+        s.slot = slot;
+        if (c.key == kSkyKey) {
+          s.colour = sky_radiance(v.sky, v.rays.direction(x + 0.5f, y + 0.5f));
+        } else {
+          const Vec3f d = (c.p - v.rays.origin).normalized();
+          const Surface surf = eval_surface(v.scene, c.inst, c.geom, c.prim, c.u, c.v, c.p, c.ng, d,
+                                            c.t, v.pixel_angle);
+          s.hit = true;
+          s.albedo = surf.albedo;
+          s.ns = surf.ns;
+          s.t = c.t;
+          s.sun = c.sun;
+          s.sun_cos = std::max(0.0f, surf.ns.dot(to_sun));
+          const Vec3f o = c.p + offset_for(c.t) * c.ng;
+          Vec3f b1, b2;
+          basis(c.ng, b1, b2);
+          // Azimuth strata interleaved over 2x2 pixels: the sky filter's neighbourhood
+          // sees every stratum.
+          const int cell = (x & 1) | ((y & 1) << 1);
+          for (int k = 0; k < v.sky_n; ++k)
+            tile.scratch.sky.push(o, cosine_direction(c.ng, b1, b2, 4 * k + cell, 4 * v.sky_n, rng),
+                                  radius, static_cast<int>(samples.size()));
+        }
+        samples.push_back(s);
+        tile.n_samples[slot] = 1;
+        continue;
+      }
+      std::array<int, kMaxSamples> perm;
+      for (int i = 0; i < v.spp; ++i) perm[i] = i;
+      for (int i = v.spp - 1; i > 0; --i)
+        std::swap(perm[i], perm[std::min(i, static_cast<int>(rng.next() * (i + 1)))]);
+      for (int i = 0; i < v.spp; ++i) {
+        const float u = x + divide_by_count(perm[i] + rng.next(), v.spp);
+        const float w = y + divide_by_count(i + rng.next(), v.spp);
+        Sample s;
+        s.slot = slot;
+        tile.scratch.primary.push_back(
+            {v.rays.origin, v.rays.direction(u, w), kInf, static_cast<int>(samples.size())});
+        samples.push_back(s);
+      }
+      tile.n_samples[slot] = v.spp;
+    }
+}
+
+// Refinement samples: their camera rays (coherent packets: they leave the camera through
+// one tile), shading, and their shadow and sky rays queued.
+void trace_refinement_samples(const ViewContext& v, TileContext& tile) {
+  auto& primary = tile.scratch.primary;
+  auto& samples = tile.scratch.samples;
+  const Vec3f& to_sun = v.sky.to_sun;
+  const float radius = v.settings.sky_occlusion_radius_m;
+  tile.first_refined_sky = tile.scratch.sky.size();
+  for (size_t base = 0; base < primary.size(); base += 16) {
+    RTCRayHit16 rh;
+    RayQuery query(true);
+    alignas(64) int valid[16];
+    for (int i = 0; i < 16; ++i) {
+      const bool on = base + i < primary.size();
+      valid[i] = on ? -1 : 0;
+      const RayRec& rr = primary[on ? base + i : base];
+      set_packet_ray(rh.ray, i, rr.o, rr.d, 0xFFFFFFFFu);
+      query.set_range(i, 0.0f, kInf, &rh.ray.tnear[i], &rh.ray.tfar[i]);
+    }
+    v.scene.intersect16(valid, rh, query);
+    for (int i = 0; i < 16 && base + i < primary.size(); ++i) {
+      const RayRec& rr = primary[base + i];
+      Sample& s = samples[rr.sample];
+      const ExactHit& hit = query.best[i];
+      ++tile.rays;
+      if (!hit.hit) {
+        s.colour = sky_radiance(v.sky, rr.d);
+        continue;
+      }
+      s.hit = true;
+      s.t = static_cast<float>(hit.t);
+      const Vec3f p = rr.o + s.t * rr.d;
+      const Vec3f ng = facing_normal(hit.geometric_normal, rr.d);
+      const Surface surf = eval_surface(v.scene, hit.inst, hit.geom, hit.prim, hit.u, hit.v, p, ng,
+                                        rr.d, s.t, v.pixel_angle);
+      s.albedo = surf.albedo;
+      s.ns = surf.ns;
+      s.sun_cos = std::max(0.0f, surf.ns.dot(to_sun));
+      // Sky rays carry ng until their directions are drawn in trace_occlusion.
+      const Vec3f o = p + offset_for(s.t) * ng;
+      if (ng.dot(to_sun) > 0.0f) tile.scratch.shadow.push(o, to_sun, kInf, rr.sample);
+      for (int k = 0; k < v.sky_per_sample; ++k) tile.scratch.sky.push(o, ng, radius, rr.sample);
+    }
+  }
+}
+
+// Sun shadow rays of refinement samples and every sky-occlusion ray of the tile.
+void trace_occlusion(const ViewContext& v, TileContext& tile) {
+  auto& samples = tile.scratch.samples;
+  auto& shadow = tile.scratch.shadow;
+  auto& sky = tile.scratch.sky;
+  // Sky directions of refinement samples, drawn per pixel in sample order so that the
+  // stream does not depend on how rays were batched.
+  int last_pixel_slot = -1;
+  PixelRng rng(0, 0, 0);
+  for (size_t i = tile.first_refined_sky; i < sky.size(); ++i) {
+    const Sample& s = samples[sky.tag(i)];
+    if (s.slot != last_pixel_slot) {
+      const int x = tile.x0 + s.slot % kTile, y = tile.y0 + s.slot / kTile;
+      rng = PixelRng(v.image_key ^ 0x5ca1ab1eull, x, y);
+      last_pixel_slot = s.slot;
+    }
+    const int k = sky.tag(i) - tile.first[s.slot];
+    sky.set_direction(i, cosine_direction(sky.direction(i), k, tile.n_samples[s.slot], rng));
+  }
+  shadow.trace(v.scene);
+  for (size_t i = 0; i < shadow.size(); ++i) samples[shadow.tag(i)].sun = !shadow.blocked(i);
+  sky.trace(v.scene);
+  for (size_t i = 0; i < sky.size(); ++i) {
+    Sample& s = samples[sky.tag(i)];
+    s.ao += sky.blocked(i) ? 0.0f : 1.0f;
+    s.ao_rays += 1;
+  }
+  tile.rays += shadow.size() + sky.size();
+}
+
+// Sky visibility of centre-shaded pixels, averaged over the pixels of the same surface
+// within kSkyFilterRadiusPx in the tile (a cheap, edge-aware denoise).
+void filter_sky_occlusion(TileContext& tile) {
+  const auto& samples = tile.scratch.samples;
+  std::array<float, kTilePixels> raw{};
+  for (int slot = 0; slot < kTilePixels; ++slot) {
+    if (tile.n_samples[slot] != 1) continue;
+    const Sample& s = samples[tile.first[slot]];
+    raw[slot] = s.ao_rays ? s.ao / s.ao_rays : 1.0f;
+  }
+  for (int y = tile.y0; y < tile.y1; ++y)
+    for (int x = tile.x0; x < tile.x1; ++x) {
+      const int slot = tile.slot(x, y);
+      if (tile.edge[slot] || !samples[tile.first[slot]].hit) continue;
+      const uint32_t key = tile.key[slot];
+      float sum = 0.0f;
+      int n = 0;
+      const int xa = std::max(tile.x0, x - kSkyFilterRadiusPx);
+      const int xb = std::min(tile.x1 - 1, x + kSkyFilterRadiusPx);
+      const int ya = std::max(tile.y0, y - kSkyFilterRadiusPx);
+      const int yb = std::min(tile.y1 - 1, y + kSkyFilterRadiusPx);
+      for (int yy = ya; yy <= yb; ++yy)
+        for (int xx = xa; xx <= xb; ++xx) {
+          const int s2 = tile.slot(xx, yy);
+          // Non-edge neighbours with the same key lie on the same surface.
+          if (tile.edge[s2] || tile.key[s2] != key) continue;
+          sum += raw[s2];
+          ++n;
+        }
+      tile.sky_visible[slot] = n ? sum / n : raw[slot];
+    }
+}
+
+// Each pixel's samples lit (sun, occluded sky), hazed, averaged and encoded as sRGB.
+void compose(const ViewContext& v, const TileContext& tile) {
+  const auto& samples = tile.scratch.samples;
+  for (int y = tile.y0; y < tile.y1; ++y)
+    for (int x = tile.x0; x < tile.x1; ++x) {
+      const int slot = tile.slot(x, y);
+      Rgb sum = Rgb::Zero();
+      for (int k = 0; k < tile.n_samples[slot]; ++k) {
+        const Sample& s = samples[tile.first[slot] + k];
+        if (!s.hit) {
+          sum += s.colour;
+          continue;
+        }
+        const float a =
+            tile.edge[slot] ? (s.ao_rays ? s.ao / s.ao_rays : 1.0f) : tile.sky_visible[slot];
+        const Rgb light = (s.sun ? s.sun_cos : 0.0f) * v.sky.sun_irradiance +
+                          a * hemisphere_irradiance(v.sky, s.ns);
+        sum += apply_haze(v.sky, s.albedo.cwiseProduct(light), s.t);
+      }
+      if (tile.n_samples[slot] > 1) sum /= static_cast<float>(tile.n_samples[slot]);  // x / 1 == x
+      uint8_t* px = &v.out.rgb[3 * (static_cast<size_t>(y) * v.width + x)];
+      for (int ch = 0; ch < 3; ++ch) px[ch] = linear_to_srgb8(sum[ch]);
+    }
+}
+
+}  // namespace
+
 RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
                          const Environment& env, const RenderSettings& settings,
                          uint64_t pixel_seed) {
@@ -353,70 +655,38 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
   out.ids.assign(n_pixels, 0);
   if (settings.shade) out.rgb.assign(3 * n_pixels, 0);
 
-  const CameraRays rays(camera);
-  const SunSky sky = make_sun_sky(env);
-  const Vec3f to_sun = sky.to_sun;
   // The centre hits of the last image, kept per calling thread: allocating and
   // zeroing ~40 MB per image cost more than tracing it. Pass 1 overwrites every entry.
   thread_local std::vector<CentreHit> centre_buffer;
   if (settings.shade && centre_buffer.size() < n_pixels) centre_buffer.resize(n_pixels);
-  CentreHit* const centre = centre_buffer.data();
+  const int spp = settings.samples_per_pixel;
+  const int sky_n = std::max(0, settings.sky_samples);
+  const ViewContext view{scene,
+                         settings,
+                         CameraRays(camera),
+                         make_sun_sky(env),
+                         W,
+                         H,
+                         static_cast<float>(1.0 / camera.K(0, 0)),
+                         hash_keys({pixel_seed, kRenderStream}),
+                         spp,
+                         sky_n,
+                         sky_n == 0 ? 0 : std::max(1, (sky_n + spp - 1) / spp),
+                         centre_buffer.data(),
+                         out};
   std::atomic<uint64_t> ray_count{0};
-  const int tiles_x = num_tiles(W), tiles_y = num_tiles(H);
+  const tbb::blocked_range2d<int> tiles(0, num_tiles(H), 0, num_tiles(W));
 
-  // Pass 1: centre rays (ids, depth) and their sun shadow rays.
   // isolate: while waiting, this thread must not pick up another render_view of an
   // outer parallel loop (it would share the thread-local centre buffer).
   tbb::this_task_arena::isolate([&] {
-    tbb::parallel_for(tbb::blocked_range2d<int>(0, tiles_y, 0, tiles_x), [&](const auto& r) {
+    tbb::parallel_for(tiles, [&](const auto& r) {
       thread_local OcclusionQueue shadow;
-      uint64_t count = 0;
+      uint64_t rays = 0;
       for (int ty = r.rows().begin(); ty < r.rows().end(); ++ty)
-        for (int tx = r.cols().begin(); tx < r.cols().end(); ++tx) {
-          shadow.clear();
-          for (int by = ty * kTile; by < std::min(H, (ty + 1) * kTile); by += 4)
-            for (int bx = tx * kTile; bx < std::min(W, (tx + 1) * kTile); bx += 4) {
-              RTCRayHit16 rh;
-              RayQuery query(true);
-              bool on[16];
-              trace_centre_block(scene, rays, bx, by, W, H, 0xFFFFFFFFu, rh, query, on);
-              for (int i = 0; i < 16; ++i) {
-                if (!on[i]) continue;
-                ++count;
-                const size_t pix = static_cast<size_t>(by + (i >> 2)) * W + bx + (i & 3);
-                const ExactHit& hit = query.best[i];
-                if (!hit.hit) {
-                  if (settings.shade) centre[pix] = CentreHit();
-                  continue;
-                }
-                CentreHit scratch_hit;
-                CentreHit& c = settings.shade ? centre[pix] : scratch_hit;
-                const Vec3f d(rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]);
-                c.inst = hit.inst;
-                c.geom = hit.geom;
-                c.prim = hit.prim;
-                c.t = static_cast<float>(hit.t);
-                c.u = hit.u;
-                c.v = hit.v;
-                c.p = rays.origin + c.t * d;
-                c.ng = facing_normal(hit.geometric_normal, d);
-                uint16_t material = 0;
-                material_of(scene.mesh_of(c.inst, c.geom), c.prim, &material);
-                c.key = key_of(c.inst, c.geom, material);
-                c.sun = 0;
-                out.depth[pix] = c.t;
-                out.ids[pix] = static_cast<uint16_t>(scene.subject_of(c.inst, c.geom));
-                if (!settings.shade || c.ng.dot(to_sun) <= 0.0f) continue;
-                shadow.push(c.p + offset_for(c.t) * c.ng, to_sun, kInf, static_cast<int>(pix));
-              }
-            }
-          // The tile's sun shadow rays in full packets.
-          shadow.trace(scene);
-          for (size_t i = 0; i < shadow.size(); ++i)
-            centre[static_cast<size_t>(shadow.tag(i))].sun = !shadow.blocked(i);
-          count += shadow.size();
-        }
-      ray_count += count;
+        for (int tx = r.cols().begin(); tx < r.cols().end(); ++tx)
+          trace_centres(view, tx, ty, shadow, rays);
+      ray_count += rays;
     });
   });
   check_embree("tracing primary rays");
@@ -425,206 +695,35 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
     return out;
   }
 
-  // Pass 2: shading, per tile.
-  const int spp = settings.samples_per_pixel;
-  const int sky_n = std::max(0, settings.sky_samples);
-  const int sky_per_sub = sky_n == 0 ? 0 : std::max(1, (sky_n + spp - 1) / spp);
-  const float radius = settings.sky_occlusion_radius_m;
-  const float pixel_angle = static_cast<float>(1.0 / camera.K(0, 0));
-  const uint64_t image_key = hash_keys({pixel_seed, kRenderStream});
-
   tbb::this_task_arena::isolate([&] {
-    tbb::parallel_for(tbb::blocked_range2d<int>(0, tiles_y, 0, tiles_x), [&](const auto& r) {
+    tbb::parallel_for(tiles, [&](const auto& r) {
       thread_local TileScratch scratch;
-      uint64_t count = 0;
+      uint64_t rays = 0;
       for (int ty = r.rows().begin(); ty < r.rows().end(); ++ty)
         for (int tx = r.cols().begin(); tx < r.cols().end(); ++tx) {
-          const int x0 = tx * kTile, y0 = ty * kTile;
-          const int x1 = std::min(W, x0 + kTile), y1 = std::min(H, y0 + kTile);
-          std::array<uint8_t, kTilePixels> edge{};
-          std::array<int, kTilePixels> first{}, n_samples{};
-          std::array<uint32_t, kTilePixels> tile_key;  // centre-hit keys, for the AO filter
-          auto& samples = scratch.samples;
-          auto& primary = scratch.primary;
-          auto& shadow = scratch.shadow;
-          auto& skyr = scratch.sky;
-          samples.clear();
-          primary.clear();
-          shadow.clear();
-          skyr.clear();
-
-          // Edges and the samples of each pixel (centre hit, or spp new rays on edges).
-          for (int y = y0; y < y1; ++y)
-            for (int x = x0; x < x1; ++x) {
-              const int slot = (y - y0) * kTile + (x - x0);
-              const CentreHit& c = centre[static_cast<size_t>(y) * W + x];
-              tile_key[slot] = c.key;
-              const bool e =
-                  (x > 0 && differs(c, centre[static_cast<size_t>(y) * W + x - 1])) ||
-                  (x + 1 < W && differs(c, centre[static_cast<size_t>(y) * W + x + 1])) ||
-                  (y > 0 && differs(c, centre[static_cast<size_t>(y - 1) * W + x])) ||
-                  (y + 1 < H && differs(c, centre[static_cast<size_t>(y + 1) * W + x]));
-              edge[slot] = (e || settings.refine_every_pixel) && spp > 1;
-              PixelRng rng(image_key, x, y);
-              first[slot] = static_cast<int>(samples.size());
-              if (!edge[slot]) {
-                Sample s;
-                s.slot = slot;
-                if (c.key == kSkyKey) {
-                  s.colour = sky_radiance(sky, rays.direction(x + 0.5f, y + 0.5f));
-                } else {
-                  const Vec3f d = (c.p - rays.origin).normalized();
-                  const Surface surf = eval_surface(scene, c.inst, c.geom, c.prim, c.u, c.v, c.p,
-                                                    c.ng, d, c.t, pixel_angle);
-                  s.hit = true;
-                  s.albedo = surf.albedo;
-                  s.ns = surf.ns;
-                  s.t = c.t;
-                  s.sun = c.sun;
-                  s.sun_cos = std::max(0.0f, surf.ns.dot(to_sun));
-                  const Vec3f o = c.p + offset_for(c.t) * c.ng;
-                  Vec3f b1, b2;
-                  basis(c.ng, b1, b2);
-                  for (int k = 0; k < sky_n; ++k)
-                    skyr.push(o, cosine_direction(c.ng, b1, b2, k, sky_n, rng), radius,
-                              static_cast<int>(samples.size()));
-                }
-                samples.push_back(s);
-                n_samples[slot] = 1;
-                continue;
-              }
-              // Latin-hypercube stratified sub-pixel positions.
-              std::array<int, kMaxSamples> perm;
-              for (int i = 0; i < spp; ++i) perm[i] = i;
-              for (int i = spp - 1; i > 0; --i)
-                std::swap(perm[i], perm[std::min(i, static_cast<int>(rng.next() * (i + 1)))]);
-              for (int i = 0; i < spp; ++i) {
-                const float u = x + divide_by_count(perm[i] + rng.next(), spp);
-                const float v = y + divide_by_count(i + rng.next(), spp);
-                Sample s;
-                s.slot = slot;
-                primary.push_back(
-                    {rays.origin, rays.direction(u, v), kInf, static_cast<int>(samples.size())});
-                samples.push_back(s);
-              }
-              n_samples[slot] = spp;
-            }
-
-          const size_t first_edge_sky = skyr.size();  // rays queued below are edge samples
-          // Edge samples: trace, then queue their shadow and sky rays.
-          for (size_t base = 0; base < primary.size(); base += 16) {
-            RTCRayHit16 rh;
-            RayQuery query(true);
-            alignas(64) int valid[16];
-            for (int i = 0; i < 16; ++i) {
-              const bool on = base + i < primary.size();
-              valid[i] = on ? -1 : 0;
-              const RayRec& rr = primary[on ? base + i : base];
-              set_packet_ray(rh.ray, i, rr.o, rr.d, 0xFFFFFFFFu);
-              query.set_range(i, 0.0f, kInf, &rh.ray.tnear[i], &rh.ray.tfar[i]);
-            }
-            scene.intersect16(valid, rh, query);
-            for (int i = 0; i < 16 && base + i < primary.size(); ++i) {
-              const RayRec& rr = primary[base + i];
-              Sample& s = samples[rr.sample];
-              const ExactHit& hit = query.best[i];
-              ++count;
-              if (!hit.hit) {
-                s.colour = sky_radiance(sky, rr.d);
-                continue;
-              }
-              s.hit = true;
-              s.t = static_cast<float>(hit.t);
-              const Vec3f p = rr.o + s.t * rr.d;
-              const Vec3f ng = facing_normal(hit.geometric_normal, rr.d);
-              const Surface surf = eval_surface(scene, hit.inst, hit.geom, hit.prim, hit.u, hit.v,
-                                                p, ng, rr.d, s.t, pixel_angle);
-              s.albedo = surf.albedo;
-              s.ns = surf.ns;
-              s.sun_cos = std::max(0.0f, surf.ns.dot(to_sun));
-              // Sky rays carry ng until their directions are drawn below.
-              const Vec3f o = p + offset_for(s.t) * ng;
-              if (ng.dot(to_sun) > 0.0f) shadow.push(o, to_sun, kInf, rr.sample);
-              for (int k = 0; k < sky_per_sub; ++k) skyr.push(o, ng, radius, rr.sample);
-            }
-          }
-          // Sky directions of edge samples, drawn per pixel in sample order so that the
-          // stream does not depend on how rays were batched.
-          {
-            int last_pixel_slot = -1;
-            PixelRng rng(0, 0, 0);
-            for (size_t i = first_edge_sky; i < skyr.size(); ++i) {
-              const Sample& s = samples[skyr.tag(i)];
-              if (s.slot != last_pixel_slot) {
-                const int x = x0 + s.slot % kTile, y = y0 + s.slot / kTile;
-                rng = PixelRng(image_key ^ 0x5ca1ab1eull, x, y);
-                last_pixel_slot = s.slot;
-              }
-              const int k = (skyr.tag(i) - first[s.slot]);
-              skyr.set_direction(i, cosine_direction(skyr.direction(i), k, n_samples[s.slot], rng));
-            }
-          }
-          shadow.trace(scene);
-          for (size_t i = 0; i < shadow.size(); ++i)
-            samples[shadow.tag(i)].sun = !shadow.blocked(i);
-          skyr.trace(scene);
-          for (size_t i = 0; i < skyr.size(); ++i) {
-            Sample& s = samples[skyr.tag(i)];
-            s.ao += skyr.blocked(i) ? 0.0f : 1.0f;
-            s.ao_rays += 1;
-          }
-          count += shadow.size() + skyr.size();
-
-          // Sky occlusion of centre-shaded pixels: averaged over the 3x3 pixels of the
-          // same surface within the tile (a cheap, edge-aware denoise).
-          std::array<float, kTilePixels> ao_raw{}, ao{};
-          for (int slot = 0; slot < kTilePixels; ++slot) {
-            if (n_samples[slot] != 1) continue;
-            const Sample& s = samples[first[slot]];
-            ao_raw[slot] = s.ao_rays ? s.ao / s.ao_rays : 1.0f;
-          }
-          for (int y = y0; y < y1; ++y)
-            for (int x = x0; x < x1; ++x) {
-              const int slot = (y - y0) * kTile + (x - x0);
-              if (edge[slot] || !samples[first[slot]].hit) continue;
-              const uint32_t key = tile_key[slot];
-              float sum = 0.0f;
-              int n = 0;
-              const int xa = std::max(x0, x - 1), xb = std::min(x1 - 1, x + 1);
-              const int ya = std::max(y0, y - 1), yb = std::min(y1 - 1, y + 1);
-              for (int yy = ya; yy <= yb; ++yy)
-                for (int xx = xa; xx <= xb; ++xx) {
-                  const int s2 = (yy - y0) * kTile + (xx - x0);
-                  // Non-edge neighbours with the same key lie on the same surface.
-                  if (edge[s2] || tile_key[s2] != key) continue;
-                  sum += ao_raw[s2];
-                  ++n;
-                }
-              ao[slot] = n ? sum / n : ao_raw[slot];
-            }
-
-          // Compose.
-          for (int y = y0; y < y1; ++y)
-            for (int x = x0; x < x1; ++x) {
-              const int slot = (y - y0) * kTile + (x - x0);
-              Rgb sum = Rgb::Zero();
-              for (int k = 0; k < n_samples[slot]; ++k) {
-                const Sample& s = samples[first[slot] + k];
-                if (!s.hit) {
-                  sum += s.colour;
-                  continue;
-                }
-                const float a = edge[slot] ? (s.ao_rays ? s.ao / s.ao_rays : 1.0f) : ao[slot];
-                const Rgb light = (s.sun ? s.sun_cos : 0.0f) * sky.sun_irradiance +
-                                  a * hemisphere_irradiance(sky, s.ns);
-                sum += apply_haze(sky, s.albedo.cwiseProduct(light), s.t);
-              }
-              if (n_samples[slot] > 1) sum /= static_cast<float>(n_samples[slot]);  // x / 1 == x
-              uint8_t* px = &out.rgb[3 * (static_cast<size_t>(y) * W + x)];
-              for (int ch = 0; ch < 3; ++ch) px[ch] = linear_to_srgb8(sum[ch]);
-            }
+          TileContext tile{tx * kTile,
+                           ty * kTile,
+                           std::min(W, (tx + 1) * kTile),
+                           std::min(H, (ty + 1) * kTile),
+                           {},
+                           {},
+                           {},
+                           {},
+                           {},
+                           scratch};
+          scratch.samples.clear();
+          scratch.primary.clear();
+          scratch.shadow.clear();
+          scratch.sky.clear();
+          classify_edges(view, tile);
+          queue_samples(view, tile);
+          trace_refinement_samples(view, tile);
+          trace_occlusion(view, tile);
+          filter_sky_occlusion(tile);
+          compose(view, tile);
+          rays += tile.rays;
         }
-      ray_count += count;
+      ray_count += rays;
     });
   });
   check_embree("shading");

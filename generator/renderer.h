@@ -2,13 +2,20 @@
 // textures, sky background), depth (range along the pixel ray) and subject ids of one
 // pinhole view of a FrameScene.
 //
-// How it spends rays: pass 1 traces one ray through every pixel centre (16-ray
-// packets over 4x4 pixel blocks) plus its sun shadow ray; ids and depth come from it.
-// Pass 2 shades each pixel from that centre hit, except on edges (neighbouring centre
-// hits differ in object, material, plane or sun visibility), where it traces
-// `samples_per_pixel` stratified rays instead. Every random number of a pixel comes
-// from a stream derived from (pixel_seed, x, y), so images do not depend on threads
-// or tile order.
+// Passes (renderer.cpp), over 16x16-pixel tiles:
+//   1. centre rays: one ray through every pixel centre (16-ray packets over 4x4 pixel
+//      blocks) plus its sun shadow ray; ids and depth come from it;
+//   2. edge classification: pixels whose centre hit differs from a neighbour's in
+//      object, material, plane, crease or sun visibility;
+//   3. samples: other pixels are shaded from their centre hit with `sky_samples` sky
+//      rays; edges get `samples_per_pixel` stratified refinement rays, each shaded with
+//      its own shadow and sky ray;
+//   4. occlusion: the tile's shadow and sky rays in full packets;
+//   5. sky filter: centre-shaded pixels average sky visibility over the same surface
+//      within 5x5 pixels;
+//   6. composition: lighting, haze, sRGB.
+// Every random number of a pixel comes from a stream derived from (pixel_seed, x, y), so
+// images do not depend on threads or tile order.
 #pragma once
 
 #include <Eigen/Core>
@@ -24,7 +31,7 @@ namespace csrd {
 struct RenderSettings {
   int samples_per_pixel = 4;  // stratified anti-aliasing samples on edges, RGB only (1..64)
   bool shade = true;          // false: ids + depth only (rgb stays empty)
-  int sky_samples = 2;        // sky-occlusion rays per shaded pixel (filtered over 3x3 pixels)
+  int sky_samples = 1;        // sky-occlusion rays per shaded pixel (filtered over 5x5 pixels)
   float sky_occlusion_radius_m = 3.0f;  // beyond this an occluder does not darken sky light
   // Every pixel takes the edge path (samples_per_pixel rays, its own sky rays, no sky
   // filter): the brute-force reference the quality benchmark compares against.
