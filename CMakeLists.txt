@@ -47,7 +47,8 @@ add_subdirectory(suite)
 add_subdirectory(cli)
 add_subdirectory(tests)
 # Speed benchmarks of every stage (Google Benchmark, libbenchmark-dev): built with the
-# normal build, never run by ctest; scripts/speed.sh runs them.
+# normal build, never run by ctest (scripts/speed.sh runs them); ctest checks that the
+# README's speed tables are the committed run's.
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_subdirectory(benchmarks)

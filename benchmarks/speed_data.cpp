@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/rng.h"
+#include "core/dataset_files.h"
 #include "generator/dataset_writer.h"
 #include "generator/scene_config.h"
 
@@ -69,7 +70,8 @@ SpeedData make_speed_data(const SpeedOptions& options) {
   if (d.annotations.empty())
     throw InputError((d.root / "dataset.json").string(), "frames", "at least one frame");
 
-  // Detections: the default simulated detector, seeded like `csrd detect`.
+  // Detections: the pifpaf model, seeded like `csrd detect` (fixed here so that pipeline
+  // timings stay comparable whatever `csrd detect` defaults to).
   d.detector = detector_params_for_model("pifpaf", "csrd_speed");
   for (const FrameAnnotation& f : d.annotations) {
     FrameDetectionResult r = simulate_frame_detections(f, d.detector, d.manifest.seed);

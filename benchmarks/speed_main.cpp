@@ -4,11 +4,13 @@
 //   csrd_speed [--dataset DIR] [--preset csrd5] [--frames 4] [--set image.width=512 ...]
 //              [--cache DIR] [--benchmark_filter=render/] [--benchmark_out=speed.json ...]
 //   csrd_speed --markdown speed.json   (prints the tables of a finished run and exits)
+//   csrd_speed --paste-into README.md  (re-pastes the document's speed tables; --check
+//                                        instead fails when they are stale)
 //
 // Without --dataset (or $CSRD_SPEED_DATASET) it generates the preset's first frames with
 // images into the cache folder ($CSRD_SPEED_CACHE, default <tmp>/csrd-speed-cache) once
 // and reuses them while the dataset id matches. scripts/speed.sh runs it and prints the
-// Markdown tables (scripts/speed_table.py).
+// Markdown tables; scripts/update_speed_table.sh commits a run into the README.
 #include <benchmark/benchmark.h>
 
 #include <tbb/info.h>
@@ -18,12 +20,14 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
 
 #include "benchmarks/speed_data.h"
 #include "benchmarks/speed_table.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 
 namespace {
@@ -79,6 +83,23 @@ int main(int argc, char** argv) {
         options.cache_dir = v;
       } else if (take_flag(argc, argv, i, "--markdown", v)) {
         std::fputs(speed::speed_markdown(read_json_file(v), v).c_str(), stdout);
+        return 0;
+      } else if (std::string check; take_flag(argc, argv, i, "--paste-into", v) ||
+                                    take_flag(argc, argv, i, "--check", check)) {
+        const std::string doc = v.empty() ? check : v;
+        const std::string text = read_file_bytes(doc);
+        const std::filesystem::path folder = std::filesystem::path(doc).parent_path();
+        const std::string pasted = speed::paste_speed_tables(
+            text, doc, [&](const std::string& path) { return read_json_file(folder / path); });
+        if (!check.empty()) {
+          if (pasted != text)
+            throw InputError(doc, "speed table",
+                             "stale: run `csrd_speed --paste-into " + doc + "`");
+          std::printf("%s: speed tables are current\n", doc.c_str());
+        } else {
+          if (pasted != text) write_file_atomic(doc, pasted);
+          std::printf("%s %s\n", pasted != text ? "updated" : "unchanged", doc.c_str());
+        }
         return 0;
       } else {
         list_only |= std::strncmp(argv[i], "--benchmark_list_tests", 22) == 0;

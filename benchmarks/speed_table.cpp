@@ -101,15 +101,17 @@ std::string display_name(const std::string& run_name) {
 
 }  // namespace
 
-std::string speed_markdown(const Json& results, const std::string& source) {
+std::string speed_markdown(const Json& results, const std::string& source, bool run_state) {
   const JsonView root(results, source);
   const JsonView ctx = root.at("context");
   std::ostringstream out;
   out << "Machine: " << context_value(ctx, "cpu_model") << " at "
       << context_value(ctx, "mhz_per_cpu") << " MHz, " << context_value(ctx, "num_cpus")
-      << " logical CPUs (TBB threads " << context_value(ctx, "tbb_threads") << "), load average "
-      << context_value(ctx, "load_avg") << " (1 / 5 / 15 min) at start; "
-      << context_value(ctx, "date") << ".\n\n";
+      << " logical CPUs (TBB threads " << context_value(ctx, "tbb_threads") << ")";
+  if (run_state)
+    out << ", load average " << context_value(ctx, "load_avg") << " (1 / 5 / 15 min) at start; "
+        << context_value(ctx, "date");
+  out << ".\n\n";
   out << "Frames: " << context_value(ctx, "dataset_id") << ", " << context_value(ctx, "frames")
       << " frames x " << context_value(ctx, "views") << " views + top, "
       << context_value(ctx, "image_size") << ", spp " << context_value(ctx, "samples_per_pixel")
@@ -149,6 +151,33 @@ std::string speed_markdown(const Json& results, const std::string& source) {
   }
   if (has_aggregates) out << "\n(median of the repetitions)\n";
   return out.str();
+}
+
+std::string paste_speed_tables(const std::string& text, const std::string& file,
+                               const std::function<Json(const std::string&)>& load) {
+  const std::string open = "<!-- csrd_speed --markdown ", close = "<!-- end csrd_speed -->";
+  std::string out;
+  size_t pos = 0;
+  while (true) {
+    const size_t start = text.find(open, pos);
+    if (start == std::string::npos) break;
+    const size_t header_end = text.find("-->", start + open.size());
+    const size_t line_end = text.find('\n', header_end);
+    if (header_end == std::string::npos || line_end == std::string::npos)
+      throw InputError(file, "speed table", "unterminated block header");
+    const size_t end = text.find(close, line_end);
+    if (end == std::string::npos)
+      throw InputError(file, "speed table", "no '" + close + "' after the block header");
+    std::istringstream args(text.substr(start + open.size(), header_end - start - open.size()));
+    std::string path, extra;
+    if (!(args >> path) || (args >> extra))
+      throw InputError(file, "speed table", "expected one results path in the block header");
+    out += text.substr(pos, line_end + 1 - pos);
+    out += speed_markdown(load(path), path, /*run_state=*/false);
+    pos = end;
+  }
+  out += text.substr(pos);
+  return out;
 }
 
 }  // namespace csrd::speed
