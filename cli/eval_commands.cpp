@@ -1,5 +1,6 @@
-// csrd eval / leaderboard / viz / stats: scoring a submission, the leaderboards beside
-// the paper's numbers, figures of a frame, and a dataset's statistics beside the paper's.
+// csrd eval / metrics / leaderboard / viz / stats: scoring a submission, the metric
+// catalog, the leaderboards beside the paper's numbers, figures of a frame, and a
+// dataset's statistics beside the paper's.
 #include <algorithm>
 #include <iostream>
 #include <sstream>
@@ -309,8 +310,15 @@ void add_stats(CLI::App& app) {
   });
 }
 
+void add_metrics(CLI::App& app) {
+  CLI::App* c = app.add_subcommand(
+      "metrics", "List every metric csrd reports: name, unit, direction, source, what it measures");
+  c->callback([] { std::cout << metric_catalog_markdown(); });
+}
+
 RegisterCommands reg([](CLI::App& app) {
   add_eval(app);
+  add_metrics(app);
   add_leaderboard(app);
   add_viz(app);
   add_stats(app);

@@ -13,6 +13,7 @@ add_library(csrd_eval
   geometric_similarity.cpp
 
   leaderboard.cpp
+  metric_catalog.cpp
   metrics_report.cpp
   plots.cpp
   subject_metrics.cpp

@@ -93,7 +93,11 @@ Leaderboard leaderboard_from_json(const Json& json, const std::string& file) {
   b.title = root.at("title").as_string();
   if (root.has("note")) b.note = root.at("note").as_string();
   const JsonView cols = root.at("columns");
-  for (size_t i = 0; i < cols.size(); ++i) b.columns.push_back(cols.at(i).as_string());
+  for (size_t i = 0; i < cols.size(); ++i) {
+    b.columns.push_back(cols.at(i).as_string());
+    if (!find_metric(b.columns.back()))
+      cols.at(i).fail("unknown metric (`csrd metrics` lists them)");
+  }
   const JsonView rows = root.at("rows");
   for (size_t i = 0; i < rows.size(); ++i) {
     const JsonView r = rows.at(i);
@@ -107,8 +111,10 @@ Leaderboard leaderboard_from_json(const Json& json, const std::string& file) {
     if (r.has("command")) row.command = r.at("command").as_string();
     const JsonView m = r.at("metrics");
     m.expect_object();
-    for (const auto& [k, v] : m.json().items())
+    for (const auto& [k, v] : m.json().items()) {
+      if (!find_metric(k)) m.at(k).fail("unknown metric (`csrd metrics` lists them)");
       row.metrics[k] = v.is_null() ? kNaN : m.at(k).as_number();
+    }
     b.rows.push_back(std::move(row));
   }
   return b;
@@ -218,8 +224,10 @@ void add_measured_row(Leaderboard& b, const Json& metrics_json, const std::strin
                                     : "";
   const JsonView m = root.at("metrics");
   m.expect_object();
-  for (const auto& [k, v] : m.json().items())
+  for (const auto& [k, v] : m.json().items()) {
+    if (!find_metric(k)) m.at(k).fail("unknown metric (`csrd metrics` lists them)");
     r.metrics[k] = v.is_null() ? kNaN : m.at(k).as_number();
+  }
   if (supersede) {
     // Keep the method's place on the board: the new row takes its first old row's slot.
     auto first = std::find_if(b.rows.begin(), b.rows.end(), [&](const LeaderboardRow& old) {

@@ -102,10 +102,6 @@ MetricList flat_metrics(const EvalResult& r) {
   return m;
 }
 
-bool lower_is_better(const std::string& metric) {
-  return metric.size() >= 4 && metric.compare(metric.size() - 4, 4, ".Avg") == 0;
-}
-
 std::string format_value(double v, int decimals) {
   if (!std::isfinite(v)) return "-";
   char b[64];

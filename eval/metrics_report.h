@@ -10,6 +10,7 @@
 
 #include "core/json_io.h"
 #include "eval/evaluation.h"
+#include "eval/metric_catalog.h"
 
 namespace csrd {
 
@@ -19,9 +20,6 @@ namespace csrd {
 // (Cam.Coverage, Match.*, Assoc.Pooled.*, GeoSim).
 using MetricList = std::vector<std::pair<std::string, double>>;
 MetricList flat_metrics(const EvalResult& result);
-
-// Averages are errors (lower is better); rates are higher-is-better.
-bool lower_is_better(const std::string& metric);
 
 // Fixed-width text table; NaN cells as "-".
 std::string format_text_table(const std::vector<std::string>& headers,

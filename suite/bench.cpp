@@ -13,6 +13,7 @@
 #include "core/output_paths.h"
 #include "core/safe_name.h"
 #include "core/sha256.h"
+#include "core/dataset_files.h"
 #include "detectors/real_detector.h"
 #include "eval/leaderboard.h"
 #include "eval/metrics_report.h"

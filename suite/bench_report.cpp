@@ -12,9 +12,9 @@
 
 #include "core/coco.h"
 #include "core/error.h"
+#include "core/dataset_files.h"
 #include "eval/accuracy_curves.h"
 #include "eval/metrics_report.h"
-#include "generator/export_csrd.h"
 #include "suite/report_scripts.h"
 #include "suite/report_template.h"
 

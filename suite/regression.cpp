@@ -89,9 +89,12 @@ RegressionBaseline baseline_from_json(const Json& j, const std::string& file) {
   for (const auto& [k, x] : tol.json().items()) {
     if (version >= 2 && x.is_object()) {
       const JsonView mt = tol.at(k);
-      for (const auto& [metric, _] : x.items())
+      for (const auto& [metric, _] : x.items()) {
+        if (!find_metric(metric)) mt.at(metric).fail("unknown metric");
         b.method_tolerances[k][metric] = read_tolerance(mt.at(metric));
+      }
     } else {
+      if (!find_metric(k)) tol.at(k).fail("unknown metric");
       b.tolerances[k] = read_tolerance(tol.at(k));
     }
   }
@@ -105,8 +108,10 @@ RegressionBaseline baseline_from_json(const Json& j, const std::string& file) {
   for (const auto& [method, values] : metrics.json().items()) {
     const JsonView mv = metrics.at(method);
     mv.expect_object();
-    for (const auto& [k, x] : values.items())
+    for (const auto& [k, x] : values.items()) {
+      if (!find_metric(k)) mv.at(k).fail("unknown metric (`csrd metrics` lists them)");
       b.metrics[method][k] = x.is_null() ? std::nan("") : mv.at(k).as_number();
+    }
   }
   if (v.has("history")) {
     v.at("history").expect_array();

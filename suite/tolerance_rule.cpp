@@ -3,24 +3,19 @@
 #include <algorithm>
 #include <cmath>
 
+#include "eval/metric_catalog.h"
+
 namespace csrd {
 
-namespace {
-bool ends_with(const std::string& s, const std::string& tail) {
-  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
-}
-}  // namespace
-
-std::string metric_unit(const std::string& metric) {
-  if (ends_with(metric, "Pos.Avg")) return "m";
-  if (ends_with(metric, "Ori.Avg")) return "deg";
-  return "points";
-}
-
 double tolerance_floor(const ToleranceRule& rule, const std::string& metric) {
-  const std::string unit = metric_unit(metric);
-  if (unit == "m") return rule.floor_m;
-  if (unit == "deg") return rule.floor_deg;
+  switch (require_metric(metric, "regression baseline", metric).unit) {
+    case MetricUnit::kMeters:
+      return rule.floor_m;
+    case MetricUnit::kDegrees:
+      return rule.floor_deg;
+    case MetricUnit::kPercent:
+      return rule.floor_points;
+  }
   return rule.floor_points;
 }
 

@@ -27,9 +27,7 @@ struct ToleranceRule {
   double floor_m = 0.05, floor_deg = 0.5, floor_points = 1.0;
 };
 
-// "m" (*Pos.Avg), "deg" (*Ori.Avg) or "points" (every rate, GeoSim).
-std::string metric_unit(const std::string& metric);
-
+// The floor of the metric's unit (eval/metric_catalog.h): floor_m, floor_deg or floor_points.
 double tolerance_floor(const ToleranceRule& rule, const std::string& metric);
 
 // max(floor, k * sd), k * sd rounded up to 1e-4; the floor alone when sd is not finite.

@@ -214,8 +214,8 @@ man("deep_config", '{"format_version": 1, "config": ' + '{"a":' * 2000 + '0' + '
 
 # ---- leaderboards --------------------------------------------------------------
 good_lb = {"format": "csrd-leaderboard", "format_version": 1, "board": "csrd2", "title": "t", "note": "",
-           "columns": ["cam_pos_err_m"], "rows": [{"kind": "measured", "method": "m", "source": "s", "dataset": "d",
-           "metrics": {"cam_pos_err_m": 1.0}}]}
+           "columns": ["Cam.Pos.Avg"], "rows": [{"kind": "measured", "method": "m", "source": "s", "dataset": "d",
+           "metrics": {"Cam.Pos.Avg": 1.0}}]}
 def lmod(fn): return edited(good_lb, fn)
 def lb(name, obj, expect, field=None, **kw):
     text = obj if isinstance(obj, str) else j(obj)
@@ -224,7 +224,9 @@ lb("truncated", j(good_lb)[:50], "invalid JSON",
    cli=["leaderboard", "--board", "{case}"])
 lb("wrong_format", lmod(lambda b: b.update(format="something")), "not a csrd leaderboard file", "/format")
 lb("bad_kind", lmod(lambda b: b["rows"][0].update(kind="guess")), "expected paper or measured", "/rows/0/kind")
-lb("metric_string", lmod(lambda b: b["rows"][0]["metrics"].update(cam_pos_err_m="1.0")), "expected a number", "/rows/0/metrics/cam_pos_err_m")
+lb("metric_string", lmod(lambda b: b["rows"][0]["metrics"].update({"Cam.Pos.Avg": "1.0"})), "expected a number", "/rows/0/metrics/Cam.Pos.Avg")
+lb("unknown_column", lmod(lambda b: b.update(columns=["cam_pos_err_m"])), ["unknown metric", "csrd metrics"], "/columns/0")
+lb("unknown_metric", lmod(lambda b: b["rows"][0]["metrics"].update(CamPosAvg=2.0)), ["unknown metric", "csrd metrics"], "/rows/0/metrics/CamPosAvg")
 lb("columns_not_strings", lmod(lambda b: b.update(columns=[1])), "expected a string", "/columns/0")
 
 # ---- detections import (csrd detect --from), against valid/frame_annotation.json --
@@ -355,6 +357,8 @@ def bl(name, obj, expect, field=None, **kw):
     text = obj if isinstance(obj, str) else j(obj)
     w("baseline/" + name + ".json", text, "baseline", expect, field, **kw)
 bl("wrong_format", bmod(lambda b: b.update(format="csrd-leaderboard")), "not a csrd regression baseline", "/")
+bl("unknown_metric", bmod(lambda b: b["metrics"]["bevsee"].update({"Cam.Pos.Mean": 1.0})), ["unknown metric", "csrd metrics"], "/metrics/bevsee/Cam.Pos.Mean")
+bl("unknown_tolerance_metric", bmod(lambda b: b["tolerances"]["bevsee"].update({"F1@1": 1.0})), "unknown metric", "/tolerances/bevsee/F1@1")
 bl("future_version", bmod(lambda b: b.update(format_version=3)), "unsupported version", "/format_version")
 bl("unknown_bench_field", bmod(lambda b: b["benchmark"].update(frames=10)), "unknown field", "/benchmark/frames")
 bl("no_methods", bmod(lambda b: b["benchmark"].pop("methods")), "at least one of", "/benchmark")

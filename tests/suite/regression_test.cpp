@@ -292,10 +292,11 @@ TEST(Regression, InputsDiagnosisComesFirstWhenAMetricMoved) {
 
 TEST(Regression, ToleranceRuleFloorsAndFile) {
   const ToleranceRule rule;
-  EXPECT_EQ(metric_unit("Match.Sub.Pos.Avg"), "m");
-  EXPECT_EQ(metric_unit("Cam.Ori.Avg"), "deg");
-  EXPECT_EQ(metric_unit("Cam.Pos@1"), "points");
-  EXPECT_EQ(metric_unit("GeoSim"), "points");
+  EXPECT_DOUBLE_EQ(tolerance_floor(rule, "Match.Sub.Pos.Avg"), rule.floor_m);
+  EXPECT_DOUBLE_EQ(tolerance_floor(rule, "Cam.Ori.Avg"), rule.floor_deg);
+  EXPECT_DOUBLE_EQ(tolerance_floor(rule, "Cam.Pos@1"), rule.floor_points);
+  EXPECT_DOUBLE_EQ(tolerance_floor(rule, "GeoSim"), rule.floor_points);
+  EXPECT_THROW(tolerance_floor(rule, "Cam.Pos.Median"), InputError);
   EXPECT_DOUBLE_EQ(tolerance_from_spread(rule, "Cam.Pos.Avg", 0.4), rule.k * 0.4);
   EXPECT_DOUBLE_EQ(tolerance_from_spread(rule, "Cam.Pos.Avg", 0.0), rule.floor_m);
   EXPECT_DOUBLE_EQ(tolerance_from_spread(rule, "Sub.Ori.Avg", std::nan("")), rule.floor_deg);
