@@ -2,12 +2,12 @@
 // WILDTRACK/MultiviewX); docs/exports.md.
 #include <cstdio>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "cli/command_registry.h"
 #include "core/error.h"
-#include "generator/export_coco.h"
-#include "generator/export_csrd.h"
-#include "generator/export_wildtrack.h"
+#include "generator/exporter.h"
 
 namespace csrd::cli {
 namespace {
@@ -24,18 +24,24 @@ struct ExportArgs {
 
 void add_export(CLI::App& app) {
   auto args = std::make_shared<ExportArgs>();
-  CLI::App* cmd = app.add_subcommand("export",
-                                     "Write a dataset in the layout of the BEVSee code (csrd), "
-                                     "COCO keypoints or WILDTRACK/MultiviewX");
+  CLI::App* cmd = app.add_subcommand(
+      "export", "Write a dataset in the layout another tool reads (generator/exporter.h)");
   cmd->add_option("--dataset", args->dataset, "Dataset folder (holding dataset.json)")->required();
-  cmd->add_option("--format", args->format, "csrd | coco | wildtrack")
+  std::vector<std::string> names;
+  std::string formats;
+  for (const Exporter& e : exporters()) {
+    names.push_back(e.name);
+    formats += "\n  " + e.name + ": " + e.description;
+  }
+  cmd->add_option("--format", args->format, "Layout to write:" + formats)
       ->required()
-      ->check(CLI::IsMember({"csrd", "coco", "wildtrack"}));
+      ->check(CLI::IsMember(names));
   cmd->add_option("--out", args->out, "Output folder (must be empty unless --overwrite)")
       ->required();
   cmd->add_option(
       "--detections", args->detections,
-      "csrd: detections file for fv_sk_box (default: the pifpaf model with the dataset seed)");
+      "Detections file, for formats that carry detections (csrd: fv_sk_box; default: the "
+      "pifpaf model with the dataset seed)");
   cmd->add_option("--split", args->split, "Frames of this split (all, train, test)")
       ->capture_default_str();
   cmd->add_flag("--overwrite", args->overwrite, "Write into a non-empty --out, replacing files");
@@ -46,15 +52,8 @@ void add_export(CLI::App& app) {
     options.overwrite = args->overwrite;
     options.link_images = !args->copy_images;
     options.split = args->split;
-    if (!args->detections.empty()) {
-      if (args->format != "csrd")
-        throw InputError("command line", "--detections", "only --format csrd uses detections");
-      options.detections = args->detections;
-    }
-    ExportSummary s;
-    if (args->format == "csrd") s = export_csrd(args->dataset, options);
-    if (args->format == "coco") s = export_coco(args->dataset, options);
-    if (args->format == "wildtrack") s = export_wildtrack(args->dataset, options);
+    if (!args->detections.empty()) options.detections = args->detections;
+    const ExportSummary s = export_dataset(args->format, args->dataset, options);
     for (const auto& w : s.warnings) std::fprintf(stderr, "csrd export: warning: %s\n", w.c_str());
     std::printf(
         "csrd export: %s, %d frames, %d annotation files, %d images%s -> %s\n",

@@ -7,6 +7,7 @@ add_library(csrd_core
   coco.cpp
   coco_rle.cpp
   cpu_features.cpp
+  dataset_files.cpp
   dataset_manifest.cpp
   dataset_merge.cpp
   dataset_progress.cpp

@@ -18,7 +18,7 @@
 #include "core/error.h"
 #include "core/json_io.h"
 #include "core/sha256.h"
-#include "generator/export_csrd.h"
+#include "core/dataset_files.h"
 #include "generator/scene_config.h"
 
 extern char** environ;

@@ -9,6 +9,7 @@ add_library(csrd_generator
   export_coco.cpp
   export_csrd.cpp
   export_wildtrack.cpp
+  exporter.cpp
   frame_builder.cpp
   image_io.cpp
   mesh_builder.cpp

@@ -645,27 +645,6 @@ FrameDetectionResult simulate_frame_detections(const FrameAnnotation& frame,
   return result;
 }
 
-std::vector<FrameAnnotation> read_dataset_frames(const std::filesystem::path& root,
-                                                 const DatasetManifest& manifest,
-                                                 const Split& split) {
-  std::vector<FrameAnnotation> frames;
-  for (const auto& mf : manifest.frames) {
-    if (!split.contains(mf.split)) continue;
-    const auto path = frame_annotation_path(root, mf.frame);
-    FrameAnnotation f = read_frame_annotation(path);
-    if (f.frame != mf.frame)
-      throw InputError(path.string(), "/frame",
-                       "frame " + std::to_string(f.frame) +
-                           " but dataset.json lists this file as frame " +
-                           std::to_string(mf.frame));
-    frames.push_back(std::move(f));
-  }
-  if (!split.is_all() && frames.empty())
-    throw InputError((root / "dataset.json").string(), "--split",
-                     "the dataset has no frame of split \"" + split.name() + "\"");
-  return frames;
-}
-
 void DetectionStats::add(const FrameDetectionResult& r) {
   ++frames;
   images += static_cast<int>(r.detections.views.size());

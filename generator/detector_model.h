@@ -169,11 +169,6 @@ struct FrameDetectionResult {
 FrameDetectionResult simulate_frame_detections(const FrameAnnotation& frame,
                                                const DetectorParams& params, uint64_t seed);
 
-// The frames of a dataset (optionally only one split), read and validated up front.
-std::vector<FrameAnnotation> read_dataset_frames(const std::filesystem::path& root,
-                                                 const DatasetManifest& manifest,
-                                                 const Split& split);
-
 // Aggregate statistics printed at the end of `csrd detect`.
 struct DetectionStats {
   int frames = 0, images = 0, people = 0, detections = 0, false_positives = 0;

@@ -7,6 +7,7 @@
 #include "core/coco.h"
 #include "core/coco_rle.h"
 #include "core/error.h"
+#include "core/dataset_files.h"
 #include "generator/detector_model.h"
 #include "generator/image_io.h"
 

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "core/annotation.h"
-#include "generator/export_csrd.h"
+#include "generator/exporter.h"
 
 namespace csrd {
 

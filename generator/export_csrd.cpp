@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <map>
 
+#include "core/dataset_files.h"
 #include "core/error.h"
 #include "core/geometry.h"
 #include "core/json_io.h"
@@ -52,44 +53,6 @@ CsrdPose csrd_pose_in_camera1(const Pose2& camera1, const Vec2& position, double
   if (r >= 360.0) r -= 360.0;
   p.r_deg = r;
   return p;
-}
-
-void prepare_export_dir(const fs::path& dataset, const ExportOptions& options) {
-  if (options.out.empty()) throw InputError("command line", "--out", "required");
-  check_outputs_avoid_inputs(
-      {{options.out, "--out", false, /*replaces_contents=*/true}},
-      {{dataset, "--dataset", InputKind::kDataset},
-       {options.detections.value_or(fs::path()), "--detections", InputKind::kFile}});
-  if (fs::exists(options.out)) {
-    if (!fs::is_directory(options.out))
-      throw InputError(options.out.string(), "--out", "exists and is not a folder");
-    if (!fs::is_empty(options.out) && !options.overwrite)
-      throw InputError(options.out.string(), "--out",
-                       "folder is not empty (pass --overwrite to replace its files)");
-  }
-  fs::create_directories(options.out);
-}
-
-std::optional<fs::path> dataset_image_path(const fs::path& root, const DatasetManifest& manifest,
-                                           int frame, const std::string& folder) {
-  if (!manifest.has_images) return std::nullopt;
-  const ManifestFrame* mf = manifest.find_frame(frame);
-  if (!mf) return std::nullopt;
-  const std::string prefix = "images/" + folder + "/" + frame_stem(frame) + ".";
-  for (const auto& [rel, sha] : mf->files_sha256)
-    if (rel.rfind(prefix, 0) == 0) return root / rel;
-  return std::nullopt;
-}
-
-void link_or_copy_file(const fs::path& from, const fs::path& to, bool link) {
-  fs::create_directories(to.parent_path());
-  std::error_code ec;
-  fs::remove(to, ec);
-  if (link) {
-    fs::create_hard_link(from, to, ec);
-    if (!ec) return;
-  }
-  fs::copy_file(from, to, fs::copy_options::overwrite_existing);
 }
 
 ExportSummary export_csrd(const fs::path& root, const ExportOptions& options) {

@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/error.h"
+#include "core/dataset_files.h"
 #include "generator/detector_model.h"
 
 namespace csrd {

@@ -16,7 +16,7 @@
 #include <filesystem>
 
 #include "core/annotation.h"
-#include "generator/export_csrd.h"
+#include "generator/exporter.h"
 
 namespace csrd {
 

@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/json_io.h"
 #include "core/rng.h"
+#include "core/dataset_files.h"
 #include "generator/detections_import.h"
 #include "tests/generator/small_dataset.h"
 

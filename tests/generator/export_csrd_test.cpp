@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/json_io.h"
+#include "core/dataset_files.h"
 #include "generator/detector_model.h"
 #include "generator/export_csrd.h"
 #include "tests/generator/small_dataset.h"

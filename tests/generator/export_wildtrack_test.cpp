@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/json_io.h"
+#include "core/dataset_files.h"
 #include "generator/detector_model.h"
 #include "generator/export_wildtrack.h"
 #include "tests/generator/small_dataset.h"

@@ -9,6 +9,7 @@
 #include "core/dataset_manifest.h"
 #include "core/error.h"
 #include "core/split.h"
+#include "core/dataset_files.h"
 #include "tests/generator/small_dataset.h"
 
 namespace csrd {
