@@ -6,9 +6,9 @@
 #include <cstdlib>
 #include <optional>
 
+#include "core/dataset_files.h"
 #include "core/error.h"
 #include "core/rng.h"
-#include "core/dataset_files.h"
 #include "generator/dataset_writer.h"
 #include "generator/scene_config.h"
 

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "cli/command_registry.h"
+#include "core/dataset_files.h"
 #include "core/dataset_manifest.h"
 #include "core/detections.h"
 #include "core/error.h"

@@ -15,10 +15,10 @@
 
 #include "core/atomic_file.h"
 #include "core/cache_dir.h"
+#include "core/dataset_files.h"
 #include "core/error.h"
 #include "core/json_io.h"
 #include "core/sha256.h"
-#include "core/dataset_files.h"
 #include "generator/scene_config.h"
 
 extern char** environ;

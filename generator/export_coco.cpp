@@ -6,8 +6,8 @@
 
 #include "core/coco.h"
 #include "core/coco_rle.h"
-#include "core/error.h"
 #include "core/dataset_files.h"
+#include "core/error.h"
 #include "generator/detector_model.h"
 #include "generator/image_io.h"
 

@@ -5,8 +5,8 @@
 #include <map>
 #include <opencv2/core.hpp>
 
-#include "core/error.h"
 #include "core/dataset_files.h"
+#include "core/error.h"
 #include "generator/detector_model.h"
 
 namespace csrd {

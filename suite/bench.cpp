@@ -9,11 +9,11 @@
 #include <sstream>
 
 #include "core/cache_dir.h"
+#include "core/dataset_files.h"
 #include "core/error.h"
 #include "core/output_paths.h"
 #include "core/safe_name.h"
 #include "core/sha256.h"
-#include "core/dataset_files.h"
 #include "detectors/real_detector.h"
 #include "eval/leaderboard.h"
 #include "eval/metrics_report.h"

@@ -11,8 +11,8 @@
 #include <sstream>
 
 #include "core/coco.h"
-#include "core/error.h"
 #include "core/dataset_files.h"
+#include "core/error.h"
 #include "eval/accuracy_curves.h"
 #include "eval/metrics_report.h"
 #include "suite/report_scripts.h"

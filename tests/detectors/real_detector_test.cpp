@@ -11,9 +11,9 @@
 #include <set>
 
 #include "core/annotation.h"
+#include "core/dataset_files.h"
 #include "core/error.h"
 #include "core/json_io.h"
-#include "core/dataset_files.h"
 #include "generator/dataset_writer.h"
 #include "generator/detections_import.h"
 #include "generator/scene_config.h"

@@ -7,10 +7,10 @@
 #include <numeric>
 
 #include "core/assignment.h"
+#include "core/dataset_files.h"
 #include "core/error.h"
 #include "core/json_io.h"
 #include "core/rng.h"
-#include "core/dataset_files.h"
 #include "generator/detections_import.h"
 #include "tests/generator/small_dataset.h"
 

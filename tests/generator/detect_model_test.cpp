@@ -8,9 +8,9 @@
 #include <iterator>
 #include <set>
 
+#include "core/dataset_files.h"
 #include "core/error.h"
 #include "core/json_io.h"
-#include "core/dataset_files.h"
 #include "generator/detector_model.h"
 #include "generator/scene_config.h"
 #include "tests/generator/small_dataset.h"

@@ -6,8 +6,8 @@
 #include <set>
 
 #include "core/coco.h"
-#include "core/json_io.h"
 #include "core/dataset_files.h"
+#include "core/json_io.h"
 #include "generator/detector_model.h"
 #include "generator/export_coco.h"
 #include "generator/image_io.h"

@@ -6,9 +6,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/dataset_files.h"
 #include "core/error.h"
 #include "core/json_io.h"
-#include "core/dataset_files.h"
 #include "generator/detector_model.h"
 #include "generator/export_csrd.h"
 #include "tests/generator/small_dataset.h"

@@ -6,8 +6,8 @@
 #include <cstdio>
 #include <opencv2/core.hpp>
 
-#include "core/json_io.h"
 #include "core/dataset_files.h"
+#include "core/json_io.h"
 #include "generator/detector_model.h"
 #include "generator/export_wildtrack.h"
 #include "tests/generator/small_dataset.h"

@@ -6,10 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include "core/dataset_files.h"
 #include "core/dataset_manifest.h"
 #include "core/error.h"
 #include "core/split.h"
-#include "core/dataset_files.h"
 #include "tests/generator/small_dataset.h"
 
 namespace csrd {
