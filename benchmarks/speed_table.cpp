@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/generated_blocks.h"
 
 namespace csrd::speed {
 namespace {
@@ -155,29 +156,14 @@ std::string speed_markdown(const Json& results, const std::string& source, bool 
 
 std::string paste_speed_tables(const std::string& text, const std::string& file,
                                const std::function<Json(const std::string&)>& load) {
-  const std::string open = "<!-- csrd_speed --markdown ", close = "<!-- end csrd_speed -->";
-  std::string out;
-  size_t pos = 0;
-  while (true) {
-    const size_t start = text.find(open, pos);
-    if (start == std::string::npos) break;
-    const size_t header_end = text.find("-->", start + open.size());
-    const size_t line_end = text.find('\n', header_end);
-    if (header_end == std::string::npos || line_end == std::string::npos)
-      throw InputError(file, "speed table", "unterminated block header");
-    const size_t end = text.find(close, line_end);
-    if (end == std::string::npos)
-      throw InputError(file, "speed table", "no '" + close + "' after the block header");
-    std::istringstream args(text.substr(start + open.size(), header_end - start - open.size()));
-    std::string path, extra;
-    if (!(args >> path) || (args >> extra))
-      throw InputError(file, "speed table", "expected one results path in the block header");
-    out += text.substr(pos, line_end + 1 - pos);
-    out += speed_markdown(load(path), path, /*run_state=*/false);
-    pos = end;
-  }
-  out += text.substr(pos);
-  return out;
+  return paste_generated_blocks(text, file, "csrd_speed", [&](const std::string& header) {
+    std::istringstream args(header);
+    std::string flag, path, extra;
+    if (!(args >> flag >> path) || flag != "--markdown" || (args >> extra))
+      throw InputError(file, "<!-- csrd_speed -->",
+                       "expected '--markdown PATH' in the block header, got '" + header + "'");
+    return speed_markdown(load(path), path, /*run_state=*/false);
+  });
 }
 
 }  // namespace csrd::speed

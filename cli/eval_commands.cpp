@@ -311,9 +311,21 @@ void add_stats(CLI::App& app) {
 }
 
 void add_metrics(CLI::App& app) {
+  auto paste_into = std::make_shared<std::string>();
   CLI::App* c = app.add_subcommand(
       "metrics", "List every metric csrd reports: name, unit, direction, source, what it measures");
-  c->callback([] { std::cout << metric_catalog_markdown(); });
+  c->add_option("--paste-into", *paste_into,
+                "Re-paste the table into a document's <!-- csrd metrics --> block instead");
+  c->callback([paste_into] {
+    if (paste_into->empty()) {
+      std::cout << metric_catalog_markdown();
+      return;
+    }
+    const std::string text = read_file_bytes(*paste_into);
+    const std::string pasted = paste_metric_catalog(text, *paste_into);
+    if (pasted != text) write_file_atomic(*paste_into, pasted);
+    std::cout << (pasted != text ? "updated " : "unchanged ") << *paste_into << "\n";
+  });
 }
 
 RegisterCommands reg([](CLI::App& app) {

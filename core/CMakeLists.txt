@@ -14,6 +14,7 @@ add_library(csrd_core
   dataset_verify.cpp
   detections.cpp predictions.cpp
   error.cpp
+  generated_blocks.cpp
   geometry.cpp
   json_io.cpp
   output_paths.cpp

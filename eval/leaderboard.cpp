@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/generated_blocks.h"
 #include "core/geometry.h"
 #include "eval/error_stats.h"
 #include "eval/metrics_report.h"
@@ -388,20 +389,8 @@ std::string leaderboard_console(const Leaderboard& b, size_t width) {
 
 std::string paste_leaderboards(const std::string& text, const std::string& file,
                                const std::function<Leaderboard(const std::string&)>& load) {
-  const std::string open = "<!-- csrd leaderboard ", close = "<!-- end csrd leaderboard -->";
-  std::string out;
-  size_t pos = 0;
-  while (true) {
-    const size_t start = text.find(open, pos);
-    if (start == std::string::npos) break;
-    const size_t header_end = text.find("-->", start);
-    const size_t line_end = text.find('\n', header_end);
-    if (header_end == std::string::npos || line_end == std::string::npos)
-      throw InputError(file, "generated table", "unterminated block header");
-    const size_t end = text.find(close, line_end);
-    if (end == std::string::npos)
-      throw InputError(file, "generated table", "no '" + close + "' after the block header");
-    std::istringstream args(text.substr(start + open.size(), header_end - start - open.size()));
+  return paste_generated_blocks(text, file, "csrd leaderboard", [&](const std::string& header) {
+    std::istringstream args(header);
     std::string board, flag, value;
     LeaderboardView view;
     view.table_only = true;
@@ -423,12 +412,8 @@ std::string paste_leaderboards(const std::string& text, const std::string& file,
       }
     }
     if (board.empty()) throw InputError(file, "--board", "missing in block header");
-    out += text.substr(pos, line_end + 1 - pos);
-    out += leaderboard_markdown(load(board), view);
-    pos = end;
-  }
-  out += text.substr(pos);
-  return out;
+    return leaderboard_markdown(load(board), view);
+  });
 }
 
 }  // namespace csrd

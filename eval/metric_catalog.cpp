@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/generated_blocks.h"
 #include "eval/error_stats.h"
 
 namespace csrd {
@@ -127,6 +128,14 @@ std::string metric_catalog_markdown() {
         << (m.lower_is_better ? "lower" : "higher") << " | " << m.source << " | " << m.description
         << " |\n";
   return out.str();
+}
+
+std::string paste_metric_catalog(const std::string& text, const std::string& file) {
+  return paste_generated_blocks(text, file, "csrd metrics", [&](const std::string& args) {
+    if (!args.empty())
+      throw InputError(file, "<!-- csrd metrics -->", "the block header takes no arguments");
+    return metric_catalog_markdown();
+  });
 }
 
 }  // namespace csrd

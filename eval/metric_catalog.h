@@ -38,4 +38,8 @@ const char* metric_unit_symbol(MetricUnit unit);
 // The catalog as a Markdown table (`csrd metrics`).
 std::string metric_catalog_markdown();
 
+// `text` with the body of every "<!-- csrd metrics -->" block replaced by the table
+// (core/generated_blocks.h; `csrd metrics --paste-into FILE`).
+std::string paste_metric_catalog(const std::string& text, const std::string& file);
+
 }  // namespace csrd

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/generated_blocks.h"
 #include "core/json_io.h"
 #include "eval/leaderboard.h"
 #include "eval/metric_catalog.h"
@@ -105,12 +106,9 @@ TEST(MetricCatalog, EvalReadmeTableIsTheCatalog) {
   const std::filesystem::path readme =
       std::filesystem::path(CSRD_TEST_DATA_DIR).parent_path().parent_path() / "eval/README.md";
   const std::string text = read_file_bytes(readme);
-  const std::string open = "<!-- csrd metrics -->\n", close = "<!-- end csrd metrics -->";
-  const size_t start = text.find(open), end = text.find(close);
-  ASSERT_NE(start, std::string::npos) << readme;
-  ASSERT_NE(end, std::string::npos) << readme;
-  EXPECT_EQ(text.substr(start + open.size(), end - start - open.size()), metric_catalog_markdown())
-      << readme << " is stale: paste the output of `csrd metrics` between its markers";
+  ASSERT_NE(text.find("<!-- csrd metrics -->"), std::string::npos) << readme;
+  EXPECT_EQ(paste_metric_catalog(text, readme.string()), text)
+      << readme << " is stale: run `csrd metrics --paste-into eval/README.md`";
 }
 
 }  // namespace
