@@ -9,13 +9,15 @@
 #include "eval/error_stats.h"
 
 namespace csrd {
-namespace {
-
-std::string thr(double t) {
+std::string threshold_label(double t) {
   char b[32];
   std::snprintf(b, sizeof(b), "%g", t);
   return b;
 }
+
+namespace {
+
+std::string thr(double t) { return threshold_label(t); }
 
 // The error family of one kind of estimate (cameras, subjects by id, matched subjects).
 void add_error_family(std::vector<MetricInfo>& c, const std::string& prefix,

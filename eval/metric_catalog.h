@@ -32,6 +32,9 @@ const MetricInfo& require_metric(const std::string& name, const std::string& fil
 // flags are checked where they are read).
 bool lower_is_better(const std::string& metric);
 
+// A threshold as metric names spell it: 0.5 -> "0.5", 1 -> "1", 10 -> "10".
+std::string threshold_label(double threshold);
+
 // "m", "deg" or "%".
 const char* metric_unit_symbol(MetricUnit unit);
 

@@ -10,11 +10,7 @@
 namespace csrd {
 
 namespace {
-std::string thr(double t) {
-  char b[32];
-  std::snprintf(b, sizeof(b), "%g", t);
-  return b;
-}
+std::string thr(double t) { return threshold_label(t); }
 
 Json num(double v) { return std::isfinite(v) ? Json(round_to(v, 1e-6)) : Json(nullptr); }
 
