@@ -81,6 +81,13 @@ DatasetManifest dataset_manifest_from_json(const Json& json, const std::string& 
   m.num_views = root.at("num_views").as_int();
   m.has_images = root.at("has_images").as_bool();
   m.config = root.at("config").json();
+  if (root.at("config").has("image")) {
+    const JsonView image = root.at("config").at("image");
+    m.image_width = image.at("width").as_int();
+    m.image_height = image.at("height").as_int();
+    if (m.image_width <= 0 || m.image_height <= 0) image.fail("image size must be positive");
+    if (image.has("format")) m.image_format = image.at("format").as_string();
+  }
   if (root.has("total_frames")) {
     m.total_frames = root.at("total_frames").as_int();
   } else {

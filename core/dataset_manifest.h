@@ -28,8 +28,13 @@ struct DatasetManifest {
   std::string preset;
   int num_views = 0;
   bool has_images = false;
-  int total_frames = 0;               // frames of the whole dataset (train + test)
-  Json config;                        // the resolved config the dataset was made with
+  int total_frames = 0;  // frames of the whole dataset (train + test)
+  Json config;           // the resolved config the dataset was made with
+  // Typed copies of config/image, so that readers need not walk the config JSON: the size
+  // of every rendered view and the RGB files' extension ("jpg", "png"); 0 and "" when the
+  // config has no image section.
+  int image_width = 0, image_height = 0;
+  std::string image_format;
   std::vector<ManifestFrame> frames;  // sorted by frame
 
   const ManifestFrame* find_frame(int frame) const;

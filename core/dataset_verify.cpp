@@ -34,10 +34,7 @@ std::vector<std::string> expected_files(const DatasetManifest& m, int frame) {
   const std::string stem = frame_stem(frame);
   std::vector<std::string> files = {"frames/" + stem + ".json"};
   if (!m.has_images) return files;
-  std::string ext = "jpg";
-  if (m.config.contains("image") && m.config["image"].contains("format") &&
-      m.config["image"]["format"].is_string())
-    ext = m.config["image"]["format"].get<std::string>();
+  const std::string ext = m.image_format.empty() ? "jpg" : m.image_format;
   std::vector<std::string> folders = {"top"};
   for (int k = 1; k <= m.num_views; ++k) folders.push_back("view" + std::to_string(k));
   for (const auto& folder : folders) {

@@ -105,9 +105,7 @@ ExportSummary export_coco(const fs::path& root, const ExportOptions& options) {
   std::map<std::string, std::vector<FrameAnnotation>> by_split;
   for (const auto& f : frames) by_split[f.split].push_back(f);
   // file_name: the image under <out>/images (linked there when the dataset has images).
-  std::string ext = ".jpg";
-  if (manifest.config.contains("image") && manifest.config["image"].contains("format"))
-    ext = "." + manifest.config["image"]["format"].get<std::string>();
+  const std::string ext = "." + (manifest.image_format.empty() ? "jpg" : manifest.image_format);
   const auto image_file = [&](int frame, int view) {
     const auto src = dataset_image_path(root, manifest, frame, "view" + std::to_string(view));
     return "view" + std::to_string(view) + "/" + frame_stem(frame) +

@@ -6,6 +6,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include "core/dataset_files.h"
 #include "core/error.h"
 #include "core/geometry.h"
 
@@ -485,11 +486,10 @@ std::vector<FrameInputs> frame_inputs(const std::filesystem::path& root,
                                       const DatasetManifest& manifest,
                                       const DetectionSet& detections, const Split& split,
                                       bool use_images) {
-  // The image size is what the image files have; the manifest's config records it.
-  const JsonView cfg(manifest.config, (root / "dataset.json").string(), "/config");
-  const int width = cfg.at("image").at("width").as_int();
-  const int height = cfg.at("image").at("height").as_int();
-  if (width <= 0 || height <= 0) cfg.at("image").fail("image size must be positive");
+  // The image size is what the image files have; the manifest records it.
+  if (manifest.image_width <= 0)
+    throw InputError((root / "dataset.json").string(), "/config/image",
+                     "missing: the pipeline needs the image size");
   std::vector<FrameInputs> out;
   for (const ManifestFrame& mf : manifest.frames) {
     if (!split.contains(mf.split)) continue;
@@ -498,18 +498,13 @@ std::vector<FrameInputs> frame_inputs(const std::filesystem::path& root,
     FrameInputs in;
     in.frame = mf.frame;
     in.detections = fd;
-    in.width = width;
-    in.height = height;
-    if (use_images && manifest.has_images) {
-      for (const ViewDetections& vd : fd->views) {
-        std::filesystem::path img;
-        const std::string prefix =
-            "images/view" + std::to_string(vd.view) + "/" + frame_stem(mf.frame) + ".";
-        for (const auto& [rel, sha] : mf.files_sha256)
-          if (rel.rfind(prefix, 0) == 0) img = root / rel;
-        in.images.push_back(img);
-      }
-    }
+    in.width = manifest.image_width;
+    in.height = manifest.image_height;
+    if (use_images && manifest.has_images)
+      for (const ViewDetections& vd : fd->views)
+        in.images.push_back(
+            dataset_image_path(root, manifest, mf.frame, "view" + std::to_string(vd.view))
+                .value_or(std::filesystem::path()));
     out.push_back(in);
   }
   return out;
