@@ -23,6 +23,7 @@
 #include "pipeline/appearance_metric.h"
 #include "pipeline/camera_loss_training.h"
 #include "pipeline/loconet.h"
+#include "pipeline/loconet_training.h"
 #include "pipeline/pipeline.h"
 #include "pipeline/reid_network.h"
 #include "pipeline/self_supervision.h"
@@ -129,66 +130,57 @@ void add_train(CLI::App& app) {
                 "With --init: print the weights' held-out errors (all samples when "
                 "--val-every 0) and write nothing");
   cmd->callback([a] {
-    if (a->evaluate_only && a->init.empty())
-      throw InputError("command line", "--evaluate-only", "needs --init WEIGHTS");
     if (a->datasets.size() != a->detections.size())
       throw InputError("command line", "--detections", "one --detections per --dataset");
+    LocoNetTrainRequest req;
     {
       std::vector<InputPath> inputs = {{a->init, "--init", InputKind::kFile}};
       for (size_t d = 0; d < a->datasets.size(); ++d) {
         inputs.push_back({a->datasets[d], "--dataset", InputKind::kDataset});
         inputs.push_back({a->detections[d], "--detections", InputKind::kFile});
+        req.sources.push_back({a->datasets[d], a->detections[d]});
       }
       check_outputs_avoid_inputs({{a->out, "--out"}}, inputs);
     }
-    std::vector<LocoNetSample> train, val;
-    std::vector<CameraLossPair> train_pairs, val_pairs;  // same-subject cross-view pairs
-    std::string preset;
-    Json sources = Json::array();
-    for (size_t d = 0; d < a->datasets.size(); ++d) {
-      const DatasetManifest manifest = read_dataset_manifest(a->datasets[d]);
-      if (preset.empty()) preset = manifest.preset;
-      const DetectionSet dets = read_detections(a->detections[d]);
-      const DetectionIdSet ids = read_detection_ids(default_detection_ids_path(a->detections[d]));
-      std::vector<TrainingSample> dataset_train, dataset_val;
-      for (auto& t : loconet_training_samples(a->datasets[d], manifest, dets, ids, a->split))
-        (a->val_every > 0 && t.frame % a->val_every == 0 ? dataset_val : dataset_train)
-            .push_back(std::move(t));
-      // Pairs index into the concatenated sample lists.
-      auto append = [](const std::vector<TrainingSample>& from, std::vector<LocoNetSample>& to,
-                       std::vector<CameraLossPair>& to_pairs) {
-        const int offset = static_cast<int>(to.size());
-        for (const CameraLossPair& p : camera_loss_pairs(from))
-          to_pairs.push_back({p.ref + offset, p.unr + offset});
-        for (const TrainingSample& t : from) to.push_back(t.sample);
-      };
-      append(dataset_train, train, train_pairs);
-      append(dataset_val, val, val_pairs);
-      sources.push_back({{"dataset", manifest.dataset_id}, {"detections", a->detections[d]}});
-    }
-    if (train.size() < 2) throw InputError("command line", "--dataset", "no training samples");
-    LocoNetTrainOptions o;
-    o.net.hidden = a->hidden;
-    o.epochs = a->epochs;
-    o.batch = a->batch;
-    o.lr = a->lr;
-    o.seed = a->seed;
-    o.frame = a->frame == "ego" ? LocoNetFrame::kEgo : LocoNetFrame::kRay;
-    o.mirror = a->mirror;
-    std::cerr << "csrd train: " << train.size() << " samples, " << val.size() << " held out; "
-              << train_pairs.size() << " cross-view pairs, " << val_pairs.size() << " held out\n";
-    const std::vector<LocoNetSample>& report = val.empty() ? train : val;
-    const std::vector<CameraLossPair>& report_pairs = val.empty() ? train_pairs : val_pairs;
-    auto print_eval = [&](const char* what, const LocoNet& net) {
-      const LocoNetEval ev = evaluate_loconet(net, report);
-      const CameraPairEval pe = evaluate_camera_pairs(net, report, report_pairs);
-      std::cout << std::fixed << std::setprecision(3) << what << " held-out (" << ev.count
+    req.split = a->split;
+    req.val_every = a->val_every;
+    req.train.net.hidden = a->hidden;
+    req.train.epochs = a->epochs;
+    req.train.batch = a->batch;
+    req.train.lr = a->lr;
+    req.train.seed = a->seed;
+    req.train.frame = a->frame == "ego" ? LocoNetFrame::kEgo : LocoNetFrame::kRay;
+    req.train.mirror = a->mirror;
+    req.init = a->init;
+    req.evaluate_only = a->evaluate_only;
+    req.camera_finetune = a->camera_epochs > 0;
+    req.camera.epochs = a->camera_epochs;
+    req.camera.batch_pairs = a->camera_batch;
+    req.camera.lr = a->camera_lr;
+    req.camera.yaw_weight = a->camera_yaw_weight;
+    req.camera.supervised_weight = a->camera_supervised_weight;
+    req.camera.mirror = a->mirror;
+    req.camera.seed = a->seed;
+    LocoNetTrainProgress progress;
+    progress.samples = [](size_t train, size_t val, size_t pairs, size_t val_pairs) {
+      std::cerr << "csrd train: " << train << " samples, " << val << " held out; " << pairs
+                << " cross-view pairs, " << val_pairs << " held out\n";
+    };
+    progress.epoch = [](const std::string& stage, int epoch, int epochs, double loss) {
+      if (stage == "camera-loss")
+        std::cerr << "  camera-loss epoch " << epoch + 1 << " loss " << loss << "\n";
+      else if (epoch % 10 == 9 || epoch == epochs - 1)
+        std::cerr << "  epoch " << epoch + 1 << " loss " << loss << "\n";
+    };
+    progress.evaluated = [](const std::string& stage, const LocoNetHeldout& h) {
+      const LocoNetEval& ev = h.samples;
+      const CameraPairEval& pe = h.pairs;
+      std::cout << std::fixed << std::setprecision(3) << stage << " held-out (" << ev.count
                 << "): pos mean " << ev.pos_mean_m << " m, median " << ev.pos_median_m
                 << " m; yaw mean " << ev.yaw_mean_deg << " deg, median " << ev.yaw_median_deg
                 << " deg; single-pair camera (" << pe.count << "): pos mean " << pe.pos_mean_m
                 << " m, median " << pe.pos_median_m << " m; yaw mean " << pe.yaw_mean_deg
                 << " deg, median " << pe.yaw_median_deg << " deg\n";
-      Json bands = Json::array();
       for (const LocoNetRayErrorBand& b : ev.ray_bands) {
         std::cout << "  distance " << b.min_distance_m << "-";
         if (b.max_distance_m > 0) std::cout << b.max_distance_m;
@@ -196,94 +188,14 @@ void add_train(CLI::App& app) {
                   << " m (mean " << b.along_mean_m << "), across sigma " << b.cross_sigma_m
                   << " m (mean " << b.cross_mean_m << "); yaw mean " << b.yaw_mean_deg
                   << " deg, median " << b.yaw_median_deg << " deg\n";
-        bands.push_back({{"min_distance_m", b.min_distance_m},
-                         {"max_distance_m", b.max_distance_m},
-                         {"count", b.count},
-                         {"along_sigma_m", round_to(b.along_sigma_m, 1e-4)},
-                         {"cross_sigma_m", round_to(b.cross_sigma_m, 1e-4)},
-                         {"yaw_mean_deg", round_to(b.yaw_mean_deg, 1e-3)},
-                         {"yaw_median_deg", round_to(b.yaw_median_deg, 1e-3)}});
       }
-      Json held;
-      held["count"] = ev.count;
-      held["ray_bands"] = bands;
-      held["pos_mean_m"] = round_to(ev.pos_mean_m, 1e-4);
-      held["pos_median_m"] = round_to(ev.pos_median_m, 1e-4);
-      held["yaw_mean_deg"] = round_to(ev.yaw_mean_deg, 1e-3);
-      held["yaw_median_deg"] = round_to(ev.yaw_median_deg, 1e-3);
-      held["pair_count"] = pe.count;
-      held["pair_pos_mean_m"] = round_to(pe.pos_mean_m, 1e-4);
-      held["pair_pos_median_m"] = round_to(pe.pos_median_m, 1e-4);
-      held["pair_yaw_mean_deg"] = round_to(pe.yaw_mean_deg, 1e-3);
-      held["pair_yaw_median_deg"] = round_to(pe.yaw_median_deg, 1e-3);
-      return held;
     };
-    auto seconds_since = [](std::chrono::steady_clock::time_point t0) {
-      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    };
-    LocoNet net;
-    Json info;
-    if (a->init.empty()) {
-      const auto t0 = std::chrono::steady_clock::now();
-      net = train_loconet(train, o, [&](int epoch, double loss) {
-        if (epoch % 10 == 9 || epoch == o.epochs - 1)
-          std::cerr << "  epoch " << epoch + 1 << " loss " << loss << "\n";
-      });
-      info["sources"] = sources;
-      info["split"] = a->split;
-      info["samples"] = train.size();
-      info["epochs"] = o.epochs;
-      info["batch"] = o.batch;
-      info["lr"] = o.lr;
-      info["seed"] = o.seed;
-      info["frame"] = a->frame;
-      info["mirror"] = o.mirror;
-      info["train_seconds"] = round_to(seconds_since(t0), 0.1);
-      info["heldout"] = print_eval("pre-trained", net);
-    } else {
-      net = LocoNet::load(a->init);
-      info = net.info_const();  // the pre-training's provenance, kept
-      print_eval("initial", net);
-      if (a->evaluate_only) return;
-    }
-    if (a->camera_epochs > 0) {
-      if (train_pairs.size() < 2)
-        throw InputError("command line", "--camera-loss-epochs",
-                         "the train frames have fewer than 2 same-subject cross-view pairs");
-      CameraLossOptions c;
-      c.epochs = a->camera_epochs;
-      c.batch_pairs = a->camera_batch;
-      c.lr = a->camera_lr;
-      c.yaw_weight = a->camera_yaw_weight;
-      c.supervised_weight = a->camera_supervised_weight;
-      c.mirror = a->mirror;
-      c.seed = a->seed;
-      const auto t0 = std::chrono::steady_clock::now();
-      net = finetune_loconet_camera_loss(net, train, train_pairs, c, [&](int epoch, double loss) {
-        std::cerr << "  camera-loss epoch " << epoch + 1 << " loss " << loss << "\n";
-      });
-      Json ft;
-      ft["sources"] = sources;
-      ft["split"] = a->split;
-      ft["pairs"] = train_pairs.size();
-      ft["epochs"] = c.epochs;
-      ft["batch_pairs"] = c.batch_pairs;
-      ft["lr"] = c.lr;
-      ft["yaw_weight"] = c.yaw_weight;
-      ft["supervised_weight"] = c.supervised_weight;
-      ft["mirror"] = c.mirror;
-      ft["seed"] = c.seed;
-      ft["train_seconds"] = round_to(seconds_since(t0), 0.1);
-      ft["heldout"] = print_eval("camera-loss", net);
-      info["camera_loss_finetune"] = ft;
-    } else if (!a->init.empty()) {
-      throw InputError("command line", "--init", "nothing to do: give --camera-loss-epochs N");
-    }
-    net.info() = info;
-    const std::filesystem::path out = a->out.empty()
-                                          ? default_loconet_path(preset.empty() ? "csrd2" : preset)
-                                          : std::filesystem::path(a->out);
-    net.save(out);
+    const LocoNetTrainResult r = train_loconet_on_datasets(req, progress);
+    if (!r.trained) return;
+    const std::filesystem::path out =
+        a->out.empty() ? default_loconet_path(r.preset.empty() ? "csrd2" : r.preset)
+                       : std::filesystem::path(a->out);
+    r.net.save(out);
     std::cout << "-> " << out.string() << "\n";
   });
 }

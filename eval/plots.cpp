@@ -23,7 +23,7 @@ const cv::Scalar kWhite(255, 255, 255), kBlack(0, 0, 0), kGrid(225, 225, 225),
     kCamTrue(60, 140, 40), kText(30, 30, 30);
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 
-cv::Scalar bgr(const Rgb& c) { return cv::Scalar(c.b, c.g, c.r); }
+cv::Scalar bgr(const Rgb8& c) { return cv::Scalar(c.b, c.g, c.r); }
 
 void text(cv::Mat& img, const std::string& s, cv::Point p, double scale = 0.5,
           const cv::Scalar& colour = kText, int thickness = 1) {
@@ -109,9 +109,9 @@ std::map<std::pair<int, int>, int> owner_of(const FramePrediction* p) {
 }
 }  // namespace
 
-Rgb subject_colour(int i) {
+Rgb8 subject_colour(int i) {
   // Distinct, print-friendly colours (Tableau 20 order: strong first, then light).
-  static const Rgb kPalette[] = {{31, 119, 180},  {255, 127, 14},  {44, 160, 44},   {214, 39, 40},
+  static const Rgb8 kPalette[] = {{31, 119, 180},  {255, 127, 14},  {44, 160, 44},   {214, 39, 40},
                                  {148, 103, 189}, {140, 86, 75},   {227, 119, 194}, {188, 189, 34},
                                  {23, 190, 207},  {174, 199, 232}, {255, 187, 120}, {152, 223, 138},
                                  {255, 152, 150}, {197, 176, 213}, {196, 156, 148}, {247, 182, 210},

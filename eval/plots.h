@@ -12,11 +12,12 @@
 
 namespace csrd {
 
-// Colour (B, G, R) of predicted subject i; grey for detections no subject uses.
-struct Rgb {
+// An 8-bit sRGB colour of a figure.
+struct Rgb8 {
   int r, g, b;
 };
-Rgb subject_colour(int predicted_index);
+// The colour of predicted subject i; grey for detections no subject uses.
+Rgb8 subject_colour(int predicted_index);
 
 // The BEV figure of one frame: dataset frame + its result from evaluate().
 void plot_bev(const FrameAnnotation& annotation, const FramePrediction* prediction,
