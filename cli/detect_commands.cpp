@@ -1,4 +1,5 @@
-// csrd detect: detections (no ids) + the id sidecar, from the simulated detector model,
+// csrd detect: flags over detect_dataset (suite/detect_dataset.h), which makes the
+// detections (no ids) + the id sidecar, from the simulated detector model,
 // a real pretrained detector run on the images (--model real), or a real detector's output
 // (--from).
 #include <cstdio>
@@ -11,9 +12,8 @@
 #include "core/detections.h"
 #include "core/error.h"
 #include "core/output_paths.h"
-#include "detectors/real_detector.h"
-#include "generator/detections_import.h"
 #include "generator/detector_model.h"
+#include "suite/detect_dataset.h"
 #include "suite/detector_calibration.h"
 
 namespace csrd::cli {
@@ -91,55 +91,31 @@ void add_detect(CLI::App& app) {
          {ids_path, "--out (its id sidecar)", true},
          {args->cache, "--cache"}},
         {{root, "--dataset", InputKind::kDataset}, {args->from, "--from", InputKind::kFile}});
-    // Everything is read and checked before anything is written.
-    const std::vector<FrameAnnotation> frames = read_dataset_frames(root, manifest, split);
-    DetectionSet detections;
-    DetectionIdSet ids;
-    DetectionStats stats;
-    std::string what;
     const bool real = args->model == "real";
     if (!real &&
         (cmd->count("--real-detector") || cmd->count("--workers") || cmd->count("--cache")))
       throw InputError("command line", "--real-detector", "applies to --model real only");
-    if (!args->from.empty() || real) {
-      if (!args->from.empty() && (cmd->count("--model") || !args->set.empty()))
-        throw InputError("command line", "--from",
-                         "--from ingests a file; --model and --set do not apply");
-      if (real && !args->set.empty())
-        throw InputError("command line", "--set", "the real detector has no model parameters");
-      std::filesystem::path from = args->from;
-      if (real) {
-        RealDetectorOptions options;
-        options.detector = args->real_detector;
-        options.workers = args->workers;
-        options.cache_dir = args->cache;
-        std::vector<int> frame_numbers;
-        for (const FrameAnnotation& f : frames) frame_numbers.push_back(f.frame);
-        from = run_real_detector(root, manifest, frame_numbers, options);
-      }
-      ImportResult r = import_detections(from, frames, args->min_iou);
-      detections = std::move(r.detections);
-      ids = std::move(r.ids);
-      stats = r.stats;
-      what = real ? "real detector " + args->real_detector + " (outputs " +
-                        from.parent_path().string() + ")"
-                  : "imported " + std::to_string(r.images) + " images from " + args->from;
-    } else {
-      DetectorParams params = detector_params_for_model(args->model, "command line");
-      for (const auto& s : args->set) set_detector_param(params, s, "--set");
-      validate_detector_params(params, "--set");
-      const uint64_t seed = cmd->count("--seed") ? args->seed : manifest.seed;
-      DatasetDetections r = simulate_dataset_detections(frames, params, seed);
-      detections = std::move(r.detections);
-      ids = std::move(r.ids);
-      stats = r.stats;
-      what = "model " + args->model + ", seed " + std::to_string(seed);
-    }
+    if (!args->from.empty() && (cmd->count("--model") || !args->set.empty()))
+      throw InputError("command line", "--from",
+                       "--from ingests a file; --model and --set do not apply");
+    // Everything is read and checked before anything is written.
+    DetectRequest req;
+    req.dataset = root;
+    req.split = split;
+    req.model = args->model;
+    req.set = args->set;
+    if (cmd->count("--seed")) req.seed = args->seed;
+    req.from = args->from;
+    req.min_iou = args->min_iou;
+    req.real_detector = args->real_detector;
+    req.real_workers = args->workers;
+    req.real_cache = args->cache;
+    const DetectResult r = detect_dataset(req);
     if (!out.parent_path().empty()) std::filesystem::create_directories(out.parent_path());
-    write_detections_jsonl(out, detections);
-    write_detection_ids_jsonl(ids_path, ids);
-    std::printf("csrd detect: %s -> %s (ids: %s)\n%s", what.c_str(), out.string().c_str(),
-                ids_path.string().c_str(), stats.summary().c_str());
+    write_detections_jsonl(out, r.detections);
+    write_detection_ids_jsonl(ids_path, r.ids);
+    std::printf("csrd detect: %s -> %s (ids: %s)\n%s", r.what.c_str(), out.string().c_str(),
+                ids_path.string().c_str(), r.summary.c_str());
   });
 }
 

@@ -3,6 +3,7 @@
 add_library(csrd_suite
   bench.cpp
   bench_report.cpp
+  detect_dataset.cpp
   detector_calibration.cpp
   fingerprints.cpp
   regression.cpp

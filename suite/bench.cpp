@@ -19,12 +19,12 @@
 #include "eval/metrics_report.h"
 #include "eval/plots.h"
 #include "generator/dataset_writer.h"
-#include "generator/detections_import.h"
 #include "generator/detector_model.h"
 #include "generator/scene_config.h"
 #include "pipeline/pipeline.h"
 #include "pipeline/reid_network.h"
 #include "suite/bench_report.h"
+#include "suite/detect_dataset.h"
 #include "suite/fingerprints.h"
 
 namespace csrd {
@@ -253,29 +253,24 @@ BenchResult run_bench(const BenchRequest& req) {
     st.detail = "reused " + det_dir.string();
   } else {
     log.say("detections: model " + req.detector + " on split " + req.split.name());
-    const std::vector<FrameAnnotation> frames =
-        read_dataset_frames(result.dataset_dir, manifest, req.split);
-    DatasetDetections d;
-    if (real_detector) {
-      std::vector<int> numbers;
-      for (const FrameAnnotation& f : frames) numbers.push_back(f.frame);
-      const fs::path from = run_real_detector(result.dataset_dir, manifest, numbers, real_options);
-      ImportResult r = import_detections(from, frames);
-      d.detections = std::move(r.detections);
-      d.ids = std::move(r.ids);
-      d.stats = r.stats;
-    } else {
-      d = simulate_dataset_detections(frames, det_params, manifest.seed);
-    }
+    DetectRequest dr;
+    dr.dataset = result.dataset_dir;
+    dr.split = req.split;
+    dr.model = req.detector;
+    dr.set = req.detector_set;
+    dr.set_flag = "--detector-set";
+    dr.real_detector = real_options.detector;
+    dr.real_cache = cache;
+    const DetectResult d = detect_dataset(dr);
     fs::create_directories(det_dir);
     write_detections_jsonl(result.detections, d.detections);
     write_detection_ids_jsonl(result.detection_ids, d.ids);
-    write_file_atomic(det_dir / "stats.txt", d.stats.summary());
+    write_file_atomic(det_dir / "stats.txt", d.summary);
     Json info = det_key_json;
-    info["summary"] = d.stats.summary();
+    info["summary"] = d.summary;
     mark_done(det_dir, info);
-    st.detail = std::to_string(d.stats.detections) + " detections in " +
-                std::to_string(d.stats.images) + " images";
+    st.detail = std::to_string(d.detection_count) + " detections in " + std::to_string(d.images) +
+                " images";
   }
   st.seconds = seconds_since(t0);
   result.stages.push_back(st);
