@@ -18,6 +18,7 @@
 #include "core/predictions.h"
 #include "generator/detector_model.h"
 #include "generator/frame_builder.h"
+#include "pipeline/methods.h"
 #include "pipeline/pipeline.h"
 #include "pipeline/self_supervision.h"
 

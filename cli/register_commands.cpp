@@ -10,6 +10,7 @@
 #include "core/geometry.h"
 #include "core/output_paths.h"
 #include "core/predictions.h"
+#include "pipeline/methods.h"
 #include "pipeline/pipeline.h"
 
 namespace csrd::cli {

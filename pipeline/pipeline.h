@@ -84,9 +84,7 @@ std::filesystem::path default_tuned_params_path(const std::string& preset);
 // image size, so the models trained on csrd2's train split apply to them unchanged.
 std::string model_preset(const std::string& dataset_preset);
 
-const std::vector<std::string>& method_names();
-// InputError("command line", "--method", ...) for an unknown name.
-MethodSpec method_spec(const std::string& name, const TunedParams& tuned);
+// The bundled methods (method_names, method_spec) are defined in pipeline/methods.h.
 
 // Per-frame inputs of the pipeline (no ground truth).
 struct FrameInputs {

@@ -13,6 +13,7 @@
 #include "core/geometry.h"
 #include "pipeline/appearance_metric.h"
 #include "pipeline/loconet.h"
+#include "pipeline/methods.h"
 #include "pipeline/pipeline.h"
 #include "pipeline/reid_network.h"
 #include "pipeline/self_supervision.h"

@@ -21,6 +21,7 @@
 #include "generator/dataset_writer.h"
 #include "generator/detector_model.h"
 #include "generator/scene_config.h"
+#include "pipeline/methods.h"
 #include "pipeline/pipeline.h"
 #include "pipeline/reid_network.h"
 #include "suite/bench_report.h"
@@ -157,9 +158,7 @@ BenchResult run_bench(const BenchRequest& req) {
   {
     std::set<std::string> seen;
     for (const auto& m : method_names_run) {
-      const auto& known = method_names();
-      if (std::find(known.begin(), known.end(), m) == known.end())
-        method_spec(m, TunedParams{});  // throws the InputError listing the methods
+      find_method(m, "--methods");  // an InputError listing the methods when unknown
       if (!seen.insert(m).second)
         throw InputError("command line", "--methods", "method '" + m + "' given twice");
     }

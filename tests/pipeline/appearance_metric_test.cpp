@@ -8,6 +8,7 @@
 #include "core/rng.h"
 #include "pipeline/appearance.h"
 #include "pipeline/appearance_metric.h"
+#include "pipeline/methods.h"
 #include "pipeline/pipeline.h"
 
 namespace csrd {

@@ -7,6 +7,7 @@
 #include "core/dataset_manifest.h"
 #include "core/detections.h"
 #include "core/json_io.h"
+#include "pipeline/methods.h"
 #include "pipeline/pipeline.h"
 
 namespace csrd {

@@ -19,6 +19,7 @@
 #include "core/rng.h"
 #include "eval/metrics_report.h"
 #include "pipeline/loconet.h"
+#include "pipeline/methods.h"
 #include "pipeline/pipeline.h"
 #include "pipeline/sam.h"
 #include "suite/regression.h"
