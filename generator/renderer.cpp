@@ -105,19 +105,52 @@ Surface eval_surface(const FrameScene& scene, unsigned inst, unsigned geom, unsi
   } else {
     s.ns = ng;
   }
+  // The pixel's footprint on the surface is an ellipse: its short axis (t * pixel angle)
+  // across the view direction, its long one (that / cos) along it. Patterns are filtered
+  // by its extent along u and along v, so lines across the view direction on an oblique
+  // surface are filtered by the long axis.
+  const float cos_view = std::max(0.02f, std::abs(ng.dot(dir)));
+  const float across = t * pixel_angle, along = across / cos_view;
+  Vec3f in_plane = dir - dir.dot(ng) * ng;  // the view direction on the surface
+  const float in_plane_len = in_plane.norm();
+  const bool head_on = in_plane_len < 1e-6f;
+  if (!head_on) in_plane /= in_plane_len;
+  const Vec3f side = ng.cross(in_plane);
+  // d(uv)/d(position) on the surface, one row per uv axis.
+  Eigen::Matrix<float, 2, 3> uv_from_world;
   Eigen::Vector2f uv;
+  bool isotropic = head_on;
   if (!mesh.uvs.empty()) {
     uv = w0 * mesh.uvs[i0] + bu * mesh.uvs[i1] + bv * mesh.uvs[i2];
-  } else if (std::abs(ng.z()) > 0.7f) {
-    uv = Eigen::Vector2f(p.x(), p.y());
+    // The triangle's affine uv map: edges map to their uv differences, the normal to 0.
+    Eigen::Matrix3f edges;
+    edges << mesh.positions[i1] - mesh.positions[i0], mesh.positions[i2] - mesh.positions[i0], ng;
+    Eigen::Matrix<float, 2, 3> uv_edges;
+    uv_edges << mesh.uvs[i1] - mesh.uvs[i0], mesh.uvs[i2] - mesh.uvs[i0], Eigen::Vector2f::Zero();
+    const float det = edges.determinant();
+    if (std::abs(det) > 1e-12f) {
+      uv_from_world = uv_edges * edges.inverse();
+    } else {
+      isotropic = true;
+    }
   } else {
-    uv = Eigen::Vector2f(p.x() * -ng.y() + p.y() * ng.x(), p.z());
+    const bool ground = std::abs(ng.z()) > 0.7f;
+    uv_from_world.row(0) =
+        ground ? Eigen::RowVector3f(1, 0, 0) : Eigen::RowVector3f(-ng.y(), ng.x(), 0);
+    uv_from_world.row(1) = ground ? Eigen::RowVector3f(0, 1, 0) : Eigen::RowVector3f(0, 0, 1);
+    uv = ground ? Eigen::Vector2f(p.x(), p.y())
+                : Eigen::Vector2f(p.x() * -ng.y() + p.y() * ng.x(), p.z());
   }
-  // Pixel footprint on the surface: grows with distance and obliquity (geometric mean
-  // of the two axes of the footprint ellipse).
-  const float cos_view = std::max(0.02f, std::abs(ng.dot(dir)));
-  const float footprint = t * pixel_angle / std::sqrt(cos_view);
-  s.albedo = pattern_albedo(material_of(mesh, prim), uv, footprint);
+  const Material& material = material_of(mesh, prim);
+  if (isotropic) {
+    s.albedo = pattern_albedo(material, uv, t * pixel_angle / std::sqrt(cos_view));
+    return s;
+  }
+  const Eigen::Vector2f a = uv_from_world * (along * in_plane), c = uv_from_world * (across * side);
+  // Square roots of sums of squares, not std::hypot: libm's may differ between CPUs.
+  const Eigen::Vector2f extent(std::sqrt(a.x() * a.x() + c.x() * c.x()),
+                               std::sqrt(a.y() * a.y() + c.y() * c.y()));
+  s.albedo = pattern_albedo(material, uv, extent);
   return s;
 }
 

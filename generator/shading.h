@@ -40,6 +40,11 @@ inline Rgb apply_haze(const SunSky& sky, const Rgb& colour, float distance_m);
 // Albedo of `m` at uv (meters) for a pixel footprint of `footprint_m` (the width of
 // one pixel on the surface); details smaller than the footprint average out.
 inline Rgb pattern_albedo(const Material& m, const Eigen::Vector2f& uv, float footprint_m);
+// The same with the footprint's extent along u and along v: an oblique surface's pixel
+// covers far more along the view direction than across it, and a line pattern across
+// that direction is filtered by the long extent.
+inline Rgb pattern_albedo(const Material& m, const Eigen::Vector2f& uv,
+                          const Eigen::Vector2f& footprint_uv_m);
 
 // Linear [0, inf) to 8-bit sRGB with a soft shoulder above 0.8 instead of hard clipping.
 inline uint8_t linear_to_srgb8(float linear);
