@@ -26,6 +26,9 @@ constexpr uint32_t kSkyKey = 0xFFFFFFFFu;
 // Sky occlusion of centre-shaded pixels is averaged over the (2r+1)^2 pixels of the same
 // surface within the tile.
 constexpr int kSkyFilterRadiusPx = 2;
+// Samples pooled by the sky filter face within ~45 deg of each other (a building corner
+// does not average its two walls).
+constexpr float kSkyFilterMinCos = 0.7f;
 
 using Vec3f = Eigen::Vector3f;
 
@@ -319,6 +322,8 @@ struct Sample {
   uint8_t sun = 0;
   float ao = 0.0f;  // free sky-occlusion rays
   int ao_rays = 0;
+  uint32_t key = kSkyKey;    // surface (object, material), for the sky filter
+  float sky_visible = 1.0f;  // edge samples: filtered over their pixel's neighbourhood
 };
 
 struct TileScratch {
@@ -496,6 +501,7 @@ void queue_samples(const ViewContext& v, TileContext& tile) {
           const Surface surf = eval_surface(v.scene, c.inst, c.geom, c.prim, c.u, c.v, c.p, c.ng, d,
                                             c.t, v.pixel_angle);
           s.hit = true;
+          s.key = c.key;
           s.albedo = surf.albedo;
           s.ns = surf.ns;
           s.t = c.t;
@@ -563,6 +569,9 @@ void trace_refinement_samples(const ViewContext& v, TileContext& tile) {
       }
       s.hit = true;
       s.t = static_cast<float>(hit.t);
+      uint16_t material = 0;
+      material_of(v.scene.mesh_of(hit.inst, hit.geom), hit.prim, &material);
+      s.key = key_of(hit.inst, hit.geom, material);
       const Vec3f p = rr.o + s.t * rr.d;
       const Vec3f ng = facing_normal(hit.geometric_normal, rr.d);
       const Surface surf = eval_surface(v.scene, hit.inst, hit.geom, hit.prim, hit.u, hit.v, p, ng,
@@ -610,8 +619,8 @@ void trace_occlusion(const ViewContext& v, TileContext& tile) {
 
 // Sky visibility of centre-shaded pixels, averaged over the pixels of the same surface
 // within kSkyFilterRadiusPx in the tile (a cheap, edge-aware denoise).
-void filter_sky_occlusion(TileContext& tile) {
-  const auto& samples = tile.scratch.samples;
+void filter_sky_occlusion(const ViewContext& v, TileContext& tile) {
+  auto& samples = tile.scratch.samples;
   std::array<float, kTilePixels> raw{};
   for (int slot = 0; slot < kTilePixels; ++slot) {
     if (tile.n_samples[slot] != 1) continue;
@@ -639,6 +648,36 @@ void filter_sky_occlusion(TileContext& tile) {
         }
       tile.sky_visible[slot] = n ? sum / n : raw[slot];
     }
+  // Edge samples (most pixels of a person: their neighbouring centre hits differ in normal)
+  // pool the sky rays of every sample of the same surface and orientation within the
+  // window, as centre-shaded pixels do. The brute-force reference keeps its own rays.
+  if (v.settings.refine_every_pixel) return;
+  for (int y = tile.y0; y < tile.y1; ++y)
+    for (int x = tile.x0; x < tile.x1; ++x) {
+      const int slot = tile.slot(x, y);
+      if (!tile.edge[slot]) continue;
+      const int xa = std::max(tile.x0, x - kSkyFilterRadiusPx);
+      const int xb = std::min(tile.x1 - 1, x + kSkyFilterRadiusPx);
+      const int ya = std::max(tile.y0, y - kSkyFilterRadiusPx);
+      const int yb = std::min(tile.y1 - 1, y + kSkyFilterRadiusPx);
+      for (int k = 0; k < tile.n_samples[slot]; ++k) {
+        Sample& s = samples[tile.first[slot] + k];
+        if (!s.hit) continue;
+        float free = 0.0f;
+        int rays = 0;
+        for (int yy = ya; yy <= yb; ++yy)
+          for (int xx = xa; xx <= xb; ++xx) {
+            const int s2 = tile.slot(xx, yy);
+            for (int j = 0; j < tile.n_samples[s2]; ++j) {
+              const Sample& o = samples[tile.first[s2] + j];
+              if (!o.hit || o.key != s.key || o.ns.dot(s.ns) < kSkyFilterMinCos) continue;
+              free += o.ao;
+              rays += o.ao_rays;
+            }
+          }
+        s.sky_visible = rays ? free / rays : 1.0f;
+      }
+    }
 }
 
 // Each pixel's samples lit (sun, occluded sky), hazed, averaged and encoded as sRGB.
@@ -654,8 +693,9 @@ void compose(const ViewContext& v, const TileContext& tile) {
           sum += s.colour;
           continue;
         }
-        const float a =
-            tile.edge[slot] ? (s.ao_rays ? s.ao / s.ao_rays : 1.0f) : tile.sky_visible[slot];
+        const float a = !tile.edge[slot]                ? tile.sky_visible[slot]
+                        : v.settings.refine_every_pixel ? (s.ao_rays ? s.ao / s.ao_rays : 1.0f)
+                                                        : s.sky_visible;
         const Rgb light = (s.sun ? s.sun_cos : 0.0f) * v.sky.sun_irradiance +
                           a * hemisphere_irradiance(v.sky, s.ns);
         sum += apply_haze(v.sky, s.albedo.cwiseProduct(light), s.t);
@@ -752,7 +792,7 @@ RenderedView render_view(const FrameScene& scene, const PinholeCamera& camera,
           queue_samples(view, tile);
           trace_refinement_samples(view, tile);
           trace_occlusion(view, tile);
-          filter_sky_occlusion(tile);
+          filter_sky_occlusion(view, tile);
           compose(view, tile);
           rays += tile.rays;
         }
