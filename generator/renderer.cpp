@@ -29,6 +29,9 @@ constexpr int kSkyFilterRadiusPx = 2;
 // Samples pooled by the sky filter face within ~45 deg of each other (a building corner
 // does not average its two walls).
 constexpr float kSkyFilterMinCos = 0.7f;
+// Edge samples pool over 3x3 pixels: each pixel holds several samples, so that is as
+// many rays as the centre filter's 5x5, at a third of the cost.
+constexpr int kEdgeSkyFilterRadiusPx = 1;
 
 using Vec3f = Eigen::Vector3f;
 
@@ -656,10 +659,10 @@ void filter_sky_occlusion(const ViewContext& v, TileContext& tile) {
     for (int x = tile.x0; x < tile.x1; ++x) {
       const int slot = tile.slot(x, y);
       if (!tile.edge[slot]) continue;
-      const int xa = std::max(tile.x0, x - kSkyFilterRadiusPx);
-      const int xb = std::min(tile.x1 - 1, x + kSkyFilterRadiusPx);
-      const int ya = std::max(tile.y0, y - kSkyFilterRadiusPx);
-      const int yb = std::min(tile.y1 - 1, y + kSkyFilterRadiusPx);
+      const int xa = std::max(tile.x0, x - kEdgeSkyFilterRadiusPx);
+      const int xb = std::min(tile.x1 - 1, x + kEdgeSkyFilterRadiusPx);
+      const int ya = std::max(tile.y0, y - kEdgeSkyFilterRadiusPx);
+      const int yb = std::min(tile.y1 - 1, y + kEdgeSkyFilterRadiusPx);
       for (int k = 0; k < tile.n_samples[slot]; ++k) {
         Sample& s = samples[tile.first[slot] + k];
         if (!s.hit) continue;

@@ -12,8 +12,8 @@
 //      its own shadow and sky ray;
 //   4. occlusion: the tile's shadow and sky rays in full packets;
 //   5. sky filter: every sample averages sky visibility over the samples of the same
-//      surface and orientation within 5x5 pixels (edge samples too: most pixels of a
-//      person are edges);
+//      surface and orientation around it, 5x5 pixels for centre-shaded ones and 3x3 for
+//      edge samples (most pixels of a person are edges);
 //   6. composition: lighting, haze, sRGB.
 // Every random number of a pixel comes from a stream derived from (pixel_seed, x, y), so
 // images do not depend on threads or tile order.
