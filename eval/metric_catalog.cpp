@@ -17,8 +17,6 @@ std::string threshold_label(double t) {
 
 namespace {
 
-std::string thr(double t) { return threshold_label(t); }
-
 // The error family of one kind of estimate (cameras, subjects by id, matched subjects).
 void add_error_family(std::vector<MetricInfo>& c, const std::string& prefix,
                       const std::string& what, const std::string& out_of,
@@ -28,11 +26,13 @@ void add_error_family(std::vector<MetricInfo>& c, const std::string& prefix,
   c.push_back({prefix + ".Ori.Avg", MetricUnit::kDegrees, true,
                "mean yaw error of " + what + " (wrapped to [0, 180])", source});
   for (double t : kPosThresholds)
-    c.push_back({prefix + ".Pos@" + thr(t), MetricUnit::kPercent, false,
-                 "share of " + out_of + " with position error below " + thr(t) + " m", source});
+    c.push_back({prefix + ".Pos@" + threshold_label(t), MetricUnit::kPercent, false,
+                 "share of " + out_of + " with position error below " + threshold_label(t) + " m",
+                 source});
   for (double t : kOriThresholdsDeg)
-    c.push_back({prefix + ".Ori@" + thr(t), MetricUnit::kPercent, false,
-                 "share of " + out_of + " with yaw error below " + thr(t) + " deg", source});
+    c.push_back({prefix + ".Ori@" + threshold_label(t), MetricUnit::kPercent, false,
+                 "share of " + out_of + " with yaw error below " + threshold_label(t) + " deg",
+                 source});
 }
 
 std::vector<MetricInfo> build_catalog() {
@@ -46,7 +46,7 @@ std::vector<MetricInfo> build_catalog() {
   add_error_family(c, "Match.Sub", "subjects matched to visible truth (Hungarian, 2 m gate)",
                    "the matched subjects", "csrd");
   for (double t : kPosThresholds) {
-    const std::string d = thr(t);
+    const std::string d = threshold_label(t);
     c.push_back({"Match.Precision@" + d, MetricUnit::kPercent, false,
                  "predicted subjects matched within " + d + " m / predicted subjects", "csrd"});
     c.push_back({"Match.Recall@" + d, MetricUnit::kPercent, false,

@@ -10,8 +10,6 @@
 namespace csrd {
 
 namespace {
-std::string thr(double t) { return threshold_label(t); }
-
 Json num(double v) { return std::isfinite(v) ? Json(round_to(v, 1e-6)) : Json(nullptr); }
 
 std::string csv_num(double v) {
@@ -25,9 +23,9 @@ void add_error_stats(MetricList& m, const std::string& prefix, const ErrorStats&
   m.emplace_back(prefix + ".Pos.Avg", s.pos_avg);
   m.emplace_back(prefix + ".Ori.Avg", s.ori_avg_deg);
   for (size_t t = 0; t < 3; ++t)
-    m.emplace_back(prefix + ".Pos@" + thr(kPosThresholds[t]), s.pos_at_percent[t]);
+    m.emplace_back(prefix + ".Pos@" + threshold_label(kPosThresholds[t]), s.pos_at_percent[t]);
   for (size_t t = 0; t < 3; ++t)
-    m.emplace_back(prefix + ".Ori@" + thr(kOriThresholdsDeg[t]), s.ori_at_percent[t]);
+    m.emplace_back(prefix + ".Ori@" + threshold_label(kOriThresholdsDeg[t]), s.ori_at_percent[t]);
 }
 
 Json stats_json(const ErrorStats& s) {
@@ -36,9 +34,9 @@ Json stats_json(const ErrorStats& s) {
             {"pos_avg_m", num(s.pos_avg)},
             {"ori_avg_deg", num(s.ori_avg_deg)}};
   for (size_t t = 0; t < 3; ++t)
-    j["pos_at_" + thr(kPosThresholds[t]) + "_percent"] = num(s.pos_at_percent[t]);
+    j["pos_at_" + threshold_label(kPosThresholds[t]) + "_percent"] = num(s.pos_at_percent[t]);
   for (size_t t = 0; t < 3; ++t)
-    j["ori_at_" + thr(kOriThresholdsDeg[t]) + "_percent"] = num(s.ori_at_percent[t]);
+    j["ori_at_" + threshold_label(kOriThresholdsDeg[t]) + "_percent"] = num(s.ori_at_percent[t]);
   return j;
 }
 
@@ -82,9 +80,10 @@ MetricList flat_metrics(const EvalResult& r) {
     const MatchSummary& s = r.subjects_match;
     add_error_stats(m, "Match.Sub", s.errors);
     for (size_t t = 0; t < 3; ++t) {
-      m.emplace_back("Match.Precision@" + thr(kPosThresholds[t]), s.precision_percent[t]);
-      m.emplace_back("Match.Recall@" + thr(kPosThresholds[t]), s.recall_percent[t]);
-      m.emplace_back("Match.F1@" + thr(kPosThresholds[t]), s.f1_percent[t]);
+      m.emplace_back("Match.Precision@" + threshold_label(kPosThresholds[t]),
+                     s.precision_percent[t]);
+      m.emplace_back("Match.Recall@" + threshold_label(kPosThresholds[t]), s.recall_percent[t]);
+      m.emplace_back("Match.F1@" + threshold_label(kPosThresholds[t]), s.f1_percent[t]);
     }
     m.emplace_back("Match.MODA", s.moda_percent);
   }

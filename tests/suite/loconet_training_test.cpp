@@ -6,45 +6,16 @@
 
 #include <gtest/gtest.h>
 
-#include "core/dataset_files.h"
-#include "core/dataset_manifest.h"
 #include "core/error.h"
 #include "core/json_io.h"
-#include "generator/detector_model.h"
-#include "tests/generator/small_dataset.h"
+#include "tests/suite/train_fixture.h"
 
 namespace csrd {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Fixture {
-  fs::path dataset, detections;
-};
-
-// 8 csrd2 train frames (annotations only) and the pifpaf model's detections with sidecar.
-const Fixture& fixture() {
-  static const Fixture f = [] {
-    ConfigRequest r;
-    r.preset = "csrd2";
-    r.set = {"splits.train=8", "splits.test=0"};
-    GenerateOptions options;
-    options.images = false;
-    Fixture x;
-    x.dataset = csrd::testing::generated_once(resolve_config(r), options, "csrd_train_");
-    const DatasetManifest m = read_dataset_manifest(x.dataset);
-    const DatasetDetections d =
-        simulate_dataset_detections(read_dataset_frames(x.dataset, m, Split::all()),
-                                    detector_params_for_model("pifpaf", "test"), m.seed);
-    const fs::path dir = csrd::testing::fresh_dir("loconet_training", "detections");
-    fs::create_directories(dir);
-    x.detections = dir / "detections.jsonl";
-    write_detections_jsonl(x.detections, d.detections);
-    write_detection_ids_jsonl(default_detection_ids_path(x.detections), d.ids);
-    return x;
-  }();
-  return f;
-}
+const csrd::testing::TrainFixture& fixture() { return csrd::testing::train_fixture(); }
 
 LocoNetTrainRequest small_request() {
   LocoNetTrainRequest r;
