@@ -14,121 +14,150 @@ namespace csrd {
 
 namespace {
 
-ConfigField num(std::string path, double def, double lo, double hi, std::string unit,
-                std::string doc) {
-  return {std::move(path), FieldType::kNumber, def, lo, hi, std::move(unit), std::move(doc), {}};
+// Each builder binds a field to its typed member, so the table alone holds the
+// path, type, range, default and meaning of a field.
+template <typename T>
+ConfigField::Assign assign_to(T SceneConfig::*member) {
+  return [member](const Json& value, SceneConfig& config) { config.*member = value.get<T>(); };
 }
-ConfigField integer(std::string path, int def, double lo, double hi, std::string unit,
-                    std::string doc) {
-  return {std::move(path), FieldType::kInt, def, lo, hi, std::move(unit), std::move(doc), {}};
+ConfigField num(double SceneConfig::*member, std::string path, double def, double lo, double hi,
+                std::string unit, std::string doc) {
+  return {std::move(path),  FieldType::kNumber, def, lo, hi, std::move(unit), std::move(doc), {},
+          assign_to(member)};
 }
-ConfigField text(std::string path, std::string def, std::string doc,
-                 std::vector<std::string> choices = {}) {
-  return {std::move(path), FieldType::kString, def, 1, 0, "", std::move(doc), std::move(choices)};
+template <typename Int>
+ConfigField integer(Int SceneConfig::*member, std::string path, Int def, double lo, double hi,
+                    std::string unit, std::string doc) {
+  return {std::move(path),  FieldType::kInt, def, lo, hi, std::move(unit), std::move(doc), {},
+          assign_to(member)};
+}
+ConfigField flag(bool SceneConfig::*member, std::string path, bool def, std::string doc) {
+  return {std::move(path), FieldType::kBool, def, 1, 0, "", std::move(doc), {}, assign_to(member)};
+}
+ConfigField text(std::string SceneConfig::*member, std::string path, std::string def,
+                 std::string doc, std::vector<std::string> choices = {}) {
+  return {std::move(path),
+          FieldType::kString,
+          def,
+          1,
+          0,
+          "",
+          std::move(doc),
+          std::move(choices),
+          member ? assign_to(member) : nullptr};
+}
+ConfigField paths(std::vector<std::string> SceneConfig::*member, std::string path,
+                  std::vector<std::string> def, std::string doc) {
+  return {std::move(path),  FieldType::kStringList, def, 1, 0, "", std::move(doc), {},
+          assign_to(member)};
 }
 
 }  // namespace
 
 const std::vector<ConfigField>& config_schema() {
   static const std::vector<ConfigField> schema = {
-      text("/name", "custom", "Name of the scene config (presets: csrd2, csrd5)"),
-      text("/description", "", "Free text"),
-      text("/preset", "",
+      text(&SceneConfig::name, "/name", "custom",
+           "Name of the scene config (presets: csrd2, csrd5)"),
+      text(&SceneConfig::description, "/description", "", "Free text"),
+      // Consumed while resolving (the chain of bases), so it has no typed member.
+      text(nullptr, "/preset", "",
            "Base preset this file extends (a preset name or a JSON file; presets may extend "
            "presets, no cycles)"),
-      {"/seed",
-       FieldType::kInt,
-       2024,
-       0,
-       4294967295.0,
-       "",
-       "Dataset seed; frame f draws from the stream (seed, f)",
-       {}},
-      integer("/views", 2, 1, 25, "",
+      integer(&SceneConfig::seed, "/seed", uint64_t{2024}, 0, 4294967295.0, "",
+              "Dataset seed; frame f draws from the stream (seed, f)"),
+      integer(&SceneConfig::views, "/views", 2, 1, 25, "",
               "Rendered first-person views per frame (worn by the first camera wearers)"),
-      integer("/splits/train", 1000, 0, 1e7, "frames", "Training frames (numbered first)"),
-      integer("/splits/test", 1000, 0, 1e7, "frames",
+      integer(&SceneConfig::train_frames, "/splits/train", 1000, 0, 1e7, "frames",
+              "Training frames (numbered first)"),
+      integer(&SceneConfig::test_frames, "/splits/test", 1000, 0, 1e7, "frames",
               "Test frames (numbered after the training frames)"),
-      integer("/image/width", 1024, 16, 8192, "px", "FPV and top image width"),
-      integer("/image/height", 768, 16, 8192, "px", "FPV and top image height"),
-      num("/image/focal_mm", 5.7, 0.5, 100, "mm",
+      integer(&SceneConfig::width, "/image/width", 1024, 16, 8192, "px", "FPV and top image width"),
+      integer(&SceneConfig::height, "/image/height", 768, 16, 8192, "px",
+              "FPV and top image height"),
+      num(&SceneConfig::focal_mm, "/image/focal_mm", 5.7, 0.5, 100, "mm",
           "Focal length; fx = width * focal_mm / sensor_width_mm (LocoNet's assumption)"),
-      num("/image/sensor_width_mm", 7.2, 0.5, 100, "mm", "Sensor width"),
-      num("/image/sensor_height_mm", 5.4, 0.5, 100, "mm",
+      num(&SceneConfig::sensor_width_mm, "/image/sensor_width_mm", 7.2, 0.5, 100, "mm",
+          "Sensor width"),
+      num(&SceneConfig::sensor_height_mm, "/image/sensor_height_mm", 5.4, 0.5, 100, "mm",
           "Sensor height; fy = height * focal_mm / sensor_height_mm"),
-      text("/image/format", "jpg", "RGB image file format", {"jpg", "png"}),
-      integer("/image/jpeg_quality", 92, 1, 100, "", "JPEG quality"),
-      integer("/image/samples_per_pixel", 4, 1, 64, "",
+      text(&SceneConfig::image_format, "/image/format", "jpg", "RGB image file format",
+           {"jpg", "png"}),
+      integer(&SceneConfig::jpeg_quality, "/image/jpeg_quality", 92, 1, 100, "", "JPEG quality"),
+      integer(&SceneConfig::samples_per_pixel, "/image/samples_per_pixel", 4, 1, 64, "",
               "Stratified anti-aliasing samples per pixel (RGB only; ids use the pixel centre)"),
-      num("/area/size_x_m", 25, 2, 500, "m",
+      num(&SceneConfig::area_x_m, "/area/size_x_m", 25, 2, 500, "m",
           "Registration area extent along world x (centred on the origin)"),
-      num("/area/size_y_m", 25, 2, 500, "m", "Registration area extent along world y"),
-      integer("/people/walkers_min", 5, 0, 500, "", "Fewest free walkers per frame"),
-      integer("/people/walkers_max", 20, 0, 500, "", "Most free walkers per frame"),
-      integer("/people/camera_wearers", 5, 1, 25, "",
+      num(&SceneConfig::area_y_m, "/area/size_y_m", 25, 2, 500, "m",
+          "Registration area extent along world y"),
+      integer(&SceneConfig::walkers_min, "/people/walkers_min", 5, 0, 500, "",
+              "Fewest free walkers per frame"),
+      integer(&SceneConfig::walkers_max, "/people/walkers_max", 20, 0, 500, "",
+              "Most free walkers per frame"),
+      integer(&SceneConfig::camera_wearers, "/people/camera_wearers", 5, 1, 25, "",
               "People wearing a head camera (>= views); they are subjects too"),
-      num("/people/min_distance_m", 0.7, 0.3, 10, "m",
+      num(&SceneConfig::min_distance_m, "/people/min_distance_m", 0.7, 0.3, 10, "m",
           "Least distance between two people's ground points (bodies never overlap either)"),
-      num("/people/prop_clearance_m", 0.2, 0, 5, "m",
+      num(&SceneConfig::prop_clearance_m, "/people/prop_clearance_m", 0.2, 0, 5, "m",
           "Least gap between a body and a prop or building"),
-      num("/people/walking_share", 0.6, 0, 1, "", "Share of people walking (the rest stand)"),
-      num("/people/crowd_radius_m", 0, 0, 500, "m",
+      num(&SceneConfig::walking_share, "/people/walking_share", 0.6, 0, 1, "",
+          "Share of people walking (the rest stand)"),
+      num(&SceneConfig::crowd_radius_m, "/people/crowd_radius_m", 0, 0, 500, "m",
           "Everyone but the rendered cameras stands within this distance of the cameras' "
           "common focus (inside the area); 0 = anywhere in the area"),
-      num("/people/height_min_m", 1.5, 1.0, 2.2, "m", "Shortest body height"),
-      num("/people/height_max_m", 1.95, 1.0, 2.2, "m", "Tallest body height"),
-      num("/camera/head_turn_deg_max", 15, 0, 90, "deg",
+      num(&SceneConfig::height_min_m, "/people/height_min_m", 1.5, 1.0, 2.2, "m",
+          "Shortest body height"),
+      num(&SceneConfig::height_max_m, "/people/height_max_m", 1.95, 1.0, 2.2, "m",
+          "Tallest body height"),
+      num(&SceneConfig::head_turn_deg_max, "/camera/head_turn_deg_max", 15, 0, 90, "deg",
           "Camera yaw = wearer's facing + a head turn drawn in [-max, max]"),
-      num("/camera/pitch_deg_min", -4, -89, 89, "deg",
+      num(&SceneConfig::pitch_deg_min, "/camera/pitch_deg_min", -4, -89, 89, "deg",
           "Lowest camera pitch (negative = looking down)"),
-      num("/camera/pitch_deg_max", 2, -89, 89, "deg", "Highest camera pitch"),
-      num("/camera/roll_deg_max", 2, 0, 45, "deg", "Camera roll drawn in [-max, max]"),
-      num("/camera/band", 0.35, 0.0, 0.5, "",
+      num(&SceneConfig::pitch_deg_max, "/camera/pitch_deg_max", 2, -89, 89, "deg",
+          "Highest camera pitch"),
+      num(&SceneConfig::roll_deg_max, "/camera/roll_deg_max", 2, 0, 45, "deg",
+          "Camera roll drawn in [-max, max]"),
+      num(&SceneConfig::camera_band, "/camera/band", 0.35, 0.0, 0.5, "",
           "Camera wearers stand this share of the area's half-size or less from its edge"),
-      num("/camera/aim_spread_deg", 20, 0, 180, "deg",
+      num(&SceneConfig::aim_spread_deg, "/camera/aim_spread_deg", 20, 0, 180, "deg",
           "Wearers face a common focus point near the centre, +- this spread"),
-      num("/camera/arc_deg", 200, 0, 360, "deg",
+      num(&SceneConfig::camera_arc_deg, "/camera/arc_deg", 200, 0, 360, "deg",
           "Rendered cameras stand around the focus within an arc of this size"),
-      {"/camera/static",
-       FieldType::kBool,
-       false,
-       1,
-       0,
-       "",
-       "Static cameras, as WILDTRACK's and MultiviewX's: the rendered cameras' wearers stand "
-       "still at the same places with the same pose in every frame of a city layout and split "
-       "(city.layouts = 1: one rig for the whole dataset); everyone else changes per frame",
-       {}},
-      integer("/appearance/identities", 1266, 1, 100000, "",
+      flag(&SceneConfig::static_cameras, "/camera/static", false,
+           "Static cameras, as WILDTRACK's and MultiviewX's: the rendered cameras' wearers stand "
+           "still at the same places with the same pose in every frame of a city layout and split "
+           "(city.layouts = 1: one rig for the whole dataset); everyone else changes per frame"),
+      integer(&SceneConfig::identities, "/appearance/identities", 1266, 1, 100000, "",
               "Distinct reproducible identities (PersonX has 1,266)"),
-      num("/appearance/lookalike_share", 0.15, 0, 1, "",
+      num(&SceneConfig::lookalike_share, "/appearance/lookalike_share", 0.15, 0, 1, "",
           "Share of identities that copy another identity's clothing (of their own pool)"),
-      num("/appearance/train_identity_share", 0.5, 0, 0.95, "",
+      num(&SceneConfig::train_identity_share, "/appearance/train_identity_share", 0.5, 0, 0.95, "",
           "Share of the identities in the train pool: train frames draw from it, test frames "
           "from the rest, so no person appears in both splits (as in Market-1501); 0 = one "
           "pool for both splits"),
-      {"/appearance/humans",
-       FieldType::kStringList,
-       Json::array({"assets/humans/human_slim_short.gltf", "assets/humans/human_slim_long.gltf",
-                    "assets/humans/human_broad_short.gltf", "assets/humans/human_broad_long.gltf"}),
-       1,
-       0,
-       "",
-       "Rigged glTF humanoids (Mixamo joint names; see assets/README.md), relative to the data dir "
-       "or absolute",
-       {}},
-      integer("/city/layouts", 16, 1, 100000, "",
+      paths(&SceneConfig::humans, "/appearance/humans",
+            {"assets/humans/human_slim_short.gltf", "assets/humans/human_slim_long.gltf",
+             "assets/humans/human_broad_short.gltf", "assets/humans/human_broad_long.gltf"},
+            "Rigged glTF humanoids (Mixamo joint names; see assets/README.md), relative to the "
+            "data dir or absolute"),
+      integer(&SceneConfig::layouts, "/city/layouts", 16, 1, 100000, "",
               "Distinct city layouts; frame f stands in layout (seed, f) mod layouts"),
-      integer("/city/trees_inside_max", 3, 0, 50, "", "Most trees inside the area"),
-      integer("/city/props_inside_max", 6, 0, 100, "",
+      integer(&SceneConfig::trees_inside_max, "/city/trees_inside_max", 3, 0, 50, "",
+              "Most trees inside the area"),
+      integer(&SceneConfig::props_inside_max, "/city/props_inside_max", 6, 0, 100, "",
               "Most street furniture items (benches, bins, lamps, bollards) inside the area"),
-      integer("/city/cars_inside_max", 2, 0, 20, "", "Most parked cars on the area's road"),
-      integer("/city/props_around", 40, 0, 1000, "", "Trees, lamps and cars around the area"),
-      num("/environment/sun_elevation_deg_min", 25, 5, 90, "deg", "Lowest sun elevation"),
-      num("/environment/sun_elevation_deg_max", 70, 5, 90, "deg", "Highest sun elevation"),
-      num("/environment/sun_azimuth_deg_min", -180, -180, 180, "deg", "Sun heading range start"),
-      num("/environment/sun_azimuth_deg_max", 180, -180, 180, "deg", "Sun heading range end"),
-      num("/top_view/margin_m", 2, 0, 100, "m",
+      integer(&SceneConfig::cars_inside_max, "/city/cars_inside_max", 2, 0, 20, "",
+              "Most parked cars on the area's road"),
+      integer(&SceneConfig::props_around, "/city/props_around", 40, 0, 1000, "",
+              "Trees, lamps and cars around the area"),
+      num(&SceneConfig::sun_elevation_deg_min, "/environment/sun_elevation_deg_min", 25, 5, 90,
+          "deg", "Lowest sun elevation"),
+      num(&SceneConfig::sun_elevation_deg_max, "/environment/sun_elevation_deg_max", 70, 5, 90,
+          "deg", "Highest sun elevation"),
+      num(&SceneConfig::sun_azimuth_deg_min, "/environment/sun_azimuth_deg_min", -180, -180, 180,
+          "deg", "Sun heading range start"),
+      num(&SceneConfig::sun_azimuth_deg_max, "/environment/sun_azimuth_deg_max", 180, -180, 180,
+          "deg", "Sun heading range end"),
+      num(&SceneConfig::top_margin_m, "/top_view/margin_m", 2, 0, 100, "m",
           "Top view covers the area plus this margin on every side"),
   };
   return schema;
@@ -182,7 +211,7 @@ std::vector<std::string> preset_names() {
 
 std::filesystem::path preset_path(const std::string& preset) {
   if (preset.find('/') != std::string::npos ||
-      preset.size() > 5 && preset.substr(preset.size() - 5) == ".json")
+      (preset.size() > 5 && preset.substr(preset.size() - 5) == ".json"))
     return preset;
   const auto path = data_dir() / "scenes" / (preset + ".json");
   if (!std::filesystem::exists(path)) {
@@ -308,65 +337,19 @@ SceneConfig typed_config(const Json& merged, const std::map<std::string, std::st
         break;
     }
   }
-  auto get = [&](const std::string& path) { return merged.at(Json::json_pointer(path)); };
   auto fail = [&](const std::string& path, const std::string& msg) {
     throw InputError(source_of(origin, path, fallback_source), path, msg);
   };
 
   SceneConfig c;
   c.resolved = merged;
-  c.name = get("/name").get<std::string>();
+  for (const auto& f : config_schema())
+    if (f.assign) f.assign(merged.at(Json::json_pointer(f.path)), c);
   // The name starts the dataset id, a folder name in caches.
   if (const std::string why = unsafe_name_reason(c.name); !why.empty())
     fail("/name", "'" + c.name + "' " + why +
                       ": the name becomes a folder name, so it uses letters, digits and _ . + - "
                       "only (at most 64, not starting with . or -)");
-  c.description = get("/description").get<std::string>();
-  c.seed = get("/seed").get<uint64_t>();
-  c.views = get("/views").get<int>();
-  c.train_frames = get("/splits/train").get<int>();
-  c.test_frames = get("/splits/test").get<int>();
-  c.width = get("/image/width").get<int>();
-  c.height = get("/image/height").get<int>();
-  c.focal_mm = get("/image/focal_mm").get<double>();
-  c.sensor_width_mm = get("/image/sensor_width_mm").get<double>();
-  c.sensor_height_mm = get("/image/sensor_height_mm").get<double>();
-  c.image_format = get("/image/format").get<std::string>();
-  c.jpeg_quality = get("/image/jpeg_quality").get<int>();
-  c.samples_per_pixel = get("/image/samples_per_pixel").get<int>();
-  c.area_x_m = get("/area/size_x_m").get<double>();
-  c.area_y_m = get("/area/size_y_m").get<double>();
-  c.walkers_min = get("/people/walkers_min").get<int>();
-  c.walkers_max = get("/people/walkers_max").get<int>();
-  c.camera_wearers = get("/people/camera_wearers").get<int>();
-  c.min_distance_m = get("/people/min_distance_m").get<double>();
-  c.prop_clearance_m = get("/people/prop_clearance_m").get<double>();
-  c.walking_share = get("/people/walking_share").get<double>();
-  c.crowd_radius_m = get("/people/crowd_radius_m").get<double>();
-  c.height_min_m = get("/people/height_min_m").get<double>();
-  c.height_max_m = get("/people/height_max_m").get<double>();
-  c.head_turn_deg_max = get("/camera/head_turn_deg_max").get<double>();
-  c.pitch_deg_min = get("/camera/pitch_deg_min").get<double>();
-  c.pitch_deg_max = get("/camera/pitch_deg_max").get<double>();
-  c.roll_deg_max = get("/camera/roll_deg_max").get<double>();
-  c.camera_band = get("/camera/band").get<double>();
-  c.aim_spread_deg = get("/camera/aim_spread_deg").get<double>();
-  c.camera_arc_deg = get("/camera/arc_deg").get<double>();
-  c.static_cameras = get("/camera/static").get<bool>();
-  c.identities = get("/appearance/identities").get<int>();
-  c.lookalike_share = get("/appearance/lookalike_share").get<double>();
-  c.train_identity_share = get("/appearance/train_identity_share").get<double>();
-  c.humans = get("/appearance/humans").get<std::vector<std::string>>();
-  c.layouts = get("/city/layouts").get<int>();
-  c.trees_inside_max = get("/city/trees_inside_max").get<int>();
-  c.props_inside_max = get("/city/props_inside_max").get<int>();
-  c.cars_inside_max = get("/city/cars_inside_max").get<int>();
-  c.props_around = get("/city/props_around").get<int>();
-  c.sun_elevation_deg_min = get("/environment/sun_elevation_deg_min").get<double>();
-  c.sun_elevation_deg_max = get("/environment/sun_elevation_deg_max").get<double>();
-  c.sun_azimuth_deg_min = get("/environment/sun_azimuth_deg_min").get<double>();
-  c.sun_azimuth_deg_max = get("/environment/sun_azimuth_deg_max").get<double>();
-  c.top_margin_m = get("/top_view/margin_m").get<double>();
 
   // Combinations.
   if (c.walkers_min > c.walkers_max)

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -20,58 +21,46 @@ constexpr int64_t kMaxFramePixels = int64_t{1} << 27;
 
 enum class FieldType { kInt, kNumber, kBool, kString, kStringList };
 
-struct ConfigField {
-  std::string path;  // JSON pointer, e.g. "/people/walkers_max"
-  FieldType type;
-  Json default_value;
-  double min = 0.0, max = 0.0;  // inclusive range for numbers (ignored when min > max)
-  std::string unit;
-  std::string doc;
-  std::vector<std::string> choices;  // for strings; empty = any
-};
-
-const std::vector<ConfigField>& config_schema();
-// Markdown table of every field (used by `csrd presets --fields` and the docs).
-std::string config_schema_markdown();
-
-// Typed view of a resolved config.
+// Typed view of a resolved config. Its members have no defaults of their own: every
+// SceneConfig comes from resolve_config or config_from_json, which fill each member from
+// the schema below (defaults included).
 struct SceneConfig {
   std::string name;
   std::string description;
-  uint64_t seed = 0;
-  int views = 2;
-  int train_frames = 0, test_frames = 0;
+  uint64_t seed{};
+  int views{};
+  int train_frames{}, test_frames{};
 
-  int width = 1024, height = 768;
-  double focal_mm = 5.7, sensor_width_mm = 7.2, sensor_height_mm = 5.4;
-  std::string image_format = "jpg";
-  int jpeg_quality = 92;
-  int samples_per_pixel = 4;
+  int width{}, height{};
+  double focal_mm{}, sensor_width_mm{}, sensor_height_mm{};
+  std::string image_format;
+  int jpeg_quality{};
+  int samples_per_pixel{};
 
-  double area_x_m = 25.0, area_y_m = 25.0;
+  double area_x_m{}, area_y_m{};
 
-  int walkers_min = 5, walkers_max = 20, camera_wearers = 5;
-  double min_distance_m = 0.7, prop_clearance_m = 0.2, walking_share = 0.6;
-  double crowd_radius_m = 0.0;  // 0 = anywhere in the area
-  double height_min_m = 1.5, height_max_m = 1.95;
+  int walkers_min{}, walkers_max{}, camera_wearers{};
+  double min_distance_m{}, prop_clearance_m{}, walking_share{};
+  double crowd_radius_m{};  // 0 = anywhere in the area
+  double height_min_m{}, height_max_m{};
 
-  double head_turn_deg_max = 15.0, pitch_deg_min = -4.0, pitch_deg_max = 2.0, roll_deg_max = 2.0;
-  double camera_band = 0.35, aim_spread_deg = 20.0, camera_arc_deg = 200.0;
-  bool static_cameras = false;  // one camera rig per (layout, split)
+  double head_turn_deg_max{}, pitch_deg_min{}, pitch_deg_max{}, roll_deg_max{};
+  double camera_band{}, aim_spread_deg{}, camera_arc_deg{};
+  bool static_cameras{};  // one camera rig per (layout, split)
 
-  int identities = 1266;
-  double lookalike_share = 0.15;
-  double train_identity_share = 0.5;
+  int identities{};
+  double lookalike_share{};
+  double train_identity_share{};
   std::vector<std::string> humans;  // glTF files (relative to the data dir or absolute)
 
-  int layouts = 16;
-  int trees_inside_max = 3, props_inside_max = 6, cars_inside_max = 2;
-  int props_around = 40;
+  int layouts{};
+  int trees_inside_max{}, props_inside_max{}, cars_inside_max{};
+  int props_around{};
 
-  double sun_elevation_deg_min = 25.0, sun_elevation_deg_max = 70.0;
-  double sun_azimuth_deg_min = -180.0, sun_azimuth_deg_max = 180.0;
+  double sun_elevation_deg_min{}, sun_elevation_deg_max{};
+  double sun_azimuth_deg_min{}, sun_azimuth_deg_max{};
 
-  double top_margin_m = 2.0;
+  double top_margin_m{};
 
   Json resolved;  // the full resolved JSON (written into the manifest)
   int total_frames() const { return train_frames + test_frames; }
@@ -81,6 +70,25 @@ struct SceneConfig {
     return static_cast<int>(std::lround(train_identity_share * identities));
   }
 };
+
+struct ConfigField {
+  // Writes a validated value into the field's typed member.
+  using Assign = std::function<void(const Json& value, SceneConfig& config)>;
+
+  std::string path;  // JSON pointer, e.g. "/people/walkers_max"
+  FieldType type;
+  Json default_value;
+  double min = 0.0, max = 0.0;  // inclusive range for numbers (ignored when min > max)
+  std::string unit;
+  std::string doc;
+  std::vector<std::string> choices;  // for strings; empty = any
+  Assign assign;                     // empty for fields consumed while resolving ("/preset")
+};
+
+// One entry per field: the source of parsing, defaults, the typed struct and the docs.
+const std::vector<ConfigField>& config_schema();
+// Markdown table of every field (used by `csrd presets --fields` and the docs).
+std::string config_schema_markdown();
 
 // Where scenes/ and assets/ live: $CSRD_DATA_DIR, else the source tree csrd was built from.
 std::filesystem::path data_dir();

@@ -66,6 +66,106 @@ TEST(SceneConfig, SetOverridesAndFramesKeepSplitProportions) {
   EXPECT_EQ(c.split_of(10), "test");
 }
 
+TEST(SceneConfig, EveryFieldReachesItsTypedMember) {
+  // Every field set away from its default, each to a value of its own: a field bound to
+  // the wrong member (or to none) leaves a member at another value.
+  const Json j = Json::parse(R"({
+    "name": "n1", "description": "d2", "seed": 7, "views": 3,
+    "splits": {"train": 11, "test": 13},
+    "image": {"width": 320, "height": 240, "focal_mm": 6.1, "sensor_width_mm": 7.7,
+              "sensor_height_mm": 5.1, "format": "png", "jpeg_quality": 81,
+              "samples_per_pixel": 2},
+    "area": {"size_x_m": 31, "size_y_m": 29},
+    "people": {"walkers_min": 4, "walkers_max": 9, "camera_wearers": 6, "min_distance_m": 0.8,
+               "prop_clearance_m": 0.3, "walking_share": 0.55, "crowd_radius_m": 6.5,
+               "height_min_m": 1.55, "height_max_m": 1.9},
+    "camera": {"head_turn_deg_max": 14, "pitch_deg_min": -5, "pitch_deg_max": 3,
+               "roll_deg_max": 1.5, "band": 0.3, "aim_spread_deg": 19, "arc_deg": 190,
+               "static": true},
+    "appearance": {"identities": 1000, "lookalike_share": 0.12, "train_identity_share": 0.4,
+                   "humans": ["a.gltf", "b.gltf"]},
+    "city": {"layouts": 5, "trees_inside_max": 2, "props_inside_max": 4,
+             "cars_inside_max": 1, "props_around": 33},
+    "environment": {"sun_elevation_deg_min": 26, "sun_elevation_deg_max": 69,
+                    "sun_azimuth_deg_min": -170, "sun_azimuth_deg_max": 160},
+    "top_view": {"margin_m": 2.5}
+  })");
+  // The document covers the whole schema (but "preset", which resolving consumes).
+  size_t fields = 0;
+  for (const auto& f : config_schema()) {
+    if (f.path == "/preset") {
+      EXPECT_FALSE(f.assign);
+      continue;
+    }
+    EXPECT_TRUE(f.assign) << f.path;
+    ASSERT_TRUE(j.contains(Json::json_pointer(f.path))) << f.path;
+    EXPECT_NE(j.at(Json::json_pointer(f.path)), f.default_value) << f.path;
+    ++fields;
+  }
+  EXPECT_EQ(fields, config_schema().size() - 1);
+
+  const SceneConfig c = config_from_json(j, "test");
+  EXPECT_EQ(c.name, "n1");
+  EXPECT_EQ(c.description, "d2");
+  EXPECT_EQ(c.seed, 7u);
+  EXPECT_EQ(c.views, 3);
+  EXPECT_EQ(c.train_frames, 11);
+  EXPECT_EQ(c.test_frames, 13);
+  EXPECT_EQ(c.width, 320);
+  EXPECT_EQ(c.height, 240);
+  EXPECT_EQ(c.focal_mm, 6.1);
+  EXPECT_EQ(c.sensor_width_mm, 7.7);
+  EXPECT_EQ(c.sensor_height_mm, 5.1);
+  EXPECT_EQ(c.image_format, "png");
+  EXPECT_EQ(c.jpeg_quality, 81);
+  EXPECT_EQ(c.samples_per_pixel, 2);
+  EXPECT_EQ(c.area_x_m, 31);
+  EXPECT_EQ(c.area_y_m, 29);
+  EXPECT_EQ(c.walkers_min, 4);
+  EXPECT_EQ(c.walkers_max, 9);
+  EXPECT_EQ(c.camera_wearers, 6);
+  EXPECT_EQ(c.min_distance_m, 0.8);
+  EXPECT_EQ(c.prop_clearance_m, 0.3);
+  EXPECT_EQ(c.walking_share, 0.55);
+  EXPECT_EQ(c.crowd_radius_m, 6.5);
+  EXPECT_EQ(c.height_min_m, 1.55);
+  EXPECT_EQ(c.height_max_m, 1.9);
+  EXPECT_EQ(c.head_turn_deg_max, 14);
+  EXPECT_EQ(c.pitch_deg_min, -5);
+  EXPECT_EQ(c.pitch_deg_max, 3);
+  EXPECT_EQ(c.roll_deg_max, 1.5);
+  EXPECT_EQ(c.camera_band, 0.3);
+  EXPECT_EQ(c.aim_spread_deg, 19);
+  EXPECT_EQ(c.camera_arc_deg, 190);
+  EXPECT_TRUE(c.static_cameras);
+  EXPECT_EQ(c.identities, 1000);
+  EXPECT_EQ(c.lookalike_share, 0.12);
+  EXPECT_EQ(c.train_identity_share, 0.4);
+  EXPECT_EQ(c.humans, (std::vector<std::string>{"a.gltf", "b.gltf"}));
+  EXPECT_EQ(c.layouts, 5);
+  EXPECT_EQ(c.trees_inside_max, 2);
+  EXPECT_EQ(c.props_inside_max, 4);
+  EXPECT_EQ(c.cars_inside_max, 1);
+  EXPECT_EQ(c.props_around, 33);
+  EXPECT_EQ(c.sun_elevation_deg_min, 26);
+  EXPECT_EQ(c.sun_elevation_deg_max, 69);
+  EXPECT_EQ(c.sun_azimuth_deg_min, -170);
+  EXPECT_EQ(c.sun_azimuth_deg_max, 160);
+  EXPECT_EQ(c.top_margin_m, 2.5);
+}
+
+TEST(SceneConfig, DefaultsComeFromTheSchema) {
+  const SceneConfig c = config_from_json(Json::object(), "test");
+  for (const auto& f : config_schema()) {
+    if (!f.assign) continue;
+    EXPECT_EQ(c.resolved.at(Json::json_pointer(f.path)), f.default_value) << f.path;
+  }
+  EXPECT_EQ(c.walkers_max, 20);
+  EXPECT_EQ(c.width, 1024);
+  EXPECT_EQ(c.seed, 2024u);
+  EXPECT_EQ(c.humans.size(), 4u);
+}
+
 TEST(SceneConfig, UnknownFieldNamesFileAndPath) {
   const auto path =
       write_temp("unknown.json", R"({"preset": "csrd2", "people": {"walkerz_max": 3}})");
