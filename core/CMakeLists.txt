@@ -1,6 +1,7 @@
 add_library(csrd_core
   annotation.cpp
   assignment.cpp
+  association_scoring.cpp
   atomic_file.cpp
   cache_dir.cpp
   camera.cpp

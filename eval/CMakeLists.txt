@@ -2,7 +2,6 @@
 # the evaluation of a submission, reports, leaderboards and plots.
 add_library(csrd_eval
   accuracy_curves.cpp
-  association_metrics.cpp
   bootstrap.cpp
   camera_metrics.cpp
   dataset_statistics.cpp
@@ -11,7 +10,6 @@ add_library(csrd_eval
   error_stats.cpp
   evaluation.cpp
   geometric_similarity.cpp
-
   leaderboard.cpp
   metric_catalog.cpp
   metrics_report.cpp

@@ -10,11 +10,11 @@
 #include <vector>
 
 #include "core/annotation.h"
+#include "core/association_scoring.h"
 #include "core/dataset_manifest.h"
 #include "core/detections.h"
 #include "core/predictions.h"
 #include "core/split.h"
-#include "eval/association_metrics.h"
 #include "eval/camera_metrics.h"
 #include "eval/geometric_similarity.h"
 #include "eval/subject_metrics.h"

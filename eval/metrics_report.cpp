@@ -42,7 +42,7 @@ Json stats_json(const ErrorStats& s) {
 
 Json counts_json(const PairCounts& c) { return {{"tp", c.tp}, {"fp", c.fp}, {"fn", c.fn}}; }
 
-Json prf_json(const PrfPercent& p) {
+Json prf_json(const Prf& p) {
   return {{"precision", num(p.precision)}, {"recall", num(p.recall)}, {"f1", num(p.f1)}};
 }
 
@@ -335,7 +335,7 @@ std::string per_pair_csv(const EvalResult& r) {
     out << ",,,,,,\n";
   }
   for (const auto& [pair, c] : b.association) {
-    const PrfPercent p = pooled_prf(c);
+    const Prf p = pooled_prf(c);
     out << "association," << pair.first << "," << pair.second << ",,,,,,,,,,," << c.tp << ","
         << c.fp << "," << c.fn << "," << csv_num(p.precision) << "," << csv_num(p.recall) << ","
         << csv_num(p.f1) << "\n";

@@ -1,6 +1,7 @@
 // Choosing the registration thresholds on the train split (csrd tune): the only other
 // place besides LocoNet training where the id sidecar is read. The association F1 here
-// is the eval/README.md definition (mean over frames), computed from the sidecar.
+// is the metric's own implementation (core/association_scoring.h, mean over frames) as
+// fractions, computed from the sidecar.
 #pragma once
 
 #include <vector>

@@ -5,9 +5,9 @@
 #include <numeric>
 
 #include "core/assignment.h"
+#include "core/association_scoring.h"
 #include "core/error.h"
 #include "core/rng.h"
-#include "eval/association_metrics.h"
 #include "eval/camera_metrics.h"
 #include "eval/evaluation.h"
 #include "eval/geometric_similarity.h"

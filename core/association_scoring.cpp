@@ -1,18 +1,18 @@
-#include "eval/association_metrics.h"
+#include "core/association_scoring.h"
 
 namespace csrd {
 
-std::optional<PrfPercent> frame_prf(const PairCounts& c) {
+std::optional<Prf> frame_prf(const PairCounts& c, double scale) {
   const int64_t predicted = c.tp + c.fp, truth = c.tp + c.fn;
   if (predicted == 0 && truth == 0) return std::nullopt;
-  if (predicted == 0 || truth == 0) return PrfPercent{0.0, 0.0, 0.0};
-  return pooled_prf(c);
+  if (predicted == 0 || truth == 0) return Prf{0.0, 0.0, 0.0};
+  return pooled_prf(c, scale);
 }
 
-PrfPercent pooled_prf(const PairCounts& c) {
-  PrfPercent r;
-  if (c.tp + c.fp > 0) r.precision = 100.0 * c.tp / double(c.tp + c.fp);
-  if (c.tp + c.fn > 0) r.recall = 100.0 * c.tp / double(c.tp + c.fn);
+Prf pooled_prf(const PairCounts& c, double scale) {
+  Prf r;
+  if (c.tp + c.fp > 0) r.precision = scale * c.tp / double(c.tp + c.fp);
+  if (c.tp + c.fn > 0) r.recall = scale * c.tp / double(c.tp + c.fn);
   if (c.tp + c.fp > 0 && c.tp + c.fn > 0)
     r.f1 = c.tp == 0 ? 0.0 : 2.0 * r.precision * r.recall / (r.precision + r.recall);
   return r;
@@ -53,13 +53,14 @@ AssociationFrame score_association(int frame, const FramePrediction* prediction,
   return out;
 }
 
-AssociationSummary summarize_association(const std::vector<AssociationFrame>& frames) {
+AssociationSummary summarize_association(const std::vector<AssociationFrame>& frames,
+                                         double scale) {
   AssociationSummary s;
   double p = 0, r = 0, f = 0;
   for (const auto& fr : frames) {
     ++s.frames;
     s.pooled.add(fr.counts);
-    if (auto prf = frame_prf(fr.counts)) {
+    if (auto prf = frame_prf(fr.counts, scale)) {
       ++s.frames_scored;
       p += prf->precision;
       r += prf->recall;
@@ -68,7 +69,7 @@ AssociationSummary summarize_association(const std::vector<AssociationFrame>& fr
   }
   if (s.frames_scored)
     s.frame_mean = {p / s.frames_scored, r / s.frames_scored, f / s.frames_scored};
-  s.pooled_prf = pooled_prf(s.pooled);
+  s.pooled_prf = pooled_prf(s.pooled, scale);
   return s;
 }
 
