@@ -11,6 +11,7 @@
 #include "core/output_paths.h"
 #include "eval/dataset_statistics.h"
 #include "eval/detection_statistics.h"
+#include "eval/evaluate_submission.h"
 #include "eval/evaluation.h"
 #include "eval/leaderboard.h"
 #include "eval/metrics_report.h"
@@ -60,31 +61,25 @@ std::string eval_command_line(const EvalArgs& a) {
 }
 
 void run_eval(const EvalArgs& a) {
-  EvalOptions o;
-  o.split = a.split;
-  o.protocol = parse_protocol(a.protocol);
-  o.match_gate_m = a.gate_m;
   if (!(a.gate_m > 0)) throw InputError("command line", "--gate", "must be positive");
-  std::filesystem::path out = a.out;
-  if (out.empty()) {
+  EvalRequest r;
+  r.paths = paths_of(a);
+  r.options.split = a.split;
+  r.options.protocol = parse_protocol(a.protocol);
+  r.options.match_gate_m = a.gate_m;
+  r.report.per_frame = a.per_frame;
+  r.report.per_pair = a.per_pair;
+  r.report.command = eval_command_line(a);
+  r.curves = a.curves;
+  r.out = a.out;
+  if (r.out.empty()) {
     const std::filesystem::path p(a.pred);
-    out = p.parent_path() / (p.stem().string() + "_eval");
+    r.out = p.parent_path() / (p.stem().string() + "_eval");
   }
-  check_report_folder(out, a);
-  // Everything is read and validated before the output folder is touched.
-  const EvalData data = load_eval_data(paths_of(a), a.split);
-  const EvalResult result = evaluate(data, o);
-  ReportOptions ro;
-  ro.per_frame = a.per_frame;
-  ro.per_pair = a.per_pair;
-  ro.command = eval_command_line(a);
-  std::cout << metrics_table(result) << "\n";
-  auto files = write_metrics_report(out, result, ro);
-  if (a.curves) {
-    const auto c = write_accuracy_curves(result, out);
-    files.insert(files.end(), c.begin(), c.end());
-  }
-  for (const auto& f : files) std::cout << "wrote " << f.string() << "\n";
+  check_report_folder(r.out, a);
+  const SubmissionReport report = evaluate_submission(r);
+  std::cout << metrics_table(report.result) << "\n";
+  for (const auto& f : report.files) std::cout << "wrote " << f.string() << "\n";
 }
 
 void add_eval(CLI::App& app) {

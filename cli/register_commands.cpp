@@ -66,12 +66,12 @@ void add_register(CLI::App& app) {
     r.dataset = a->dataset;
     r.detections = a->detections;
     r.detections_gt = a->detections_gt;
-    r.method = a->method;
+    r.methods = {a->method};
     r.split = a->split;
     r.loconet = a->loconet;
     r.params = a->params;
     r.use_images = !a->no_images;
-    const Predictions pred = register_dataset(r);
+    const Predictions pred = std::move(register_dataset(r).front());
     write_predictions(a->out, pred);
     std::cerr << "csrd register: " << pred.method << " on " << pred.frames.size() << " frames -> "
               << a->out << "\n";

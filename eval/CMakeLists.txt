@@ -8,6 +8,7 @@ add_library(csrd_eval
   detection_statistics.cpp
   ego_truth.cpp
   error_stats.cpp
+  evaluate_submission.cpp
   evaluation.cpp
   geometric_similarity.cpp
   leaderboard.cpp

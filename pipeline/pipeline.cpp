@@ -338,12 +338,17 @@ std::vector<Predictions> run_methods(const std::vector<MethodSpec>& methods,
   return out;
 }
 
-Predictions register_dataset(const RegisterRequest& r) {
+std::vector<Predictions> register_dataset(const RegisterRequest& r) {
   const DatasetManifest manifest = read_dataset_manifest(r.dataset);
   const std::string preset = model_preset(manifest.preset);
   const TunedParams tuned =
       read_tuned_params(r.params.empty() ? default_tuned_params_path(preset) : r.params);
-  const MethodSpec method = method_spec(r.method, tuned);
+  std::vector<MethodSpec> methods;
+  bool oracle = false;
+  for (const std::string& name : r.methods) {
+    methods.push_back(method_spec(name, tuned));
+    oracle |= methods.back().appearance == AppearanceMode::kOracleIds;
+  }
   const LocoNet loconet =
       LocoNet::load(r.loconet.empty() ? default_loconet_path(preset) : r.loconet);
   const DetectionSet detections = read_detections(r.detections);
@@ -362,12 +367,12 @@ Predictions register_dataset(const RegisterRequest& r) {
   const auto frames = frame_inputs(r.dataset, manifest, detections, r.split, r.use_images);
   // Only the oracle reads the sidecar; every other method gets a null pointer.
   std::unique_ptr<DetectionIdSet> ids;
-  if (method.appearance == AppearanceMode::kOracleIds) {
+  if (oracle) {
     const std::filesystem::path p =
         r.detections_gt.empty() ? default_detection_ids_path(r.detections) : r.detections_gt;
     ids = std::make_unique<DetectionIdSet>(read_detection_ids(p));
   }
-  return run_method(method, frames, loconet, manifest.dataset_id, tuned, ids.get());
+  return run_methods(methods, frames, loconet, manifest.dataset_id, tuned, ids.get());
 }
 
 }  // namespace csrd

@@ -135,15 +135,18 @@ std::vector<Predictions> run_methods(const std::vector<MethodSpec>& methods,
                                      const std::string& dataset_id, const TunedParams& tuned,
                                      const DetectionIdSet* oracle_ids);
 
-// What `csrd register` does: reads the manifest (frame list, image size, image paths)
-// and the detections; the id sidecar only for oracle-ids. Never the annotations.
+// What `csrd register` and `csrd bench` do: reads the manifest (frame list, image size,
+// image paths) and the detections, checks the detections belong to the dataset, and runs
+// the methods over the frames of the split (features computed once for all of them).
+// The id sidecar is read only when an oracle method is among them. Never the annotations.
 struct RegisterRequest {
   std::filesystem::path dataset, detections, detections_gt;  // gt: oracle-ids only
-  std::string method = "bevsee";
+  std::vector<std::string> methods = {"bevsee"};
   Split split = "test";
   std::filesystem::path loconet, params;  // empty = the preset's shipped files
   bool use_images = true;
 };
-Predictions register_dataset(const RegisterRequest& request);
+// One Predictions per method, in the order of request.methods.
+std::vector<Predictions> register_dataset(const RegisterRequest& request);
 
 }  // namespace csrd

@@ -15,6 +15,7 @@
 #include "core/safe_name.h"
 #include "core/sha256.h"
 #include "detectors/real_detector.h"
+#include "eval/evaluate_submission.h"
 #include "eval/leaderboard.h"
 #include "eval/metrics_report.h"
 #include "eval/plots.h"
@@ -278,24 +279,20 @@ BenchResult run_bench(const BenchRequest& req) {
   // runs, so a broken file fails in seconds, not after the registration stage.
   EvalData data;
   bool data_loaded = false;
-  for (const auto& [name, file] : req.user_predictions) {
-    EvalPaths p{result.dataset_dir, result.detections, result.detection_ids, file};
-    if (!data_loaded) {
-      data = load_eval_data(p, req.split);
-      data_loaded = true;
-    } else {
-      data.predictions = read_predictions(file);
-      data.predictions_file = file.string();
-      validate_eval_data(data, req.split);
-    }
-  }
+  // The dataset and detections are read once; each submission is swapped in and validated.
+  auto load_submission = [&](const fs::path& file) {
+    if (data_loaded) return swap_predictions(data, file, req.split);
+    data = load_eval_data({result.dataset_dir, result.detections, result.detection_ids, file},
+                          req.split);
+    data_loaded = true;
+  };
+  for (const auto& [name, file] : req.user_predictions) load_submission(file);
 
   // ---- registration ----------------------------------------------------------------
   const std::string mp = model_preset(manifest.preset);
   const fs::path loconet_file = default_loconet_path(mp);
   const fs::path params_file = default_tuned_params_path(mp);
-  const TunedParams tuned = read_tuned_params(params_file);
-  std::vector<MethodSpec> to_run;
+  std::vector<std::string> to_run;
   std::vector<fs::path> to_run_dirs;
   std::vector<Json> to_run_keys;
   for (const auto& name : method_names_run) {
@@ -315,7 +312,7 @@ BenchResult run_bench(const BenchRequest& req) {
     mo.predictions = dir / "predictions.json";
     result.methods.push_back(mo);
     if (stage_done(dir)) continue;
-    to_run.push_back(method_spec(name, tuned));
+    to_run.push_back(name);
     to_run_dirs.push_back(dir);
     to_run_keys.push_back(key_json);
   }
@@ -327,24 +324,23 @@ BenchResult run_bench(const BenchRequest& req) {
                           : "no bundled methods";
   } else {
     std::string names;
-    for (const auto& m : to_run) names += (names.empty() ? "" : ", ") + m.name;
+    for (const auto& m : to_run) names += (names.empty() ? "" : ", ") + m;
     log.say("register: " + names + " (LocoNet and parameters of preset " + mp + ")");
-    const LocoNet loconet = LocoNet::load(loconet_file);
-    const DetectionSet detections = read_detections(result.detections);
-    const std::vector<FrameInputs> frames =
-        frame_inputs(result.dataset_dir, manifest, detections, req.split, /*use_images=*/true);
-    bool oracle = false;
-    for (const auto& m : to_run) oracle |= m.appearance == AppearanceMode::kOracleIds;
-    std::unique_ptr<DetectionIdSet> ids;
-    if (oracle) ids = std::make_unique<DetectionIdSet>(read_detection_ids(result.detection_ids));
-    const std::vector<Predictions> preds =
-        run_methods(to_run, frames, loconet, manifest.dataset_id, tuned, ids.get());
+    RegisterRequest rr;
+    rr.dataset = result.dataset_dir;
+    rr.detections = result.detections;
+    rr.detections_gt = result.detection_ids;
+    rr.methods = to_run;
+    rr.split = req.split;
+    rr.loconet = loconet_file;
+    rr.params = params_file;
+    const std::vector<Predictions> preds = register_dataset(rr);
     for (size_t i = 0; i < preds.size(); ++i) {
       fs::create_directories(to_run_dirs[i]);
       write_predictions(to_run_dirs[i] / "predictions.json", preds[i]);
       mark_done(to_run_dirs[i], to_run_keys[i]);
     }
-    rs.detail = names + " on " + std::to_string(frames.size()) + " frames";
+    rs.detail = names + " on " + std::to_string(preds.front().frames.size()) + " frames";
     if (to_run.size() < method_names_run.size())
       rs.detail += " (" + std::to_string(method_names_run.size() - to_run.size()) + " reused)";
   }
@@ -369,28 +365,19 @@ BenchResult run_bench(const BenchRequest& req) {
     if (m.name == "bevsee") figure_method = m.name;
   if (figure_method.empty() && !result.methods.empty()) figure_method = result.methods[0].name;
   for (MethodOutcome& m : result.methods) {
-    EvalPaths p{result.dataset_dir, result.detections, result.detection_ids, m.predictions};
-    if (!data_loaded) {
-      data = load_eval_data(p, req.split);
-      data_loaded = true;
-    } else {
-      data.predictions = read_predictions(m.predictions);
-      data.predictions_file = m.predictions.string();
-      validate_eval_data(data, req.split);
-    }
-    EvalOptions eo;
-    eo.split = req.split;
-    m.result = evaluate(data, eo);
+    load_submission(m.predictions);
+    EvalRequest er;
+    er.options.split = req.split;
+    er.report.detector = real_detector ? "real " + real_options.detector : req.detector;
+    er.report.command = command + (m.user ? " --pred " + m.name + "=" + m.predictions.string()
+                                          : " --methods " + m.name);
+    er.out = req.out / "methods" / m.name;
+    er.curves = true;
+    SubmissionReport report = evaluate_submission(data, er);
+    m.result = std::move(report.result);
     m.predicted = data.predictions;
-    ReportOptions ro;
-    ro.detector = real_detector ? "real " + real_options.detector : req.detector;
-    ro.command = command + (m.user ? " --pred " + m.name + "=" + m.predictions.string()
-                                   : " --methods " + m.name);
-    const fs::path dir = req.out / "methods" / m.name;
-    write_metrics_report(dir, m.result, ro);
-    write_accuracy_curves(m.result, dir);
-    m.metrics = metrics_json(m.result, ro);
-    m.metrics_file = dir / "metrics.json";
+    m.metrics = std::move(report.metrics);
+    m.metrics_file = er.out / "metrics.json";
     if (m.name == figure_method) {
       int drawn = 0;
       for (const FrameResult& fr : m.result.frames) {

@@ -7,6 +7,7 @@
 #include "core/detections.h"
 #include "core/error.h"
 #include "core/predictions.h"
+#include "eval/evaluate_submission.h"
 #include "eval/evaluation.h"
 #include "tests/eval/eval_fixtures.h"
 
@@ -308,6 +309,49 @@ TEST(EvalData, LoadsFromFilesAndRefusesBeforeWriting) {
   EXPECT_DOUBLE_EQ(r.cameras.pos_at_percent[0], 100.0);
   EXPECT_DOUBLE_EQ(r.association.frame_mean.f1, 100.0);
   EXPECT_THROW(load_eval_data(paths, "train"), InputError);  // no such split
+}
+
+TEST(EvaluateSubmission, WritesTheReportAndNothingForABadSubmission) {
+  const SubmissionFixture s;
+  const auto dir = testing::temp_dir("evaluate_submission");
+  EvalData d = testing::make_data(s.frames, predictions_from_json(s.good_json(), "p"));
+  EvalRequest r;
+  r.paths = testing::write_fixture(dir, d);
+  r.report.command = "csrd eval (test)";
+  r.out = dir / "report";
+  r.curves = true;
+  const SubmissionReport rep = evaluate_submission(r);
+  EXPECT_DOUBLE_EQ(rep.result.association.frame_mean.f1, 100.0);
+  ASSERT_GE(rep.files.size(), 3u);  // metrics.json, metrics.csv, curves
+  for (const auto& f : rep.files) EXPECT_TRUE(std::filesystem::exists(f)) << f;
+  // metrics.json holds what the call returns.
+  EXPECT_EQ(read_json_file(r.out / "metrics.json"), rep.metrics);
+  EXPECT_EQ(rep.metrics.value("command", ""), "csrd eval (test)");
+
+  // A submission naming a frame the dataset lacks: refused, no report folder.
+  Json bad = s.good_json();
+  bad["frames"][1]["frame"] = 99;
+  write_json_atomic(dir / "bad.json", bad);
+  EvalRequest rb = r;
+  rb.paths.predictions = dir / "bad.json";
+  rb.out = dir / "bad_report";
+  EXPECT_THROW(evaluate_submission(rb), InputError);
+  EXPECT_FALSE(std::filesystem::exists(rb.out));
+
+  // Swapping in another submission scores it against the data already loaded.
+  EvalData loaded = load_eval_data(r.paths, "test");
+  EXPECT_THROW(swap_predictions(loaded, dir / "bad.json", "test"), InputError);
+  Json half = s.good_json();
+  half["frames"].erase(1);
+  write_json_atomic(dir / "half.json", half);
+  swap_predictions(loaded, dir / "half.json", "test");
+  EXPECT_EQ(loaded.predictions.frames.size(), 1u);
+  EvalRequest rh = r;
+  rh.out = dir / "half_report";
+  rh.curves = false;
+  const SubmissionReport half_rep = evaluate_submission(loaded, rh);
+  EXPECT_EQ(half_rep.result.frames_predicted, 1);
+  EXPECT_EQ(half_rep.files.size(), 2u);
 }
 
 }  // namespace

@@ -143,11 +143,11 @@ std::string run(const Fixture& f, const std::string& method) {
   RegisterRequest r;
   r.dataset = f.root;
   r.detections = f.dets;
-  r.method = method;
+  r.methods = {method};
   r.split = Split::all();
   r.loconet = f.root / "loconet.bin";
   r.params = f.root / "params.json";
-  return dump_json(to_json(register_dataset(r)));
+  return dump_json(to_json(register_dataset(r).front()));
 }
 
 TEST(NoLeak, GroundTruthChangesLeaveNonOraclePredictionsIdentical) {
