@@ -3,142 +3,59 @@
 #include <map>
 
 #include "core/error.h"
+#include "core/json_io.h"
+#include "pipeline/registration_params.h"
 
 namespace csrd {
+
+// pipeline/methods.json's bytes (a file CMake generates from it).
+extern const char kMethodsJson[];
+
 namespace {
 
-std::string cnn_variant(const std::string& base) {
-  return "csrd: " + base +
-         " with the re-id network's similarity (its own equal-odds gate) in place of the learned "
-         "metric";
+constexpr const char* kMethodsFile = "pipeline/methods.json";
+
+const std::vector<std::pair<std::string, MethodGates>>& gate_names() {
+  static const std::vector<std::pair<std::string, MethodGates>> names = {
+      {"default", MethodGates::kDefault},
+      {"histogram", MethodGates::kHistogram},
+      {"selfsupervised_histogram", MethodGates::kSelfSupervisedHist},
+      {"learned_metric", MethodGates::kLearnedMetric},
+      {"learned_metric_rigid", MethodGates::kLearnedMetricRigid},
+      {"cnn", MethodGates::kCnn},
+      {"cnn_selfsupervised", MethodGates::kCnnSelfSupervised},
+      {"oracle_ids", MethodGates::kOracleIds},
+  };
+  return names;
 }
 
-std::vector<MethodDefinition> definitions() {
-  using P = RegistrationParams;
-  return {
-      // The paper's method and its ablations associate with the re-id network, fine-tuned by
-      // self-supervision (paper §3.5); bevsee-cnn is the network alone (paper Table 3's
-      // baseline), bevsee-hist the self-supervised histograms that stood in for it.
-      {"bevsee", "",
-       "paper method: SAM top-3, centroid selection, constrained matching; re-id network "
-       "fine-tuned by self-supervision",
-       MethodGates::kCnnSelfSupervised, nullptr},
-      {"bevsee-max", "bevsee", "ablation: camera from the most similar pair", MethodGates::kDefault,
-       [](P& p) { p.selection = CameraSelection::kMax; }},
-      {"bevsee-random", "bevsee", "ablation: camera from a random candidate (seeded)",
-       MethodGates::kDefault, [](P& p) { p.selection = CameraSelection::kRandom; }},
-      {"bevsee-pairwise", "bevsee",
-       "ablation: every view matched to the reference only (no cross-view graph)",
-       MethodGates::kDefault, [](P& p) { p.matching = MultiViewMatching::kPairwise; }},
-      {"bevsee-noconstraints", "bevsee",
-       "ablation: union-find clusters without the hierarchical split", MethodGates::kDefault,
-       [](P& p) { p.matching = MultiViewMatching::kNoConstraints; }},
-      {"bevsee-cnn", "",
-       "paper Table 3 baseline: bevsee with the supervised re-id network alone (no "
-       "self-supervision)",
-       MethodGates::kCnn, nullptr},
-      {"bevsee-hist", "",
-       "bevsee with self-supervised HSV histogram weights in place of the re-id network",
-       MethodGates::kSelfSupervisedHist, nullptr},
-      {"bevsee-noselfsup", "", "association baseline: untrained HSV histogram similarity",
-       MethodGates::kHistogram, nullptr},
-      {"bevsee-reid", "",
-       "paper method with a re-id metric learned on the train split (XQDA over the histograms) "
-       "in place of self-supervision, as the paper's re-id network is supervised",
-       MethodGates::kLearnedMetric, nullptr},
-      {"oracle-ids", "", "ORACLE upper bound: association from the id sidecar (ground truth)",
-       MethodGates::kOracleIds,
-       [](P& p) {
-         p.min_similarity = 0.5;
-         p.max_distance_m = 1e9;
-         p.max_angle_deg = 180;
-       }},
-      {"csrd-consensus", "", "csrd: consensus over all pairs + least-squares rigid refinement",
-       MethodGates::kDefault, [](P& p) { p.estimator = PoseEstimator::kConsensus; }},
-      {"csrd-rigid", "",
-       "csrd: consensus over single pairs and two-pair rigid fits (rotation from positions) "
-       "+ least-squares refinement",
-       MethodGates::kDefault,
-       [](P& p) {
-         p.estimator = PoseEstimator::kRigidConsensus;
-         // Chosen on the train split (Cam.Pos@1 over radii 0.7 ... 3 m; csrd2 crowd, 150 frames).
-         p.consensus_radius_m = 2.5;
-         p.pose_tree = false;
-       }},
-      {"csrd-rigid-tree", "csrd-rigid",
-       "csrd: csrd-rigid over every view pair, poses chained along a maximum spanning tree "
-       "of the pairs' inlier scores (same as csrd-rigid for two views)",
-       MethodGates::kDefault, [](P& p) { p.pose_tree = true; }},
-      {"csrd-reid", "csrd-rigid-tree",
-       "csrd: csrd-rigid-tree with the re-id metric learned on the train split; two-view "
-       "matching ordered by distance minus a tuned weight times the similarity",
-       MethodGates::kLearnedMetricRigid, nullptr},
-      {"csrd-reid-cnn", "csrd-reid", cnn_variant("csrd-reid"), MethodGates::kCnn, nullptr},
-      {"csrd-greedy", "csrd-reid",
-       "csrd: csrd-reid with many views matched by greedy constrained merging (no two "
-       "members from one view, every member pair within the distance gate) instead of "
-       "union-find + split (same as csrd-reid for two views)",
-       MethodGates::kDefault,
-       [](P& p) {
-         p.matching = MultiViewMatching::kGreedyMerge;
-         p.multiview_min_similarity = -1;
-         // Chosen on a five-view set of another seed (csrd5 --seed 77, frames 0-119) over
-         // 2, 3, 4 m and unbounded: 4 m is the smallest with the best F1 and Match.MODA.
-         p.merge_max_spread_m = 4.0;
-       }},
-      {"csrd-joint", "csrd-greedy",
-       "csrd: csrd-greedy, then every view's pose refined jointly against the subjects it "
-       "shares with all other views, the subjects matched again and fused by their mean "
-       "(same as csrd-reid for two views)",
-       MethodGates::kDefault,
-       [](P& p) {
-         // Chosen on the seed-77 five-view set over 1, 2, 3 rounds by Cam.Pos.Avg (1.154,
-         // 1.144, 1.133 m against 1.340 m for csrd-greedy).
-         p.joint_refinement_rounds = 3;
-         // Mean fusion against the paper's centroid member on the seed-77 set: Sub.Pos.Avg
-         // 0.802 -> 0.770 m, Sub.Ori.Avg 18.8 -> 16.5 deg, Sub.Ori@10 50.7 -> 58.5.
-         p.fusion = SubjectFusion::kMean;
-       }},
-      {"csrd-wearer", "csrd-joint",
-       "csrd: csrd-joint, and every pairwise consensus also tries 'this detection wears the "
-       "other camera' (alone and for both cameras at once), counts a detection at each "
-       "camera centre as an inlier and fits it to that centre in the refinement",
-       MethodGates::kDefault,
-       [](P& p) {
-         // Cameras are worn by people: wearer hypotheses, inliers and refinement terms in
-         // every pairwise consensus. Radius and weight chosen on csrd2's train split (600
-         // crowd frames) over 1 / 1.5 / 2 m x 0.7 / 1 / 1.3 by Cam.Pos.Avg: 1.5 m and 1
-         // (2.11 m, Cam.Pos@1 61.7, against 2.47 m and 51.7 for csrd-reid).
-         p.wearer_hypotheses = true;
-         p.wearer_radius_m = 1.5;
-         p.wearer_weight = 1.0;
-       }},
-      {"csrd-ray", "csrd-wearer",
-       "csrd: csrd-wearer with ray-aware noise: pose refinements weighted by each point's "
-       "covariance (large along its viewing ray, small across it), consensus inliers and "
-       "subject matching by Mahalanobis distance, subjects fused by the information-weighted "
-       "mean (two views: near the rays' intersection)",
-       MethodGates::kDefault,
-       [](P& p) {
-         p.ray_noise.enabled = true;
-         // The noise model's shape is LocoNet's measured error (`csrd train --evaluate-only`
-         // on an unseen annotation set, seed 9: along the ray 6 % of the distance, across it
-         // 0.05 m); floor, Mahalanobis scales and the cross term chosen on csrd2's train
-         // split (600 frames: floor 0.05-0.5 m x along 0.04-0.12 x cross 0-0.02, then the two
-         // scales over 0.3-1.6 m) together with the five-view seed-77 set (csrd5 --seed 77,
-         // frames 0-119): the matching scale by association F1 (0 / 0.5 / 0.7: 82.6 / 83.4 /
-         // 83.9 on train, 92.6 / 93.3 / 93.6 on seed 77), the others by Cam.Pos.Avg relative
-         // to csrd-wearer summed over the two sets. Consensus scale 0.7 and 1.0 tie there
-         // (1.600, 1.589); 0.7 is better on the train split (1.915 against 2.085 m;
-         // csrd-wearer 2.106), 1.0 on seed 77 (0.603 against 0.695 m; csrd-wearer 1.006).
-         p.ray_noise.floor_m = 0.2;
-         p.ray_noise.along_per_m = 0.06;
-         p.ray_noise.cross_per_m = 0.01;
-         p.ray_noise.match_scale_m = 0.7;
-         p.ray_noise.consensus_scale_m = 0.7;
-       }},
-      {"csrd-ray-cnn", "csrd-ray", cnn_variant("csrd-ray"), MethodGates::kCnn, nullptr},
-  };
+MethodGates parse_gates(const JsonView& v) {
+  const std::string s = v.as_string();
+  std::string known;
+  for (const auto& [name, gates] : gate_names()) {
+    if (name == s) return gates;
+    known += (known.empty() ? "" : ", ") + name;
+  }
+  v.fail("unknown gates '" + s + "' (known: " + known + ")");
+}
+
+// The numbers among `params` ("ray_noise/floor_m" for nested ones): the tuned values,
+// each of which needs a "chosen" note.
+void numeric_keys(const Json& params, const std::string& prefix, std::vector<std::string>& out) {
+  for (const auto& [key, value] : params.items()) {
+    if (value.is_object())
+      numeric_keys(value, prefix + key + "/", out);
+    else if (value.is_number())
+      out.push_back(prefix + key);
+  }
+}
+
+bool has_key(const Json& params, const std::string& key) {
+  const size_t slash = key.find('/');
+  if (slash == std::string::npos) return params.contains(key);
+  const std::string head = key.substr(0, slash);
+  return params.contains(head) && params[head].is_object() &&
+         has_key(params[head], key.substr(slash + 1));
 }
 
 // Sets the appearance similarity and its gates; `requested` names the method in errors.
@@ -218,7 +135,7 @@ MethodSpec resolve(const MethodDefinition& d, const std::string& requested,
     m = resolve(find_method(d.base), requested, tuned);
   }
   if (d.gates != MethodGates::kDefault) apply_gates(d.gates, requested, tuned, m);
-  if (d.set) d.set(m.params);
+  set_registration_params(m.params, JsonView(d.params, kMethodsFile, "/" + d.name + "/params"));
   m.name = d.name;
   m.description = d.description;
   return m;
@@ -226,19 +143,64 @@ MethodSpec resolve(const MethodDefinition& d, const std::string& requested,
 
 }  // namespace
 
-const std::vector<MethodDefinition>& method_definitions() {
-  static const std::vector<MethodDefinition> list = [] {
-    std::vector<MethodDefinition> defs = definitions();
-    // A base must be defined before the methods that extend it (no cycles, no typos).
-    std::map<std::string, bool> seen;
-    for (const MethodDefinition& d : defs) {
-      CSRD_CHECK(!seen.count(d.name), "method '" + d.name + "' defined twice");
-      CSRD_CHECK(d.base.empty() || seen.count(d.base),
-                 "method '" + d.name + "' extends '" + d.base + "', not defined before it");
-      seen[d.name] = true;
+std::vector<MethodDefinition> parse_method_definitions(const Json& json, const std::string& file) {
+  const JsonView root(json, file);
+  root.expect_object();
+  if (root.at("format").as_string() != "csrd-methods 1")
+    root.at("format").fail("expected \"csrd-methods 1\"");
+  const JsonView list = root.at("methods");
+  std::vector<MethodDefinition> defs;
+  std::map<std::string, size_t> index;
+  for (size_t i = 0; i < list.size(); ++i) {
+    const JsonView e = list.at(i);
+    e.expect_object();
+    for (const auto& [key, value] : e.json().items())
+      if (key != "name" && key != "base" && key != "description" && key != "gates" &&
+          key != "params" && key != "chosen")
+        e.at(key).fail("unknown field (name, base, description, gates, params, chosen)");
+    MethodDefinition d;
+    d.name = e.at("name").as_string();
+    if (d.name.empty()) e.at("name").fail("empty method name");
+    if (index.count(d.name)) e.at("name").fail("method '" + d.name + "' defined twice");
+    d.description = e.at("description").as_string();
+    if (d.description.empty()) e.at("description").fail("empty description");
+    if (e.has("base")) {
+      d.base = e.at("base").as_string();
+      if (!index.count(d.base))
+        e.at("base").fail("'" + d.name + "' extends '" + d.base + "', not defined before it");
     }
-    return defs;
-  }();
+    if (e.has("gates")) d.gates = parse_gates(e.at("gates"));
+    if (e.has("params")) {
+      d.params = e.at("params").json();
+      // Checked here, so a bad key fails when the registry loads, not when it is run.
+      RegistrationParams probe;
+      set_registration_params(probe, e.at("params"));
+    }
+    if (e.has("chosen")) {
+      const JsonView chosen = e.at("chosen");
+      chosen.expect_object();
+      for (const auto& [key, value] : chosen.json().items()) {
+        const std::string why = chosen.at(key).as_string();
+        if (!has_key(d.params, key)) chosen.at(key).fail("'" + key + "' is not among params");
+        if (why.empty()) chosen.at(key).fail("empty note");
+        d.chosen[key] = why;
+      }
+    }
+    std::vector<std::string> tuned;
+    numeric_keys(d.params, "", tuned);
+    for (const std::string& key : tuned)
+      if (!d.chosen.count(key))
+        e.at("params").fail("tuned value '" + key + "' of '" + d.name +
+                            "' has no note under \"chosen\" saying how it was chosen");
+    index[d.name] = defs.size();
+    defs.push_back(std::move(d));
+  }
+  return defs;
+}
+
+const std::vector<MethodDefinition>& method_definitions() {
+  static const std::vector<MethodDefinition> list =
+      parse_method_definitions(parse_json_text(kMethodsJson, kMethodsFile), kMethodsFile);
   return list;
 }
 

@@ -1,12 +1,13 @@
-// The bundled registration methods as data: one definition per method — its name, the
-// method it extends, a description, which tuned gates (and so which appearance
-// similarity) it associates with, and the registration parameters it sets on top of its
-// base's. A method that only changes parameters is one entry in methods.cpp. Behaviour
-// lives in the registration stages (pipeline/registration.h), which the parameters
-// switch on; the tuned gates come from the parameters file (csrd tune).
+// The bundled registration methods as data (pipeline/methods.json, compiled in): one
+// entry per method — its name, the method it extends, a description, which tuned gates
+// (and so which appearance similarity) it associates with, the registration parameters
+// it sets on top of its base's, and how each tuned value was chosen. A method that only
+// changes parameters is one entry in methods.json. Behaviour lives in the registration
+// stages (pipeline/registration.h), which the parameters switch on; the gates come from
+// the parameters file (csrd tune).
 #pragma once
 
-#include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -30,9 +31,17 @@ struct MethodDefinition {
   std::string name;
   std::string base;  // the method this one extends; empty: the registration defaults
   std::string description;
-  MethodGates gates = MethodGates::kDefault;     // kDefault on a derived method: its base's
-  std::function<void(RegistrationParams&)> set;  // parameters on top of the base's
+  MethodGates gates = MethodGates::kDefault;  // kDefault on a derived method: its base's
+  Json params = Json::object();  // registration parameters on top of the base's (by key)
+  // How each tuned value of `params` was chosen, by key ("ray_noise/floor_m" when nested).
+  std::map<std::string, std::string> chosen;
 };
+
+// The definitions of `methods_json` (the "csrd-methods 1" format of pipeline/methods.json);
+// InputError naming `file`, the method and the field when an entry is malformed, a base
+// is not defined before it, or a tuned number has no "chosen" note.
+std::vector<MethodDefinition> parse_method_definitions(const Json& methods_json,
+                                                       const std::string& file);
 
 // Every bundled method, in the order help and leaderboards list them.
 const std::vector<MethodDefinition>& method_definitions();

@@ -77,5 +77,82 @@ TEST(Methods, MissingModelsAreNamedErrors) {
   }
 }
 
+// Parses `entries` (the "methods" array) as a registry file; the error text ("" if none).
+std::string registry_error(const std::string& entries) {
+  try {
+    parse_method_definitions(
+        Json::parse(R"({"format": "csrd-methods 1", "methods": )" + entries + "}"), "m.json");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Methods, ARegistryEntryDefinesAMethod) {
+  const auto defs = parse_method_definitions(Json::parse(R"({"format": "csrd-methods 1",
+    "methods": [
+      {"name": "a", "description": "base"},
+      {"name": "b", "base": "a", "description": "derived", "gates": "histogram",
+       "params": {"estimator": "rigid_consensus", "consensus_radius_m": 1.75,
+                  "ray_noise": {"enabled": true, "floor_m": 0.3}},
+       "chosen": {"consensus_radius_m": "by hand", "ray_noise/floor_m": "by hand too"}}]})"),
+                                             "m.json");
+  ASSERT_EQ(defs.size(), 2u);
+  EXPECT_EQ(defs[1].base, "a");
+  EXPECT_EQ(defs[1].gates, MethodGates::kHistogram);
+  EXPECT_EQ(defs[1].chosen.at("ray_noise/floor_m"), "by hand too");
+  EXPECT_EQ(registry_error(R"([{"name": "a", "description": "x"}])"), "");
+}
+
+TEST(Methods, MalformedRegistryEntriesNameTheMethodAndField) {
+  auto expect = [](const std::string& entries, const std::string& a, const std::string& b) {
+    const std::string e = registry_error(entries);
+    EXPECT_NE(e.find(a), std::string::npos) << e;
+    EXPECT_NE(e.find(b), std::string::npos) << e;
+    EXPECT_NE(e.find("m.json"), std::string::npos) << e;
+  };
+  expect(R"([{"name": "a", "description": "x", "params": {"consensus_radius": 2}}])",
+         "/methods/0/params/consensus_radius", "unknown registration parameter");
+  expect(R"([{"name": "a", "description": "x", "params": {"ray_noise": {"flor_m": 2}}}])",
+         "ray_noise/flor_m", "unknown registration parameter");
+  expect(R"([{"name": "a", "description": "x", "params": {"estimator": "ransac"}}])",
+         "/methods/0/params/estimator", "rigid_consensus");
+  expect(R"([{"name": "a", "description": "x", "params": {"max_angle_deg": 270},
+              "chosen": {"max_angle_deg": "x"}}])",
+         "/methods/0/params/max_angle_deg", "out of range");
+  expect(R"([{"name": "a", "description": "x", "params": {"top_k": 2.5},
+              "chosen": {"top_k": "x"}}])",
+         "/methods/0/params/top_k", "integer");
+  expect(R"([{"name": "b", "base": "a", "description": "x"}, {"name": "a", "description": "y"}])",
+         "/methods/0/base", "not defined before it");
+  expect(R"([{"name": "a", "description": "x"}, {"name": "a", "description": "y"}])",
+         "/methods/1/name", "defined twice");
+  expect(R"([{"name": "a", "description": "x", "gates": "magic"}])", "/methods/0/gates",
+         "cnn_selfsupervised");
+  // A tuned number needs the note saying how it was chosen; a note needs its value.
+  expect(R"([{"name": "a", "description": "x", "params": {"wearer_radius_m": 1.2}}])",
+         "wearer_radius_m", "chosen");
+  expect(R"([{"name": "a", "description": "x", "chosen": {"wearer_radius_m": "x"}}])",
+         "/methods/0/chosen/wearer_radius_m", "not among params");
+  expect(R"([{"name": "a", "description": "x", "colour": "red"}])", "/methods/0/colour",
+         "unknown field");
+}
+
+TEST(Methods, TheShippedRegistryNotesEveryTunedValue) {
+  // csrd-rigid's radius (say) comes from the registry, with its provenance beside it.
+  const TunedParams t = distinct_gates();
+  const MethodDefinition& rigid = find_method("csrd-rigid");
+  EXPECT_EQ(method_spec("csrd-rigid", t).params.consensus_radius_m,
+            rigid.params.at("consensus_radius_m").get<double>());
+  EXPECT_NE(rigid.chosen.at("consensus_radius_m").find("train split"), std::string::npos);
+  const MethodDefinition& ray = find_method("csrd-ray");
+  EXPECT_EQ(ray.chosen.size(), 5u);
+  // Every numeric override of every method carries a note (parse_method_definitions
+  // refuses the file otherwise; this checks the shipped one loaded with them).
+  size_t notes = 0;
+  for (const MethodDefinition& d : method_definitions()) notes += d.chosen.size();
+  EXPECT_GE(notes, 14u);
+}
+
 }  // namespace
 }  // namespace csrd
