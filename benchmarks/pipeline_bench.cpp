@@ -137,18 +137,19 @@ BENCHMARK(BM_ReidSimilarity)
 // non-reference view of a frame against the reference view.
 void BM_Sam(benchmark::State& state) {
   const SpeedData& d = speed_data();
-  Rng rng(d.bevsee.params.seed);
+  Rng rng(d.bevsee.params.pose.seed);
   size_t k = 0;
   for (auto _ : state) {
     const FrameObservation& obs = d.observations[k++ % d.observations.size()];
     for (size_t b = 1; b < obs.views.size(); ++b) {
-      const std::vector<CandidatePair> pairs = top_k_pairs(obs.sim(0, b), d.bevsee.params.top_k);
+      const std::vector<CandidatePair> pairs =
+          top_k_pairs(obs.sim(0, b), d.bevsee.params.pose.top_k);
       std::vector<RelativePose> candidates;
       for (const CandidatePair& p : pairs)
         candidates.push_back(
             pose_from_pair(obs.views[0].points[p.ref], obs.views[b].points[p.unr]));
       if (!candidates.empty())
-        benchmark::DoNotOptimize(select_candidate(candidates, d.bevsee.params.selection, rng));
+        benchmark::DoNotOptimize(select_candidate(candidates, d.bevsee.params.pose.selection, rng));
     }
   }
   frame_rates(state, k, 0);

@@ -61,18 +61,18 @@ bool has_key(const Json& params, const std::string& key) {
 // Sets the appearance similarity and its gates; `requested` names the method in errors.
 void apply_gates(MethodGates gates, const std::string& requested, const TunedParams& t,
                  MethodSpec& m) {
-  RegistrationParams& p = m.params;
+  MatchingOptions& g = m.params.matching;
   const bool has_selfsup = t.selfsup_weights.size() == kAppearanceDims;
   switch (gates) {
     case MethodGates::kDefault:
       m.appearance = has_selfsup ? AppearanceMode::kSelfSupervised : AppearanceMode::kHistogram;
-      p.min_similarity = has_selfsup ? t.selfsup_min_similarity : t.min_similarity;
-      p.max_angle_deg = has_selfsup ? t.selfsup_max_angle_deg : t.max_angle_deg;
+      g.min_similarity = has_selfsup ? t.selfsup_min_similarity : t.min_similarity;
+      g.max_angle_deg = has_selfsup ? t.selfsup_max_angle_deg : t.max_angle_deg;
       return;
     case MethodGates::kHistogram:
       m.appearance = AppearanceMode::kHistogram;
-      p.min_similarity = t.min_similarity;
-      p.max_angle_deg = t.max_angle_deg;
+      g.min_similarity = t.min_similarity;
+      g.max_angle_deg = t.max_angle_deg;
       return;
     case MethodGates::kSelfSupervisedHist:
       if (!has_selfsup)
@@ -81,21 +81,21 @@ void apply_gates(MethodGates gates, const std::string& requested, const TunedPar
                              " needs the self-supervised histogram weights (csrd tune "
                              "--selfsup); use bevsee-noselfsup for the untrained baseline");
       m.appearance = AppearanceMode::kSelfSupervised;
-      p.min_similarity = t.selfsup_min_similarity;
-      p.max_angle_deg = t.selfsup_max_angle_deg;
+      g.min_similarity = t.selfsup_min_similarity;
+      g.max_angle_deg = t.selfsup_max_angle_deg;
       return;
     case MethodGates::kLearnedMetric:
       m.appearance = AppearanceMode::kLearnedMetric;
-      p.min_similarity = t.reid_min_similarity;
-      p.max_angle_deg = t.reid_max_angle_deg;
+      g.min_similarity = t.reid_min_similarity;
+      g.max_angle_deg = t.reid_max_angle_deg;
       return;
     case MethodGates::kLearnedMetricRigid:
       m.appearance = AppearanceMode::kLearnedMetric;
-      p.min_similarity = t.reid_rigid_min_similarity;
-      p.consensus_min_similarity = t.reid_rigid_consensus_min_similarity;
-      p.max_angle_deg = t.reid_max_angle_deg;
-      p.match_similarity_weight_m = t.reid_rigid_match_similarity_weight_m;
-      p.multiview_min_similarity = t.reid_rigid_multiview_min_similarity;
+      g.min_similarity = t.reid_rigid_min_similarity;
+      m.params.pose.consensus_min_similarity = t.reid_rigid_consensus_min_similarity;
+      g.max_angle_deg = t.reid_max_angle_deg;
+      g.similarity_weight_m = t.reid_rigid_match_similarity_weight_m;
+      g.multiview_min_similarity = t.reid_rigid_multiview_min_similarity;
       return;
     case MethodGates::kCnn:
       // Both similarities are calibrated probabilities, so a base's consensus gate and
@@ -104,8 +104,8 @@ void apply_gates(MethodGates gates, const std::string& requested, const TunedPar
         throw InputError("command line", "--method",
                          requested + " needs the re-id network (csrd tune --cnn)");
       m.appearance = AppearanceMode::kCnn;
-      p.min_similarity = t.cnn_min_similarity;
-      p.max_angle_deg = t.cnn_max_angle_deg;
+      g.min_similarity = t.cnn_min_similarity;
+      g.max_angle_deg = t.cnn_max_angle_deg;
       return;
     case MethodGates::kCnnSelfSupervised:
       if (!t.reid_network || t.cnn_selfsup_weights.size() == 0)
@@ -114,8 +114,8 @@ void apply_gates(MethodGates gates, const std::string& requested, const TunedPar
                              " needs the re-id network and its self-supervised weights (csrd "
                              "tune --cnn); bevsee-hist and bevsee-noselfsup run without them");
       m.appearance = AppearanceMode::kCnnSelfSupervised;
-      p.min_similarity = t.cnn_selfsup_min_similarity;
-      p.max_angle_deg = t.cnn_selfsup_max_angle_deg;
+      g.min_similarity = t.cnn_selfsup_min_similarity;
+      g.max_angle_deg = t.cnn_selfsup_max_angle_deg;
       return;
     case MethodGates::kOracleIds:
       m.appearance = AppearanceMode::kOracleIds;
@@ -127,9 +127,9 @@ MethodSpec resolve(const MethodDefinition& d, const std::string& requested,
                    const TunedParams& tuned) {
   MethodSpec m;
   if (d.base.empty()) {
-    m.params.min_similarity = tuned.min_similarity;
-    m.params.max_angle_deg = tuned.max_angle_deg;
-    m.params.consensus_min_similarity = tuned.consensus_min_similarity;
+    m.params.matching.min_similarity = tuned.min_similarity;
+    m.params.matching.max_angle_deg = tuned.max_angle_deg;
+    m.params.pose.consensus_min_similarity = tuned.consensus_min_similarity;
     apply_gates(MethodGates::kDefault, requested, tuned, m);
   } else {
     m = resolve(find_method(d.base), requested, tuned);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "core/error.h"
 #include "core/geometry.h"
 
 namespace csrd {
@@ -48,15 +49,15 @@ struct Node {
   Eigen::Matrix2d cov = Eigen::Matrix2d::Identity();  // of p, with RayNoiseModel enabled
 };
 
-bool gates_pass(const Node& a, const Node& b, double s, const RegistrationParams& prm,
-                double* dist) {
+bool gates_pass(const Node& a, const Node& b, double s, const MatchingOptions& opt,
+                const RayNoiseModel& noise, double* dist) {
   *dist = std::hypot(a.p.x - b.p.x, a.p.y - b.p.y);
-  if (prm.ray_noise.enabled && prm.ray_noise.match_scale_m > 0) {
+  if (noise.enabled && noise.match_scale_m > 0) {
     const Eigen::Vector2d r(a.p.x - b.p.x, a.p.y - b.p.y);
-    *dist = prm.ray_noise.match_scale_m * std::sqrt(r.dot((a.cov + b.cov).ldlt().solve(r)));
+    *dist = noise.match_scale_m * std::sqrt(r.dot((a.cov + b.cov).ldlt().solve(r)));
   }
-  return *dist <= prm.max_distance_m && s >= prm.min_similarity &&
-         angle_diff_deg(a.p.yaw_deg, b.p.yaw_deg) <= prm.max_angle_deg;
+  return *dist <= opt.max_distance_m && s >= opt.min_similarity &&
+         angle_diff_deg(a.p.yaw_deg, b.p.yaw_deg) <= opt.max_angle_deg;
 }
 
 double circular_mean_deg(const std::vector<double>& yaws) {
@@ -114,12 +115,12 @@ RegisteredSubject fuse(const std::vector<int>& member_nodes, const std::vector<N
 
 std::optional<RelativePose> sam_pose(const std::vector<BevPoint>& ref,
                                      const std::vector<BevPoint>& unr, const MatX& sim,
-                                     const RegistrationParams& prm, Rng& rng) {
-  const auto pairs = top_k_pairs(sim, prm.top_k);
+                                     const PoseOptions& opt, Rng& rng) {
+  const auto pairs = top_k_pairs(sim, opt.top_k);
   if (pairs.empty()) return std::nullopt;
   std::vector<RelativePose> cand;
   for (const auto& p : pairs) cand.push_back(pose_from_pair(ref[p.ref], unr[p.unr]));
-  return cand[select_candidate(cand, prm.selection, rng)];
+  return cand[select_candidate(cand, opt.selection, rng)];
 }
 
 // Greedy one-to-one matching of transformed unr points to ref points inside the gates;
@@ -166,11 +167,11 @@ std::vector<Match> greedy_matches(const std::vector<BevPoint>& ref,
 // Gauss-Newton on (θ, t): position residuals / σp and yaw residuals / σθ.
 RelativePose refine_pose(RelativePose t, const std::vector<BevPoint>& ref,
                          const std::vector<BevPoint>& unr, const std::vector<Match>& m,
-                         const RegistrationParams& prm) {
-  const double wp = 1.0 / prm.consensus_sigma_pos_m;
-  const double wa = 1.0 / deg_to_rad(prm.consensus_sigma_yaw_deg);
+                         const RefinementOptions& opt, const RayNoiseModel& noise) {
+  const double wp = 1.0 / opt.sigma_pos_m;
+  const double wa = 1.0 / deg_to_rad(opt.sigma_yaw_deg);
   double th = deg_to_rad(t.yaw_deg);
-  const bool ray = prm.ray_noise.enabled;
+  const bool ray = noise.enabled;
   for (int it = 0; it < 10; ++it) {
     Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
     Eigen::Vector3d g = Eigen::Vector3d::Zero();
@@ -184,8 +185,8 @@ RelativePose refine_pose(RelativePose t, const std::vector<BevPoint>& ref,
       Eigen::Vector3d jx(-(-s * b.x - c * b.y), -1, 0), jy(-(c * b.x - s * b.y), 0, -1);
       if (ray) {
         // Weighted by the inverse of the residual's covariance (both points' ray noise).
-        const Eigen::Matrix2d w = (ray_noise_covariance(a, prm.ray_noise) +
-                                   rot * ray_noise_covariance(b, prm.ray_noise) * rot.transpose())
+        const Eigen::Matrix2d w = (ray_noise_covariance(a, noise) +
+                                   rot * ray_noise_covariance(b, noise) * rot.transpose())
                                       .inverse();
         Eigen::Matrix<double, 2, 3> jac;
         jac.row(0) = jx.transpose(), jac.row(1) = jy.transpose();
@@ -227,17 +228,19 @@ RelativePose two_point_pose(const BevPoint& a1, const BevPoint& a2, const BevPoi
 
 std::optional<RelativePose> consensus_pose(const std::vector<BevPoint>& ref,
                                            const std::vector<BevPoint>& unr, const MatX& sim,
-                                           const RegistrationParams& prm, double* score_out) {
+                                           const PoseOptions& prm,
+                                           const RefinementOptions& refinement,
+                                           const RayNoiseModel& noise, double* score_out) {
   if (ref.empty() || unr.empty()) return std::nullopt;
   const double r = prm.consensus_radius_m;
   // Score of a hypothesis: matched inliers weighted by closeness and similarity.
   std::vector<Eigen::Matrix2d> cov_ref, cov_unr, cov_moved;
   MatchCovariances mc;
-  if (prm.ray_noise.enabled && prm.ray_noise.consensus_scale_m > 0) {
-    for (const auto& p : ref) cov_ref.push_back(ray_noise_covariance(p, prm.ray_noise));
-    for (const auto& p : unr) cov_unr.push_back(ray_noise_covariance(p, prm.ray_noise));
+  if (noise.enabled && noise.consensus_scale_m > 0) {
+    for (const auto& p : ref) cov_ref.push_back(ray_noise_covariance(p, noise));
+    for (const auto& p : unr) cov_unr.push_back(ray_noise_covariance(p, noise));
     cov_moved.resize(unr.size());
-    mc = {&cov_ref, &cov_moved, prm.ray_noise.consensus_scale_m};
+    mc = {&cov_ref, &cov_moved, noise.consensus_scale_m};
   }
   auto score_of = [&](const RelativePose& t, std::vector<Match>* matches) {
     std::vector<BevPoint> moved;
@@ -341,7 +344,7 @@ std::optional<RelativePose> consensus_pose(const std::vector<BevPoint>& ref,
     std::vector<Match> m;
     score_of(best, &m);
     if (m.empty()) break;
-    best = refine_pose(best, ref_ext, unr_ext, m, prm);
+    best = refine_pose(best, ref_ext, unr_ext, m, refinement, noise);
   }
   if (score_out) *score_out = score_of(best, nullptr);
   return best;
@@ -352,7 +355,9 @@ namespace {
 // Every view pair by consensus, then Prim's maximum spanning tree from the reference over
 // the pairs' inlier scores; a view's pose is the chain of the tree's edges.
 std::vector<std::optional<RelativePose>> pose_tree(const FrameObservation& obs,
-                                                   const RegistrationParams& prm) {
+                                                   const PoseOptions& opt,
+                                                   const RefinementOptions& refinement,
+                                                   const RayNoiseModel& noise) {
   const int nv = static_cast<int>(obs.views.size());
   std::vector<std::vector<std::optional<RelativePose>>> b_in_a(
       nv, std::vector<std::optional<RelativePose>>(nv));
@@ -360,8 +365,8 @@ std::vector<std::optional<RelativePose>> pose_tree(const FrameObservation& obs,
   for (int a = 0; a < nv; ++a)
     for (int b = a + 1; b < nv; ++b) {
       double s = -1;
-      b_in_a[a][b] =
-          consensus_pose(obs.views[a].points, obs.views[b].points, obs.sim(a, b), prm, &s);
+      b_in_a[a][b] = consensus_pose(obs.views[a].points, obs.views[b].points, obs.sim(a, b), opt,
+                                    refinement, noise, &s);
       if (!b_in_a[a][b]) continue;
       b_in_a[b][a] = inverse(*b_in_a[a][b]);
       score[a][b] = score[b][a] = s;
@@ -433,7 +438,7 @@ namespace {
 // reference frame, then the clusters of nodes that are one subject.
 std::vector<std::vector<int>> match_subjects(const FrameObservation& obs,
                                              const std::vector<std::optional<RelativePose>>& pose,
-                                             const RegistrationParams& prm,
+                                             const MatchingOptions& prm, const RayNoiseModel& noise,
                                              std::vector<Node>& nodes) {
   const int nv = static_cast<int>(obs.views.size());
   // 2. Nodes in the reference frame (views that could not be registered are left out).
@@ -444,8 +449,7 @@ std::vector<std::vector<int>> match_subjects(const FrameObservation& obs,
     for (size_t i = 0; i < obs.views[v].points.size(); ++i) {
       const BevPoint& b = obs.views[v].points[i];
       Node node{v, static_cast<int>(i), transform_point(*pose[v], b)};
-      if (prm.ray_noise.enabled)
-        node.cov = rot * ray_noise_covariance(b, prm.ray_noise) * rot.transpose();
+      if (noise.enabled) node.cov = rot * ray_noise_covariance(b, noise) * rot.transpose();
       nodes.push_back(node);
     }
   }
@@ -458,17 +462,17 @@ std::vector<std::vector<int>> match_subjects(const FrameObservation& obs,
   for (size_t a = 0; a < nodes.size(); ++a)
     for (size_t b = a + 1; b < nodes.size(); ++b) {
       if (nodes[a].view_index == nodes[b].view_index) continue;
-      if (prm.matching == MultiViewMatching::kPairwise && nodes[a].view_index != 0) continue;
+      if (prm.method == MultiViewMatching::kPairwise && nodes[a].view_index != 0) continue;
       const double s =
           obs.sim(nodes[a].view_index, nodes[a].detection, nodes[b].view_index, nodes[b].detection);
       double d;
-      if (gates_pass(nodes[a], nodes[b], s, prm, &d))
+      if (gates_pass(nodes[a], nodes[b], s, prm, noise, &d))
         edges.push_back(
-            {static_cast<int>(a), static_cast<int>(b), d - prm.match_similarity_weight_m * s});
+            {static_cast<int>(a), static_cast<int>(b), d - prm.similarity_weight_m * s});
     }
   std::vector<std::vector<int>> clusters;
-  const bool star = nv == 2 || prm.matching == MultiViewMatching::kPairwise;
-  if (!star && prm.matching == MultiViewMatching::kGreedyMerge) {
+  const bool star = nv == 2 || prm.method == MultiViewMatching::kPairwise;
+  if (!star && prm.method == MultiViewMatching::kGreedyMerge) {
     std::stable_sort(edges.begin(), edges.end(),
                      [](const Edge& x, const Edge& y) { return x.dist < y.dist; });
     std::vector<std::vector<int>> members(nodes.size());
@@ -521,7 +525,7 @@ std::vector<std::vector<int>> match_subjects(const FrameObservation& obs,
     for (size_t k = 0; k < nodes.size(); ++k)
       node_of[{nodes[k].view_index, nodes[k].detection}] = static_cast<int>(k);
     for (auto& [r, m] : by_root) {
-      if (prm.matching == MultiViewMatching::kNoConstraints) {
+      if (prm.method == MultiViewMatching::kNoConstraints) {
         clusters.push_back(m);
         continue;
       }
@@ -546,7 +550,7 @@ std::vector<std::vector<int>> match_subjects(const FrameObservation& obs,
 std::vector<std::optional<RelativePose>> refine_poses_jointly(
     const FrameObservation& obs, const std::vector<std::optional<RelativePose>>& pose,
     const std::vector<Node>& nodes, const std::vector<std::vector<int>>& clusters,
-    const RegistrationParams& prm) {
+    const RefinementOptions& opt, double outlier_radius_m, const RayNoiseModel& noise) {
   const int nv = static_cast<int>(obs.views.size());
   struct Residual {
     int view, subject;
@@ -562,7 +566,7 @@ std::vector<std::optional<RelativePose>> refine_poses_jointly(
     const BevPoint mean{x / c.size(), y / c.size(), circular_mean_deg(yaws)};
     std::vector<Residual> in;
     for (int k : c)
-      if (std::hypot(nodes[k].p.x - mean.x, nodes[k].p.y - mean.y) <= prm.consensus_radius_m)
+      if (std::hypot(nodes[k].p.x - mean.x, nodes[k].p.y - mean.y) <= outlier_radius_m)
         in.push_back({nodes[k].view_index, static_cast<int>(subject.size()),
                       obs.views[nodes[k].view_index].points[nodes[k].detection]});
     if (in.size() < 2) continue;
@@ -584,8 +588,8 @@ std::vector<std::optional<RelativePose>> refine_poses_jointly(
   std::vector<Eigen::Vector3d> pv(nv, Eigen::Vector3d::Zero());  // view (yaw rad, x, y)
   for (int v = 1; v < nv; ++v)
     if (pose[v]) pv[v] = {deg_to_rad(pose[v]->yaw_deg), pose[v]->x, pose[v]->y};
-  const double wp = 1.0 / prm.consensus_sigma_pos_m;
-  const double wa = 1.0 / deg_to_rad(prm.consensus_sigma_yaw_deg);
+  const double wp = 1.0 / opt.sigma_pos_m;
+  const double wa = 1.0 / deg_to_rad(opt.sigma_yaw_deg);
   for (int it = 0; it < 20; ++it) {
     Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
     Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
@@ -605,10 +609,10 @@ std::vector<std::optional<RelativePose>> refine_poses_jointly(
       // Weight of the three residuals: diagonal, or the member's ray noise rotated into
       // the reference frame for the two position rows.
       Eigen::Matrix3d w = Eigen::Vector3d(wp * wp, wp * wp, wa * wa).asDiagonal();
-      if (prm.ray_noise.enabled) {
+      if (noise.enabled) {
         const Eigen::Matrix2d rot = rotation2(p(0));
         w.topLeftCorner<2, 2>() =
-            (rot * ray_noise_covariance(b, prm.ray_noise) * rot.transpose()).inverse();
+            (rot * ray_noise_covariance(b, noise) * rot.transpose()).inverse();
       }
       int idx[6];
       Eigen::Matrix<double, 3, 6> jac = Eigen::Matrix<double, 3, 6>::Zero();
@@ -646,43 +650,115 @@ std::vector<std::optional<RelativePose>> refine_poses_jointly(
 }  // namespace
 
 FrameRegistration register_frame(const FrameObservation& obs, const RegistrationParams& params) {
+  CSRD_CHECK(params.check().empty(), "registration parameters: " + params.check());
   FrameRegistration reg;
   const int nv = static_cast<int>(obs.views.size());
   if (nv == 0) return reg;
-  RegistrationParams prm = params;
-  if (nv > 2 && params.multiview_min_similarity >= 0)
-    prm.min_similarity = params.multiview_min_similarity;
+  const PoseOptions& po = params.pose;
+  const RayNoiseModel& noise = params.ray_noise;
+  MatchingOptions matching = params.matching;
+  if (nv > 2 && matching.multiview_min_similarity >= 0)
+    matching.min_similarity = matching.multiview_min_similarity;
   // 1. Cameras: every view against the reference (index 0), or along the pose tree.
-  const bool tree = prm.pose_tree && prm.estimator != PoseEstimator::kSam && nv > 2;
+  const bool tree = po.pose_tree && po.estimator != PoseEstimator::kSam && nv > 2;
   std::vector<std::optional<RelativePose>> pose =
-      tree ? pose_tree(obs, prm) : std::vector<std::optional<RelativePose>>(nv);
+      tree ? pose_tree(obs, po, params.refinement, noise)
+           : std::vector<std::optional<RelativePose>>(nv);
   pose[0] = RelativePose{};
   for (int v = 1; v < nv && !tree; ++v) {
-    Rng rng = Rng::stream({prm.seed, static_cast<uint64_t>(obs.frame), static_cast<uint64_t>(v)});
+    Rng rng = Rng::stream({po.seed, static_cast<uint64_t>(obs.frame), static_cast<uint64_t>(v)});
     const auto& ref = obs.views[0].points;
     const auto& unr = obs.views[v].points;
-    pose[v] = prm.estimator != PoseEstimator::kSam ? consensus_pose(ref, unr, obs.sim(0, v), prm)
-                                                   : sam_pose(ref, unr, obs.sim(0, v), prm, rng);
+    pose[v] = po.estimator != PoseEstimator::kSam
+                  ? consensus_pose(ref, unr, obs.sim(0, v), po, params.refinement, noise)
+                  : sam_pose(ref, unr, obs.sim(0, v), po, rng);
   }
   // 2-3. Subjects: nodes in the reference frame, clusters; optionally refine all poses
-  // jointly against the clusters and match again.
+  // jointly against the clusters and match again (outliers: beyond the consensus radius).
   std::vector<Node> nodes;
-  std::vector<std::vector<int>> clusters = match_subjects(obs, pose, prm, nodes);
-  for (int round = 0; nv > 2 && round < prm.joint_refinement_rounds; ++round) {
-    pose = refine_poses_jointly(obs, pose, nodes, clusters, prm);
-    clusters = match_subjects(obs, pose, prm, nodes);
+  std::vector<std::vector<int>> clusters = match_subjects(obs, pose, matching, noise, nodes);
+  for (int round = 0; nv > 2 && round < params.refinement.joint_rounds; ++round) {
+    pose = refine_poses_jointly(obs, pose, nodes, clusters, params.refinement,
+                                po.consensus_radius_m, noise);
+    clusters = match_subjects(obs, pose, matching, noise, nodes);
   }
   for (int v = 1; v < nv; ++v)
     if (pose[v]) reg.cameras[obs.views[v].view] = *pose[v];
   // 4. Fusion; subjects ordered by their representative.
   for (const auto& c : clusters)
     reg.subjects.push_back(
-        fuse(c, nodes, obs, prm.fusion == SubjectFusion::kMean, prm.ray_noise.enabled));
+        fuse(c, nodes, obs, params.fusion.method == SubjectFusion::kMean, noise.enabled));
   std::sort(reg.subjects.begin(), reg.subjects.end(),
             [](const RegisteredSubject& a, const RegisteredSubject& b) {
               return a.members.front() < b.members.front();
             });
   return reg;
+}
+
+namespace {
+
+// Collects the first failing condition as "<field> must be <expected>".
+struct Checker {
+  std::string why;
+  void require(bool ok, const char* field, const char* expected) {
+    if (why.empty() && !ok) why = std::string(field) + " must be " + expected;
+  }
+};
+
+}  // namespace
+
+std::string RayNoiseModel::check() const {
+  Checker c;
+  c.require(floor_m > 0, "floor_m", "> 0");
+  c.require(along_per_m >= 0, "along_per_m", ">= 0");
+  c.require(cross_per_m >= 0, "cross_per_m", ">= 0");
+  c.require(match_scale_m >= 0, "match_scale_m", ">= 0");
+  c.require(consensus_scale_m >= 0, "consensus_scale_m", ">= 0");
+  return c.why;
+}
+
+std::string PoseOptions::check() const {
+  Checker c;
+  c.require(top_k >= 1, "top_k", ">= 1");
+  c.require(consensus_radius_m > 0, "consensus_radius_m", "> 0");
+  c.require(consensus_angle_deg >= 0 && consensus_angle_deg <= 180, "consensus_angle_deg",
+            "in [0, 180]");
+  c.require(consensus_min_similarity >= -1 && consensus_min_similarity <= 1,
+            "consensus_min_similarity", "in [-1, 1]");
+  c.require(rigid_distance_tolerance_m >= 0, "rigid_distance_tolerance_m", ">= 0");
+  c.require(rigid_min_separation_m >= 0, "rigid_min_separation_m", ">= 0");
+  c.require(rigid_angle_deg >= 0 && rigid_angle_deg <= 180, "rigid_angle_deg", "in [0, 180]");
+  c.require(wearer_radius_m > 0, "wearer_radius_m", "> 0");
+  c.require(wearer_weight >= 0, "wearer_weight", ">= 0");
+  return c.why;
+}
+
+std::string RefinementOptions::check() const {
+  Checker c;
+  c.require(sigma_pos_m > 0, "sigma_pos_m", "> 0");
+  c.require(sigma_yaw_deg > 0, "sigma_yaw_deg", "> 0");
+  c.require(joint_rounds >= 0, "joint_rounds", ">= 0");
+  return c.why;
+}
+
+std::string MatchingOptions::check() const {
+  Checker c;
+  c.require(max_distance_m >= 0, "max_distance_m", ">= 0");
+  c.require(min_similarity >= -1 && min_similarity <= 1, "min_similarity", "in [-1, 1]");
+  c.require(max_angle_deg >= 0 && max_angle_deg <= 180, "max_angle_deg", "in [0, 180]");
+  c.require(similarity_weight_m >= 0, "similarity_weight_m", ">= 0");
+  c.require(multiview_min_similarity <= 1, "multiview_min_similarity", "<= 1 (< 0: off)");
+  return c.why;
+}
+
+std::string RegistrationParams::check() const {
+  const std::pair<const char*, std::string> stages[] = {{"pose", pose.check()},
+                                                        {"refinement", refinement.check()},
+                                                        {"matching", matching.check()},
+                                                        {"ray_noise", ray_noise.check()}};
+  for (const auto& [stage, why] : stages)
+    if (!why.empty()) return std::string(stage) + "/" + why;
+  return "";
 }
 
 }  // namespace csrd

@@ -65,27 +65,23 @@ struct RayNoiseModel {
   double match_scale_m = 0.0;
   // The same for the inliers of the pairwise pose consensus (radius consensus_radius_m).
   double consensus_scale_m = 0.0;
+  std::string check() const;  // "" when valid, else which field is wrong and why
 };
 
-struct RegistrationParams {
+// Stage 1, cameras: pose hypotheses between two views and their selection or consensus.
+struct PoseOptions {
   PoseEstimator estimator = PoseEstimator::kSam;
-  CameraSelection selection = CameraSelection::kCentroid;
-  MultiViewMatching matching = MultiViewMatching::kConstrained;
-  int top_k = 3;
-  double max_distance_m = 2.0;
-  double min_similarity = 0.25;  // tuned on the train split (csrd tune)
-  double max_angle_deg = 180.0;  // 180 = off, as in the authors' code
-  uint64_t seed = 1;             // for CameraSelection::kRandom
+  CameraSelection selection = CameraSelection::kCentroid;  // kSam
+  int top_k = 3;                                           // kSam: candidate pairs
+  uint64_t seed = 1;                                       // for CameraSelection::kRandom
   // Consensus estimators with more than two views: estimate every view pair and chain the
   // poses along a maximum spanning tree of their inlier scores rooted at the reference
   // (instead of each view against the reference alone).
   bool pose_tree = false;
-  // Consensus (csrd's own): inlier radius, yaw gate, least-squares weights.
+  // Consensus (csrd's own): inlier radius, yaw gate, similarity gate of hypotheses.
   double consensus_radius_m = 1.0;
   double consensus_angle_deg = 60.0;
   double consensus_min_similarity = 0.0;
-  double consensus_sigma_pos_m = 0.5;
-  double consensus_sigma_yaw_deg = 20.0;
   // Two-pair hypotheses: the two ego distances must agree within this, the two points
   // must be at least this far apart, and each pair's yaw difference must lie within the
   // yaw gate of the fitted rotation.
@@ -100,20 +96,50 @@ struct RegistrationParams {
   bool wearer_hypotheses = false;
   double wearer_radius_m = 1.5;
   double wearer_weight = 1.0;
-  // Two-view matching order: ascending distance minus this many meters per unit of
-  // similarity (0 = by distance alone, as the paper).
-  double match_similarity_weight_m = 0.0;
-  // Subject matching gate with more than two views (union-find + split), where a low gate
-  // lets one cluster swallow several people; < 0 = min_similarity.
-  double multiview_min_similarity = -1.0;
-  // kGreedyMerge: every two members of a cluster within this distance (<= 0: the
-  // matching distance gate max_distance_m).
-  double merge_max_spread_m = 0.0;
+  std::string check() const;
+};
+
+// Least-squares pose refinement: after each pairwise consensus and, with more than two
+// views, jointly over all views against the subjects they share.
+struct RefinementOptions {
+  double sigma_pos_m = 0.5;     // position residual scale (without the ray-noise model)
+  double sigma_yaw_deg = 20.0;  // yaw residual scale
   // More than two views: rounds of joint pose refinement (every view against the
   // subjects it shares with all others, then matching again); 0 = off.
-  int joint_refinement_rounds = 0;
-  SubjectFusion fusion = SubjectFusion::kCentroidMember;
-  RayNoiseModel ray_noise;
+  int joint_rounds = 0;
+  std::string check() const;
+};
+
+// Stages 2-3, subjects: cross-view pairs inside the gates, then clusters.
+struct MatchingOptions {
+  MultiViewMatching method = MultiViewMatching::kConstrained;
+  double max_distance_m = 2.0;
+  double min_similarity = 0.25;  // tuned on the train split (csrd tune)
+  double max_angle_deg = 180.0;  // 180 = off, as in the authors' code
+  // Two-view matching order: ascending distance minus this many meters per unit of
+  // similarity (0 = by distance alone, as the paper).
+  double similarity_weight_m = 0.0;
+  // Gate with more than two views (union-find + split), where a low gate lets one
+  // cluster swallow several people; < 0 = min_similarity.
+  double multiview_min_similarity = -1.0;
+  // kGreedyMerge: every two members of a cluster within this distance (<= 0: the
+  // distance gate max_distance_m).
+  double merge_max_spread_m = 0.0;
+  std::string check() const;
+};
+
+// Stage 4: one point per cluster.
+struct FusionOptions {
+  SubjectFusion method = SubjectFusion::kCentroidMember;
+};
+
+struct RegistrationParams {
+  PoseOptions pose;
+  RefinementOptions refinement;
+  MatchingOptions matching;
+  FusionOptions fusion;
+  RayNoiseModel ray_noise;    // every stage's point noise when enabled
+  std::string check() const;  // the first stage's complaint, prefixed by the stage
 };
 
 // C(p) of the model above, in p's own frame (isotropic floor² I at the origin).
@@ -137,8 +163,9 @@ FrameRegistration register_frame(const FrameObservation& obs, const Registration
 // `score` (when not null) receives the refined pose's inlier score.
 std::optional<RelativePose> consensus_pose(const std::vector<BevPoint>& ref,
                                            const std::vector<BevPoint>& unr, const MatX& sim,
-                                           const RegistrationParams& params,
-                                           double* score = nullptr);
+                                           const PoseOptions& pose,
+                                           const RefinementOptions& refinement,
+                                           const RayNoiseModel& noise, double* score = nullptr);
 
 // Supplementary Algorithm 1 on one cluster: members as (view index, detection) with
 // the similarity callback; returns clusters with at most one member per view.

@@ -1,8 +1,6 @@
 #include "pipeline/registration_params.h"
 
 #include <functional>
-#include <limits>
-#include <sstream>
 #include <utility>
 
 namespace csrd {
@@ -11,60 +9,38 @@ namespace {
 using Setter = std::function<void(RegistrationParams&, const JsonView&)>;
 
 struct ParamField {
-  std::string key;  // "ray_noise/floor_m" for members of the noise model
+  std::string key;  // "<stage>/<member>", as nested in JSON
   Setter set;
 };
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+// `Stage` is the option struct a key belongs to, `stage` how to reach it.
+template <typename Stage>
+using StageOf = Stage& (*)(RegistrationParams&);
 
-double in_range(const JsonView& v, double lo, double hi) {
-  const double x = v.as_number();
-  if (x < lo || x > hi) {
-    std::ostringstream m;
-    m << "value " << x << " is out of range [" << lo << ", " << hi << "]";
-    v.fail(m.str());
-  }
-  return x;
+template <typename Stage>
+ParamField number(const char* group, const char* key, double Stage::*m, StageOf<Stage> stage) {
+  return {std::string(group) + "/" + key,
+          [=](RegistrationParams& p, const JsonView& v) { stage(p).*m = v.as_number(); }};
 }
-
-template <typename Owner>
-ParamField number(std::string key, double Owner::*member, double lo, double hi,
-                  Owner& (*owner)(RegistrationParams&)) {
-  return {std::move(key), [=](RegistrationParams& p, const JsonView& v) {
-            owner(p).*member = in_range(v, lo, hi);
-          }};
+template <typename Stage>
+ParamField integer(const char* group, const char* key, int Stage::*m, StageOf<Stage> stage) {
+  return {std::string(group) + "/" + key,
+          [=](RegistrationParams& p, const JsonView& v) { stage(p).*m = v.as_int(); }};
 }
-RegistrationParams& self(RegistrationParams& p) { return p; }
-RayNoiseModel& noise(RegistrationParams& p) { return p.ray_noise; }
-
-ParamField num(std::string key, double RegistrationParams::*member, double lo, double hi) {
-  return number<RegistrationParams>(std::move(key), member, lo, hi, &self);
+template <typename Stage>
+ParamField flag(const char* group, const char* key, bool Stage::*m, StageOf<Stage> stage) {
+  return {std::string(group) + "/" + key,
+          [=](RegistrationParams& p, const JsonView& v) { stage(p).*m = v.as_bool(); }};
 }
-ParamField noise_num(std::string key, double RayNoiseModel::*member, double lo, double hi) {
-  return number<RayNoiseModel>("ray_noise/" + key, member, lo, hi, &noise);
-}
-ParamField integer(std::string key, int RegistrationParams::*member, int lo, int hi) {
-  return {std::move(key), [=](RegistrationParams& p, const JsonView& v) {
-            const int x = v.as_int();
-            if (x < lo || x > hi)
-              v.fail("value " + std::to_string(x) + " is out of range [" + std::to_string(lo) +
-                     ", " + std::to_string(hi) + "]");
-            p.*member = x;
-          }};
-}
-ParamField flag(std::string key, bool RegistrationParams::*member) {
-  return {std::move(key),
-          [=](RegistrationParams& p, const JsonView& v) { p.*member = v.as_bool(); }};
-}
-template <typename Enum>
-ParamField choice(std::string key, Enum RegistrationParams::*member,
+template <typename Stage, typename Enum>
+ParamField choice(const char* group, const char* key, Enum Stage::*m, StageOf<Stage> stage,
                   std::vector<std::pair<std::string, Enum>> names) {
-  return {std::move(key), [=](RegistrationParams& p, const JsonView& v) {
+  return {std::string(group) + "/" + key, [=](RegistrationParams& p, const JsonView& v) {
             const std::string s = v.as_string();
             std::string known;
             for (const auto& [name, value] : names) {
               if (name == s) {
-                p.*member = value;
+                stage(p).*m = value;
                 return;
               }
               known += (known.empty() ? "" : ", ") + name;
@@ -73,85 +49,93 @@ ParamField choice(std::string key, Enum RegistrationParams::*member,
           }};
 }
 
+PoseOptions& pose(RegistrationParams& p) { return p.pose; }
+RefinementOptions& refinement(RegistrationParams& p) { return p.refinement; }
+MatchingOptions& matching(RegistrationParams& p) { return p.matching; }
+FusionOptions& fusion(RegistrationParams& p) { return p.fusion; }
+RayNoiseModel& noise(RegistrationParams& p) { return p.ray_noise; }
+
 const std::vector<ParamField>& fields() {
-  using P = RegistrationParams;
+  using P = PoseOptions;
+  using R = RefinementOptions;
+  using M = MatchingOptions;
   using N = RayNoiseModel;
   static const std::vector<ParamField> list = {
-      choice("estimator", &P::estimator,
+      choice("pose", "estimator", &P::estimator, &pose,
              {{"sam", PoseEstimator::kSam},
               {"consensus", PoseEstimator::kConsensus},
               {"rigid_consensus", PoseEstimator::kRigidConsensus}}),
-      choice("selection", &P::selection,
+      choice("pose", "selection", &P::selection, &pose,
              {{"centroid", CameraSelection::kCentroid},
               {"max", CameraSelection::kMax},
               {"random", CameraSelection::kRandom}}),
-      choice("matching", &P::matching,
+      integer("pose", "top_k", &P::top_k, &pose),
+      flag("pose", "pose_tree", &P::pose_tree, &pose),
+      number("pose", "consensus_radius_m", &P::consensus_radius_m, &pose),
+      number("pose", "consensus_angle_deg", &P::consensus_angle_deg, &pose),
+      number("pose", "consensus_min_similarity", &P::consensus_min_similarity, &pose),
+      number("pose", "rigid_distance_tolerance_m", &P::rigid_distance_tolerance_m, &pose),
+      number("pose", "rigid_min_separation_m", &P::rigid_min_separation_m, &pose),
+      number("pose", "rigid_angle_deg", &P::rigid_angle_deg, &pose),
+      flag("pose", "wearer_hypotheses", &P::wearer_hypotheses, &pose),
+      number("pose", "wearer_radius_m", &P::wearer_radius_m, &pose),
+      number("pose", "wearer_weight", &P::wearer_weight, &pose),
+      number("refinement", "sigma_pos_m", &R::sigma_pos_m, &refinement),
+      number("refinement", "sigma_yaw_deg", &R::sigma_yaw_deg, &refinement),
+      integer("refinement", "joint_rounds", &R::joint_rounds, &refinement),
+      choice("matching", "method", &M::method, &matching,
              {{"constrained", MultiViewMatching::kConstrained},
               {"no_constraints", MultiViewMatching::kNoConstraints},
               {"pairwise", MultiViewMatching::kPairwise},
               {"greedy_merge", MultiViewMatching::kGreedyMerge}}),
-      integer("top_k", &P::top_k, 1, 100),
-      num("max_distance_m", &P::max_distance_m, 0, kInf),
-      num("min_similarity", &P::min_similarity, -1, 1),
-      num("max_angle_deg", &P::max_angle_deg, 0, 180),
-      flag("pose_tree", &P::pose_tree),
-      num("consensus_radius_m", &P::consensus_radius_m, 0, 100),
-      num("consensus_angle_deg", &P::consensus_angle_deg, 0, 180),
-      num("consensus_min_similarity", &P::consensus_min_similarity, -1, 1),
-      num("consensus_sigma_pos_m", &P::consensus_sigma_pos_m, 1e-6, 100),
-      num("consensus_sigma_yaw_deg", &P::consensus_sigma_yaw_deg, 1e-6, 180),
-      num("rigid_distance_tolerance_m", &P::rigid_distance_tolerance_m, 0, 100),
-      num("rigid_min_separation_m", &P::rigid_min_separation_m, 0, 100),
-      num("rigid_angle_deg", &P::rigid_angle_deg, 0, 180),
-      flag("wearer_hypotheses", &P::wearer_hypotheses),
-      num("wearer_radius_m", &P::wearer_radius_m, 0, 100),
-      num("wearer_weight", &P::wearer_weight, 0, 100),
-      num("match_similarity_weight_m", &P::match_similarity_weight_m, 0, 100),
-      num("multiview_min_similarity", &P::multiview_min_similarity, -1, 1),
-      num("merge_max_spread_m", &P::merge_max_spread_m, 0, 100),
-      integer("joint_refinement_rounds", &P::joint_refinement_rounds, 0, 100),
-      choice("fusion", &P::fusion,
+      number("matching", "max_distance_m", &M::max_distance_m, &matching),
+      number("matching", "min_similarity", &M::min_similarity, &matching),
+      number("matching", "max_angle_deg", &M::max_angle_deg, &matching),
+      number("matching", "similarity_weight_m", &M::similarity_weight_m, &matching),
+      number("matching", "multiview_min_similarity", &M::multiview_min_similarity, &matching),
+      number("matching", "merge_max_spread_m", &M::merge_max_spread_m, &matching),
+      choice("fusion", "method", &FusionOptions::method, &fusion,
              {{"centroid_member", SubjectFusion::kCentroidMember}, {"mean", SubjectFusion::kMean}}),
-      {"ray_noise/enabled",
-       [](RegistrationParams& p, const JsonView& v) { p.ray_noise.enabled = v.as_bool(); }},
-      noise_num("floor_m", &N::floor_m, 1e-6, 100),
-      noise_num("along_per_m", &N::along_per_m, 0, 10),
-      noise_num("cross_per_m", &N::cross_per_m, 0, 10),
-      noise_num("match_scale_m", &N::match_scale_m, 0, 100),
-      noise_num("consensus_scale_m", &N::consensus_scale_m, 0, 100),
+      flag("ray_noise", "enabled", &N::enabled, &noise),
+      number("ray_noise", "floor_m", &N::floor_m, &noise),
+      number("ray_noise", "along_per_m", &N::along_per_m, &noise),
+      number("ray_noise", "cross_per_m", &N::cross_per_m, &noise),
+      number("ray_noise", "match_scale_m", &N::match_scale_m, &noise),
+      number("ray_noise", "consensus_scale_m", &N::consensus_scale_m, &noise),
   };
   return list;
 }
 
-void set_under(RegistrationParams& params, const JsonView& object, const std::string& prefix) {
-  object.expect_object();
-  for (const auto& [key, value] : object.json().items()) {
-    const std::string full = prefix + key;
-    const JsonView v = object.at(key);
-    bool found = false;
-    for (const ParamField& f : fields())
-      if (f.key == full) {
-        f.set(params, v);
-        found = true;
-        break;
-      }
-    if (found) continue;
-    bool group = false;
-    for (const ParamField& f : fields()) group |= f.key.rfind(full + "/", 0) == 0;
-    if (group) {
-      set_under(params, v, full + "/");
-      continue;
-    }
-    std::string known;
-    for (const auto& k : registration_param_keys()) known += (known.empty() ? "" : ", ") + k;
-    v.fail("unknown registration parameter '" + full + "' (known: " + known + ")");
-  }
+std::string known_keys() {
+  std::string known;
+  for (const auto& k : registration_param_keys()) known += (known.empty() ? "" : ", ") + k;
+  return known;
 }
 
 }  // namespace
 
 void set_registration_params(RegistrationParams& params, const JsonView& overrides) {
-  set_under(params, overrides, "");
+  overrides.expect_object();
+  for (const auto& [group, members] : overrides.json().items()) {
+    const JsonView g = overrides.at(group);
+    if (!members.is_object())
+      g.fail("expected an object of the stage's parameters (known: " + known_keys() + ")");
+    for (const auto& [key, value] : members.items()) {
+      const std::string full = group + "/" + key;
+      bool found = false;
+      for (const ParamField& f : fields())
+        if (f.key == full) {
+          f.set(params, g.at(key));
+          found = true;
+          break;
+        }
+      if (!found)
+        g.at(key).fail("unknown registration parameter '" + full + "' (known: " + known_keys() +
+                       ")");
+    }
+  }
+  if (const std::string why = params.check(); !why.empty())
+    overrides.fail("registration parameters: " + why);
 }
 
 std::vector<std::string> registration_param_keys() {

@@ -11,11 +11,12 @@
 
 namespace csrd {
 
-// Sets every key of the object `overrides` ({"consensus_radius_m": 2.5, "ray_noise":
-// {"enabled": true}, ...}); enums by name ("rigid_consensus"). InputError otherwise.
+// Sets every key of the object `overrides`, grouped by stage ({"pose": {"estimator":
+// "rigid_consensus", "consensus_radius_m": 2.5}, "ray_noise": {"enabled": true}}; enums
+// by name), then checks the result (RegistrationParams::check). InputError otherwise.
 void set_registration_params(RegistrationParams& params, const JsonView& overrides);
 
-// Every settable key ("ray_noise/floor_m" for nested ones), in declaration order.
+// Every settable key as "<stage>/<member>" ("pose/consensus_radius_m"), in table order.
 std::vector<std::string> registration_param_keys();
 
 }  // namespace csrd

@@ -40,20 +40,20 @@ TEST(Methods, DerivedMethodsInheritGatesAndParameters) {
   const TunedParams t = distinct_gates();  // no models: only methods that need none
   const MethodSpec rigid = method_spec("csrd-rigid", t);
   EXPECT_EQ(rigid.appearance, AppearanceMode::kHistogram);
-  EXPECT_EQ(rigid.params.min_similarity, 0.11);
-  EXPECT_EQ(rigid.params.consensus_min_similarity, 0.12);
-  EXPECT_EQ(rigid.params.estimator, PoseEstimator::kRigidConsensus);
-  EXPECT_FALSE(rigid.params.pose_tree);
+  EXPECT_EQ(rigid.params.matching.min_similarity, 0.11);
+  EXPECT_EQ(rigid.params.pose.consensus_min_similarity, 0.12);
+  EXPECT_EQ(rigid.params.pose.estimator, PoseEstimator::kRigidConsensus);
+  EXPECT_FALSE(rigid.params.pose.pose_tree);
   const MethodSpec tree = method_spec("csrd-rigid-tree", t);
-  EXPECT_TRUE(tree.params.pose_tree);
-  EXPECT_EQ(tree.params.consensus_radius_m, rigid.params.consensus_radius_m);
+  EXPECT_TRUE(tree.params.pose.pose_tree);
+  EXPECT_EQ(tree.params.pose.consensus_radius_m, rigid.params.pose.consensus_radius_m);
   EXPECT_EQ(tree.name, "csrd-rigid-tree");
   EXPECT_NE(tree.description, rigid.description);
   const MethodSpec noself = method_spec("bevsee-noselfsup", t);
-  EXPECT_EQ(noself.params.max_angle_deg, 31);
+  EXPECT_EQ(noself.params.matching.max_angle_deg, 31);
   const MethodSpec oracle = method_spec("oracle-ids", t);
   EXPECT_EQ(oracle.appearance, AppearanceMode::kOracleIds);
-  EXPECT_EQ(oracle.params.max_angle_deg, 180);
+  EXPECT_EQ(oracle.params.matching.max_angle_deg, 180);
 }
 
 TEST(Methods, MissingModelsAreNamedErrors) {
@@ -93,9 +93,9 @@ TEST(Methods, ARegistryEntryDefinesAMethod) {
     "methods": [
       {"name": "a", "description": "base"},
       {"name": "b", "base": "a", "description": "derived", "gates": "histogram",
-       "params": {"estimator": "rigid_consensus", "consensus_radius_m": 1.75,
+       "params": {"pose": {"estimator": "rigid_consensus", "consensus_radius_m": 1.75},
                   "ray_noise": {"enabled": true, "floor_m": 0.3}},
-       "chosen": {"consensus_radius_m": "by hand", "ray_noise/floor_m": "by hand too"}}]})"),
+       "chosen": {"pose/consensus_radius_m": "by hand", "ray_noise/floor_m": "by hand too"}}]})"),
                                              "m.json");
   ASSERT_EQ(defs.size(), 2u);
   EXPECT_EQ(defs[1].base, "a");
@@ -111,18 +111,24 @@ TEST(Methods, MalformedRegistryEntriesNameTheMethodAndField) {
     EXPECT_NE(e.find(b), std::string::npos) << e;
     EXPECT_NE(e.find("m.json"), std::string::npos) << e;
   };
-  expect(R"([{"name": "a", "description": "x", "params": {"consensus_radius": 2}}])",
-         "/methods/0/params/consensus_radius", "unknown registration parameter");
+  expect(R"([{"name": "a", "description": "x", "params": {"pose": {"consensus_radius": 2}}}])",
+         "/methods/0/params/pose/consensus_radius", "unknown registration parameter");
+  expect(R"([{"name": "a", "description": "x", "params": {"consensus_radius_m": 2}}])",
+         "/methods/0/params/consensus_radius_m", "pose/consensus_radius_m");
   expect(R"([{"name": "a", "description": "x", "params": {"ray_noise": {"flor_m": 2}}}])",
          "ray_noise/flor_m", "unknown registration parameter");
-  expect(R"([{"name": "a", "description": "x", "params": {"estimator": "ransac"}}])",
-         "/methods/0/params/estimator", "rigid_consensus");
-  expect(R"([{"name": "a", "description": "x", "params": {"max_angle_deg": 270},
-              "chosen": {"max_angle_deg": "x"}}])",
-         "/methods/0/params/max_angle_deg", "out of range");
-  expect(R"([{"name": "a", "description": "x", "params": {"top_k": 2.5},
-              "chosen": {"top_k": "x"}}])",
-         "/methods/0/params/top_k", "integer");
+  expect(R"([{"name": "a", "description": "x", "params": {"pose": {"estimator": "ransac"}}}])",
+         "/methods/0/params/pose/estimator", "rigid_consensus");
+  // Values are checked by the stage's own check().
+  expect(R"([{"name": "a", "description": "x", "params": {"matching": {"max_angle_deg": 270}},
+              "chosen": {"matching/max_angle_deg": "x"}}])",
+         "/methods/0/params", "matching/max_angle_deg must be in [0, 180]");
+  expect(R"([{"name": "a", "description": "x", "params": {"refinement": {"sigma_pos_m": 0}},
+              "chosen": {"refinement/sigma_pos_m": "x"}}])",
+         "/methods/0/params", "refinement/sigma_pos_m must be > 0");
+  expect(R"([{"name": "a", "description": "x", "params": {"pose": {"top_k": 2.5}},
+              "chosen": {"pose/top_k": "x"}}])",
+         "/methods/0/params/pose/top_k", "integer");
   expect(R"([{"name": "b", "base": "a", "description": "x"}, {"name": "a", "description": "y"}])",
          "/methods/0/base", "not defined before it");
   expect(R"([{"name": "a", "description": "x"}, {"name": "a", "description": "y"}])",
@@ -130,10 +136,10 @@ TEST(Methods, MalformedRegistryEntriesNameTheMethodAndField) {
   expect(R"([{"name": "a", "description": "x", "gates": "magic"}])", "/methods/0/gates",
          "cnn_selfsupervised");
   // A tuned number needs the note saying how it was chosen; a note needs its value.
-  expect(R"([{"name": "a", "description": "x", "params": {"wearer_radius_m": 1.2}}])",
-         "wearer_radius_m", "chosen");
-  expect(R"([{"name": "a", "description": "x", "chosen": {"wearer_radius_m": "x"}}])",
-         "/methods/0/chosen/wearer_radius_m", "not among params");
+  expect(R"([{"name": "a", "description": "x", "params": {"pose": {"wearer_radius_m": 1.2}}}])",
+         "pose/wearer_radius_m", "chosen");
+  expect(R"([{"name": "a", "description": "x", "chosen": {"pose/wearer_radius_m": "x"}}])",
+         "/methods/0/chosen/pose/wearer_radius_m", "not among params");
   expect(R"([{"name": "a", "description": "x", "colour": "red"}])", "/methods/0/colour",
          "unknown field");
 }
@@ -142,9 +148,9 @@ TEST(Methods, TheShippedRegistryNotesEveryTunedValue) {
   // csrd-rigid's radius (say) comes from the registry, with its provenance beside it.
   const TunedParams t = distinct_gates();
   const MethodDefinition& rigid = find_method("csrd-rigid");
-  EXPECT_EQ(method_spec("csrd-rigid", t).params.consensus_radius_m,
-            rigid.params.at("consensus_radius_m").get<double>());
-  EXPECT_NE(rigid.chosen.at("consensus_radius_m").find("train split"), std::string::npos);
+  EXPECT_EQ(method_spec("csrd-rigid", t).params.pose.consensus_radius_m,
+            rigid.params.at("pose").at("consensus_radius_m").get<double>());
+  EXPECT_NE(rigid.chosen.at("pose/consensus_radius_m").find("train split"), std::string::npos);
   const MethodDefinition& ray = find_method("csrd-ray");
   EXPECT_EQ(ray.chosen.size(), 5u);
   // Every numeric override of every method carries a note (parse_method_definitions

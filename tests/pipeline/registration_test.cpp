@@ -79,7 +79,7 @@ TEST(Registration, TwoViewsRecoverCameraAndSubjects) {
   const RelativePose truth{6.0, 4.0, -150.0};
   const FrameObservation obs = synthetic_frame(truth, 0.0, 0.0, 3);
   RegistrationParams p;
-  p.min_similarity = 0.5;
+  p.matching.min_similarity = 0.5;
   const FrameRegistration r = register_frame(obs, p);
   ASSERT_EQ(r.cameras.count(2), 1u);
   EXPECT_NEAR(r.cameras.at(2).x, truth.x, 1e-6);
@@ -102,9 +102,9 @@ TEST(Registration, ConsensusBeatsSamUnderYawNoise) {
     const RelativePose truth{5.0, -3.0, 70.0};
     const FrameObservation obs = synthetic_frame(truth, 0.3, 15.0, seed, 10);
     RegistrationParams p;
-    p.min_similarity = 0.5;
+    p.matching.min_similarity = 0.5;
     const auto a = register_frame(obs, p).cameras.at(2);
-    p.estimator = PoseEstimator::kConsensus;
+    p.pose.estimator = PoseEstimator::kConsensus;
     const auto b = register_frame(obs, p).cameras.at(2);
     err_sam += std::hypot(a.x - truth.x, a.y - truth.y);
     err_cons += std::hypot(b.x - truth.x, b.y - truth.y);
@@ -123,11 +123,13 @@ TEST(Registration, RigidConsensusTakesTheRotationFromPositions) {
     Rng rng(seed);
     for (auto& p : obs.views[1].points) p.yaw_deg = wrap_deg(p.yaw_deg + rng.uniform(-40, 40));
     RegistrationParams p;
-    p.consensus_sigma_yaw_deg = 1e6;  // refine on positions only
-    p.estimator = PoseEstimator::kConsensus;
-    const auto a = consensus_pose(obs.views[0].points, obs.views[1].points, obs.sim(0, 1), p);
-    p.estimator = PoseEstimator::kRigidConsensus;
-    const auto b = consensus_pose(obs.views[0].points, obs.views[1].points, obs.sim(0, 1), p);
+    p.refinement.sigma_yaw_deg = 1e6;  // refine on positions only
+    p.pose.estimator = PoseEstimator::kConsensus;
+    const auto a = consensus_pose(obs.views[0].points, obs.views[1].points, obs.sim(0, 1), p.pose,
+                                  p.refinement, p.ray_noise);
+    p.pose.estimator = PoseEstimator::kRigidConsensus;
+    const auto b = consensus_pose(obs.views[0].points, obs.views[1].points, obs.sim(0, 1), p.pose,
+                                  p.refinement, p.ray_noise);
     ASSERT_TRUE(a && b);
     err_cons += std::hypot(a->x - truth.x, a->y - truth.y);
     err_rigid += std::hypot(b->x - truth.x, b->y - truth.y);
@@ -175,10 +177,10 @@ TEST(Registration, PoseTreeChainsViewsThatMissTheReference) {
   obs.similarity[{0, 2}] = MatX::Constant(n0, n2, 0.5);
   obs.similarity[{1, 2}] = MatX::Constant(n1, n2, 0.5);
   RegistrationParams p;
-  p.estimator = PoseEstimator::kRigidConsensus;
-  p.min_similarity = 0.0;
+  p.pose.estimator = PoseEstimator::kRigidConsensus;
+  p.matching.min_similarity = 0.0;
   const FrameRegistration star = register_frame(obs, p);
-  p.pose_tree = true;
+  p.pose.pose_tree = true;
   const FrameRegistration tree = register_frame(obs, p);
   const RelativePose truth3 = compose(two_in_one, three_in_two);
   ASSERT_EQ(tree.cameras.count(3), 1u);
@@ -205,10 +207,10 @@ TEST(Registration, MatchingOrderCanWeighTheSimilarity) {
       0.1, 0.1, 0.99;
   obs.similarity[{0, 1}] = sim;
   RegistrationParams p;
-  p.min_similarity = 0.0;
-  p.top_k = 1;
+  p.matching.min_similarity = 0.0;
+  p.pose.top_k = 1;
   auto matched_pairs = [&](double weight) {
-    p.match_similarity_weight_m = weight;
+    p.matching.similarity_weight_m = weight;
     const FrameRegistration r = register_frame(obs, p);
     EXPECT_NEAR(r.cameras.at(2).x, 0.0, 1e-12);
     EXPECT_NEAR(r.cameras.at(2).yaw_deg, 0.0, 1e-12);
@@ -226,7 +228,7 @@ TEST(Registration, MatchingOrderCanWeighTheSimilarity) {
 TEST(Registration, MultiviewGateAppliesOnlyBeyondTwoViews) {
   const FrameObservation two = synthetic_frame({6.0, 4.0, -150.0}, 0.0, 0.0, 3);
   RegistrationParams p;
-  p.min_similarity = 0.5;
+  p.matching.min_similarity = 0.5;
   auto matched = [](const FrameRegistration& r) {
     int n = 0;
     for (const auto& s : r.subjects) n += s.members.size() > 1;
@@ -242,7 +244,7 @@ TEST(Registration, MultiviewGateAppliesOnlyBeyondTwoViews) {
   three.similarity[{1, 2}].diagonal().setConstant(0.8);
   const int base_three = matched(register_frame(three, p));
   EXPECT_EQ(base_three, 8);
-  p.multiview_min_similarity = 0.99;  // above every similarity
+  p.matching.multiview_min_similarity = 0.99;  // above every similarity
   EXPECT_EQ(matched(register_frame(two, p)), base_two);
   EXPECT_EQ(matched(register_frame(three, p)), 0);
 }
@@ -277,18 +279,18 @@ TEST(Registration, MultiViewConstraintsKeepOnePerViewAndNoConstraintsDoesNot) {
   obs.similarity[{0, 2}] = s02;
   obs.similarity[{1, 2}] = s12;
   RegistrationParams p;
-  p.min_similarity = 0.5;
-  p.top_k = 1;
-  p.estimator = PoseEstimator::kSam;
+  p.matching.min_similarity = 0.5;
+  p.pose.top_k = 1;
+  p.pose.estimator = PoseEstimator::kSam;
   // Identity poses: yaw 0 everywhere, the SAM pair puts view 2 near the origin offset.
   auto count_max = [](const FrameRegistration& r) {
     size_t m = 0;
     for (const auto& s : r.subjects) m = std::max(m, s.members.size());
     return m;
   };
-  p.matching = MultiViewMatching::kNoConstraints;
+  p.matching.method = MultiViewMatching::kNoConstraints;
   const auto loose = register_frame(obs, p);
-  p.matching = MultiViewMatching::kConstrained;
+  p.matching.method = MultiViewMatching::kConstrained;
   const auto strict = register_frame(obs, p);
   EXPECT_GT(count_max(loose), count_max(strict));
   for (const auto& s : strict.subjects) {
@@ -314,9 +316,9 @@ FrameObservation anchored_views(const std::vector<BevPoint>& second) {
 
 RegistrationParams anchored_params() {
   RegistrationParams p;
-  p.min_similarity = 0.5;
-  p.top_k = 1;
-  p.estimator = PoseEstimator::kSam;
+  p.matching.min_similarity = 0.5;
+  p.pose.top_k = 1;
+  p.pose.estimator = PoseEstimator::kSam;
   return p;
 }
 
@@ -331,12 +333,12 @@ TEST(Registration, GreedyMergeKeepsEveryMemberPairInsideTheGate) {
     for (const auto& sub : r.subjects) n.insert(sub.members.size());
     return n;
   };
-  p.matching = MultiViewMatching::kConstrained;
+  p.matching.method = MultiViewMatching::kConstrained;
   const FrameRegistration chained = register_frame(obs, p);
   ASSERT_EQ(chained.cameras.size(), 2u);
   EXPECT_NEAR(chained.cameras.at(2).x, 0.0, 1e-9);
   EXPECT_EQ(sizes(chained), (std::multiset<size_t>{3, 3}));
-  p.matching = MultiViewMatching::kGreedyMerge;
+  p.matching.method = MultiViewMatching::kGreedyMerge;
   const FrameRegistration greedy = register_frame(obs, p);
   EXPECT_EQ(sizes(greedy), (std::multiset<size_t>{1, 2, 3}));
   for (const auto& sub : greedy.subjects) {
@@ -345,16 +347,16 @@ TEST(Registration, GreedyMergeKeepsEveryMemberPairInsideTheGate) {
     EXPECT_EQ(sub.members[0], (DetectionRef{2, 1}));
     EXPECT_EQ(sub.members[1], (DetectionRef{3, 1}));
   }
-  p.merge_max_spread_m = 3.0;  // a wider spread lets X join
+  p.matching.merge_max_spread_m = 3.0;  // a wider spread lets X join
   EXPECT_EQ(sizes(register_frame(obs, p)), (std::multiset<size_t>{3, 3}));
-  p.merge_max_spread_m = 0.0;
+  p.matching.merge_max_spread_m = 0.0;
   // With two views it is the two-view greedy one-to-one matching.
   FrameObservation two = obs;
   two.views.pop_back();
   two.similarity.erase({0, 2});
   two.similarity.erase({1, 2});
   const FrameRegistration a = register_frame(two, p);
-  p.matching = MultiViewMatching::kConstrained;
+  p.matching.method = MultiViewMatching::kConstrained;
   const FrameRegistration b = register_frame(two, p);
   ASSERT_EQ(a.subjects.size(), b.subjects.size());
   for (size_t k = 0; k < a.subjects.size(); ++k)
@@ -398,14 +400,14 @@ FrameObservation multi_view_frame(int views, int people, double noise_m, double 
 
 TEST(Registration, JointRefinementImprovesNoisyMultiViewPoses) {
   RegistrationParams p;
-  p.estimator = PoseEstimator::kRigidConsensus;
-  p.pose_tree = true;
-  p.consensus_radius_m = 2.5;
-  p.matching = MultiViewMatching::kGreedyMerge;
-  p.min_similarity = 0.5;
+  p.pose.estimator = PoseEstimator::kRigidConsensus;
+  p.pose.pose_tree = true;
+  p.pose.consensus_radius_m = 2.5;
+  p.matching.method = MultiViewMatching::kGreedyMerge;
+  p.matching.min_similarity = 0.5;
   auto camera_error = [&](const FrameObservation& obs, const std::vector<RelativePose>& truth,
                           int rounds) {
-    p.joint_refinement_rounds = rounds;
+    p.refinement.joint_rounds = rounds;
     const FrameRegistration r = register_frame(obs, p);
     double e = 0;
     for (size_t v = 1; v < truth.size(); ++v) {
@@ -435,7 +437,7 @@ TEST(Registration, JointRefinementImprovesNoisyMultiViewPoses) {
 TEST(Registration, MeanFusionAveragesEveryMember) {
   FrameObservation obs = anchored_views({{5.0, 0.0, 10}, {5.3, 0.0, 20}, {5.0, 0.6, -30}});
   RegistrationParams p = anchored_params();
-  p.matching = MultiViewMatching::kGreedyMerge;
+  p.matching.method = MultiViewMatching::kGreedyMerge;
   auto person = [](const FrameRegistration& r) {
     for (const auto& sub : r.subjects)
       if (sub.members.size() == 3 && sub.members[0].index == 1) return sub.point;
@@ -445,7 +447,7 @@ TEST(Registration, MeanFusionAveragesEveryMember) {
   EXPECT_NEAR(member.x, 5.0, 1e-9);  // (5, 0) is nearest the centroid (5.1, 0.2)
   EXPECT_NEAR(member.y, 0.0, 1e-9);
   EXPECT_NEAR(member.yaw_deg, 10.0, 1e-9);
-  p.fusion = SubjectFusion::kMean;
+  p.fusion.method = SubjectFusion::kMean;
   const BevPoint mean = person(register_frame(obs, p));
   EXPECT_NEAR(mean.x, 5.1, 1e-9);
   EXPECT_NEAR(mean.y, 0.2, 1e-9);
@@ -480,14 +482,14 @@ TEST(Registration, WearerHypothesesRegisterViewsThatShareOnePerson) {
     MatX sim = MatX::Constant(4, 4, 0.2);
     sim(0, 0) = 0.9;
     RegistrationParams p;
-    p.estimator = PoseEstimator::kRigidConsensus;
-    p.consensus_radius_m = 2.5;
+    p.pose.estimator = PoseEstimator::kRigidConsensus;
+    p.pose.consensus_radius_m = 2.5;
     auto err = [&](const std::optional<RelativePose>& t) {
       return t ? std::hypot(t->x - truth.x, t->y - truth.y) : 100.0;
     };
-    err_without += err(consensus_pose(ref, unr, sim, p));
-    p.wearer_hypotheses = true;
-    err_with += err(consensus_pose(ref, unr, sim, p));
+    err_without += err(consensus_pose(ref, unr, sim, p.pose, p.refinement, p.ray_noise));
+    p.pose.wearer_hypotheses = true;
+    err_with += err(consensus_pose(ref, unr, sim, p.pose, p.refinement, p.ray_noise));
   }
   EXPECT_LT(err_with, 0.4 * err_without) << err_without << " -> " << err_with;
   EXPECT_LT(err_with / 12, 0.5);
@@ -529,16 +531,16 @@ TEST(Registration, RayNoiseRefinementTrustsNearPeopleMore) {
     MatX sim = MatX::Constant(8, 8, 0.1);
     sim.diagonal().setConstant(0.9);
     RegistrationParams p;
-    p.estimator = PoseEstimator::kRigidConsensus;
-    p.consensus_radius_m = 2.5;
+    p.pose.estimator = PoseEstimator::kRigidConsensus;
+    p.pose.consensus_radius_m = 2.5;
     auto err = [&](const std::optional<RelativePose>& t) {
       return t ? std::hypot(t->x - truth.x, t->y - truth.y) : 100.0;
     };
-    err_iso += err(consensus_pose(ref, unr, sim, p));
+    err_iso += err(consensus_pose(ref, unr, sim, p.pose, p.refinement, p.ray_noise));
     p.ray_noise.enabled = true;
     p.ray_noise.floor_m = 0.05;
     p.ray_noise.cross_per_m = 0.0;
-    err_ray += err(consensus_pose(ref, unr, sim, p));
+    err_ray += err(consensus_pose(ref, unr, sim, p.pose, p.refinement, p.ray_noise));
   }
   EXPECT_LT(err_ray, 0.8 * err_iso) << err_iso / frames << " -> " << err_ray / frames;
 }
@@ -567,10 +569,10 @@ FrameObservation ray_anchored_frame(const RelativePose& cam, std::vector<BevPoin
 
 RegistrationParams ray_anchored_params() {
   RegistrationParams p;
-  p.estimator = PoseEstimator::kRigidConsensus;
-  p.consensus_radius_m = 2.5;
-  p.min_similarity = 0.5;
-  p.consensus_min_similarity = 0.7;
+  p.pose.estimator = PoseEstimator::kRigidConsensus;
+  p.pose.consensus_radius_m = 2.5;
+  p.matching.min_similarity = 0.5;
+  p.pose.consensus_min_similarity = 0.7;
   p.ray_noise.enabled = true;
   return p;
 }

@@ -234,7 +234,7 @@ void frames_flipping_between_runs_are_tolerated() {
   for (uint64_t seed = 2; seed <= 6; ++seed) {
     // Another run that draws other candidates: a quarter of the frames come out as in it.
     MethodSpec spec = method_spec(method, f.tuned);
-    spec.params.seed = seed;
+    spec.params.pose.seed = seed;
     const Predictions other =
         run_method(spec, frames, *f.loconet, f.manifest.dataset_id, f.tuned, nullptr);
     Predictions flipped = recorded;
