@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <functional>
+#include <map>
 
 #include "core/error.h"
 
@@ -104,54 +106,62 @@ TEST(SceneConfig, EveryFieldReachesItsTypedMember) {
   }
   EXPECT_EQ(fields, config_schema().size() - 1);
 
+  // Written apart from the schema: the member each path must land in.
+#define MEMBER(m) [](const SceneConfig& c) { return Json(c.m); }
+  const std::map<std::string, std::function<Json(const SceneConfig&)>> member_of = {
+      {"/name", MEMBER(name)},
+      {"/description", MEMBER(description)},
+      {"/seed", MEMBER(seed)},
+      {"/views", MEMBER(views)},
+      {"/splits/train", MEMBER(train_frames)},
+      {"/splits/test", MEMBER(test_frames)},
+      {"/image/width", MEMBER(width)},
+      {"/image/height", MEMBER(height)},
+      {"/image/focal_mm", MEMBER(focal_mm)},
+      {"/image/sensor_width_mm", MEMBER(sensor_width_mm)},
+      {"/image/sensor_height_mm", MEMBER(sensor_height_mm)},
+      {"/image/format", MEMBER(image_format)},
+      {"/image/jpeg_quality", MEMBER(jpeg_quality)},
+      {"/image/samples_per_pixel", MEMBER(samples_per_pixel)},
+      {"/area/size_x_m", MEMBER(area_x_m)},
+      {"/area/size_y_m", MEMBER(area_y_m)},
+      {"/people/walkers_min", MEMBER(walkers_min)},
+      {"/people/walkers_max", MEMBER(walkers_max)},
+      {"/people/camera_wearers", MEMBER(camera_wearers)},
+      {"/people/min_distance_m", MEMBER(min_distance_m)},
+      {"/people/prop_clearance_m", MEMBER(prop_clearance_m)},
+      {"/people/walking_share", MEMBER(walking_share)},
+      {"/people/crowd_radius_m", MEMBER(crowd_radius_m)},
+      {"/people/height_min_m", MEMBER(height_min_m)},
+      {"/people/height_max_m", MEMBER(height_max_m)},
+      {"/camera/head_turn_deg_max", MEMBER(head_turn_deg_max)},
+      {"/camera/pitch_deg_min", MEMBER(pitch_deg_min)},
+      {"/camera/pitch_deg_max", MEMBER(pitch_deg_max)},
+      {"/camera/roll_deg_max", MEMBER(roll_deg_max)},
+      {"/camera/band", MEMBER(camera_band)},
+      {"/camera/aim_spread_deg", MEMBER(aim_spread_deg)},
+      {"/camera/arc_deg", MEMBER(camera_arc_deg)},
+      {"/camera/static", MEMBER(static_cameras)},
+      {"/appearance/identities", MEMBER(identities)},
+      {"/appearance/lookalike_share", MEMBER(lookalike_share)},
+      {"/appearance/train_identity_share", MEMBER(train_identity_share)},
+      {"/appearance/humans", MEMBER(humans)},
+      {"/city/layouts", MEMBER(layouts)},
+      {"/city/trees_inside_max", MEMBER(trees_inside_max)},
+      {"/city/props_inside_max", MEMBER(props_inside_max)},
+      {"/city/cars_inside_max", MEMBER(cars_inside_max)},
+      {"/city/props_around", MEMBER(props_around)},
+      {"/environment/sun_elevation_deg_min", MEMBER(sun_elevation_deg_min)},
+      {"/environment/sun_elevation_deg_max", MEMBER(sun_elevation_deg_max)},
+      {"/environment/sun_azimuth_deg_min", MEMBER(sun_azimuth_deg_min)},
+      {"/environment/sun_azimuth_deg_max", MEMBER(sun_azimuth_deg_max)},
+      {"/top_view/margin_m", MEMBER(top_margin_m)},
+  };
+#undef MEMBER
+  EXPECT_EQ(member_of.size(), fields);
   const SceneConfig c = config_from_json(j, "test");
-  EXPECT_EQ(c.name, "n1");
-  EXPECT_EQ(c.description, "d2");
-  EXPECT_EQ(c.seed, 7u);
-  EXPECT_EQ(c.views, 3);
-  EXPECT_EQ(c.train_frames, 11);
-  EXPECT_EQ(c.test_frames, 13);
-  EXPECT_EQ(c.width, 320);
-  EXPECT_EQ(c.height, 240);
-  EXPECT_EQ(c.focal_mm, 6.1);
-  EXPECT_EQ(c.sensor_width_mm, 7.7);
-  EXPECT_EQ(c.sensor_height_mm, 5.1);
-  EXPECT_EQ(c.image_format, "png");
-  EXPECT_EQ(c.jpeg_quality, 81);
-  EXPECT_EQ(c.samples_per_pixel, 2);
-  EXPECT_EQ(c.area_x_m, 31);
-  EXPECT_EQ(c.area_y_m, 29);
-  EXPECT_EQ(c.walkers_min, 4);
-  EXPECT_EQ(c.walkers_max, 9);
-  EXPECT_EQ(c.camera_wearers, 6);
-  EXPECT_EQ(c.min_distance_m, 0.8);
-  EXPECT_EQ(c.prop_clearance_m, 0.3);
-  EXPECT_EQ(c.walking_share, 0.55);
-  EXPECT_EQ(c.crowd_radius_m, 6.5);
-  EXPECT_EQ(c.height_min_m, 1.55);
-  EXPECT_EQ(c.height_max_m, 1.9);
-  EXPECT_EQ(c.head_turn_deg_max, 14);
-  EXPECT_EQ(c.pitch_deg_min, -5);
-  EXPECT_EQ(c.pitch_deg_max, 3);
-  EXPECT_EQ(c.roll_deg_max, 1.5);
-  EXPECT_EQ(c.camera_band, 0.3);
-  EXPECT_EQ(c.aim_spread_deg, 19);
-  EXPECT_EQ(c.camera_arc_deg, 190);
-  EXPECT_TRUE(c.static_cameras);
-  EXPECT_EQ(c.identities, 1000);
-  EXPECT_EQ(c.lookalike_share, 0.12);
-  EXPECT_EQ(c.train_identity_share, 0.4);
-  EXPECT_EQ(c.humans, (std::vector<std::string>{"a.gltf", "b.gltf"}));
-  EXPECT_EQ(c.layouts, 5);
-  EXPECT_EQ(c.trees_inside_max, 2);
-  EXPECT_EQ(c.props_inside_max, 4);
-  EXPECT_EQ(c.cars_inside_max, 1);
-  EXPECT_EQ(c.props_around, 33);
-  EXPECT_EQ(c.sun_elevation_deg_min, 26);
-  EXPECT_EQ(c.sun_elevation_deg_max, 69);
-  EXPECT_EQ(c.sun_azimuth_deg_min, -170);
-  EXPECT_EQ(c.sun_azimuth_deg_max, 160);
-  EXPECT_EQ(c.top_margin_m, 2.5);
+  for (const auto& [path, member] : member_of)
+    EXPECT_EQ(member(c), j.at(Json::json_pointer(path))) << path;
 }
 
 TEST(SceneConfig, DefaultsComeFromTheSchema) {
