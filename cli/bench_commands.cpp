@@ -9,6 +9,7 @@
 
 #include "cli/command_registry.h"
 #include "core/error.h"
+#include "generator/detector_model.h"
 #include "suite/bench.h"
 #include "suite/regression.h"
 
@@ -52,9 +53,7 @@ void add_bench(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   c->add_option("--seed", a->seed, "Dataset seed (default: the preset's)");
   c->add_option("--dataset", a->dataset, "Use this existing dataset instead of generating one");
-  c->add_option("--detector", a->request.detector,
-                "Simulated detector model (movenet, pifpaf, hard, none, or a calibration file) or "
-                "real (a pretrained detector on the images; scripts/setup_real_detector.sh)")
+  c->add_option("--detector", a->request.detector, "Detector model: " + detector_models_help())
       ->capture_default_str();
   c->add_option("--detector-set", a->request.detector_set,
                 "Detector parameter override, e.g. --detector-set sigma_height_frac=0.02");

@@ -40,10 +40,7 @@ void add_detect(CLI::App& app) {
       "detect",
       "Detections (boxes + 17 keypoints per view, no ids) and the id sidecar of a dataset");
   cmd->add_option("--dataset", args->dataset, "Dataset folder (holding dataset.json)");
-  cmd->add_option("--model", args->model,
-                  "Simulated detector: movenet (calibrated against the real detector), pifpaf, "
-                  "hard, none (ground truth), or a calibration file (csrd calibrate-detector); or "
-                  "real (a pretrained detector run on the images, docs/detections.md)")
+  cmd->add_option("--model", args->model, "Detector model: " + detector_models_help())
       ->capture_default_str();
   cmd->add_option("--real-detector", args->real_detector,
                   "--model real: topdown (CenterNet boxes + MoveNet Thunder) or multipose "
@@ -91,7 +88,7 @@ void add_detect(CLI::App& app) {
          {ids_path, "--out (its id sidecar)", true},
          {args->cache, "--cache"}},
         {{root, "--dataset", InputKind::kDataset}, {args->from, "--from", InputKind::kFile}});
-    const bool real = args->model == "real";
+    const bool real = is_real_detector_model(args->model);
     if (!real &&
         (cmd->count("--real-detector") || cmd->count("--workers") || cmd->count("--cache")))
       throw InputError("command line", "--real-detector", "applies to --model real only");

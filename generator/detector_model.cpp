@@ -327,7 +327,38 @@ const std::vector<DetectorParamInfo>& detector_param_infos() {
   return infos;
 }
 
-std::vector<std::string> detector_model_names() { return {"none", "pifpaf", "hard", "movenet"}; }
+const std::vector<DetectorModelInfo>& detector_models() {
+  static const std::vector<DetectorModelInfo> models = {
+      {"none", DetectorModelKind::kSimulated, "ground truth: exact joints, the visible box"},
+      {"pifpaf", DetectorModelKind::kSimulated, "OpenPifPaf-like noise, drops and misses"},
+      {"hard", DetectorModelKind::kSimulated, "a weaker detector or harder footage"},
+      {"movenet", DetectorModelKind::kCalibrated,
+       "calibrated against the real detector, assets/models/detector_movenet.json"},
+      {"real", DetectorModelKind::kReal,
+       "a pretrained detector run on the images, docs/detections.md; set up by "
+       "scripts/setup_real_detector.sh"},
+  };
+  return models;
+}
+
+std::vector<std::string> detector_model_names() {
+  std::vector<std::string> names;
+  for (const DetectorModelInfo& m : detector_models()) names.push_back(m.name);
+  return names;
+}
+
+std::string detector_models_help() {
+  std::string text;
+  for (const DetectorModelInfo& m : detector_models())
+    text += (text.empty() ? "" : ", ") + m.name + " (" + m.description + ")";
+  return text + ", or a calibration file of csrd calibrate-detector";
+}
+
+bool is_real_detector_model(const std::string& model) {
+  for (const DetectorModelInfo& m : detector_models())
+    if (m.name == model) return m.kind == DetectorModelKind::kReal;
+  return false;
+}
 
 std::filesystem::path detector_calibration_path(const std::string& model) {
   return data_dir() / "assets" / "models" / ("detector_" + model + ".json");
@@ -335,7 +366,13 @@ std::filesystem::path detector_calibration_path(const std::string& model) {
 
 DetectorParams detector_params_for_model(const std::string& model, const std::string& source) {
   const bool is_file = model.size() > 5 && model.substr(model.size() - 5) == ".json";
-  if (is_file || model == "movenet") {
+  const DetectorModelInfo* info = nullptr;
+  for (const DetectorModelInfo& m : detector_models())
+    if (m.name == model) info = &m;
+  if (info && info->kind == DetectorModelKind::kReal)
+    throw InputError(source, "--model",
+                     "the real detector \"" + model + "\" has no simulation parameters");
+  if (is_file || (info && info->kind == DetectorModelKind::kCalibrated)) {
     const std::filesystem::path path =
         is_file ? std::filesystem::path(model) : detector_calibration_path(model);
     if (!std::filesystem::exists(path))
@@ -382,7 +419,8 @@ DetectorParams detector_params_for_model(const std::string& model, const std::st
   std::string names;
   for (const auto& n : detector_model_names()) names += (names.empty() ? "" : ", ") + n;
   throw InputError(source, "--model",
-                   "unknown detector model \"" + model + "\" (models: " + names + ")");
+                   "unknown detector model \"" + model + "\" (models: " + names +
+                       ", or a calibration .json file)");
 }
 
 void set_detector_param(DetectorParams& params, const std::string& assignment,
@@ -455,21 +493,21 @@ void validate_detector_params(const DetectorParams& p, const std::string& source
 }
 
 std::string detector_params_markdown() {
+  // One column per model with parameters, in the registry's order.
+  std::vector<std::pair<std::string, DetectorParams>> models;
+  for (const DetectorModelInfo& m : detector_models())
+    if (m.kind != DetectorModelKind::kReal)
+      models.emplace_back(m.name, detector_params_for_model(m.name, ""));
   std::ostringstream out;
-  out << "| parameter | unit | none | pifpaf | hard | movenet | meaning |\n"
-         "|---|---|---|---|---|---|---|\n";
-  const DetectorParams none = detector_params_for_model("none", ""),
-                       pifpaf = detector_params_for_model("pifpaf", ""),
-                       hard = detector_params_for_model("hard", ""),
-                       movenet = detector_params_for_model("movenet", "");
+  out << "| parameter | unit |";
+  for (const auto& [name, p] : models) out << " " << name << " |";
+  out << " meaning |\n|---|---|";
+  for (size_t i = 0; i < models.size(); ++i) out << "---|";
+  out << "---|\n";
   for (const auto& f : param_fields()) {
-    const auto v = [&](const DetectorParams& p) {
-      std::ostringstream s;
-      s << detector_param_value(p, f.info.name);
-      return s.str();
-    };
-    out << "| `" << f.info.name << "` | " << f.info.unit << " | " << v(none) << " | " << v(pifpaf)
-        << " | " << v(hard) << " | " << v(movenet) << " | " << f.info.doc << " |\n";
+    out << "| `" << f.info.name << "` | " << f.info.unit << " |";
+    for (const auto& [name, p] : models) out << " " << detector_param_value(p, f.info.name) << " |";
+    out << " " << f.info.doc << " |\n";
   }
   return out.str();
 }

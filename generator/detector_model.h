@@ -111,12 +111,26 @@ struct DetectorParamInfo {
   std::string doc;
 };
 const std::vector<DetectorParamInfo>& detector_param_infos();
-// none, pifpaf, hard, movenet (the default: calibrated against a real detector, its
-// values in assets/models/detector_movenet.json).
+// The detector models a name selects: simulated with built-in parameters, simulated with
+// a shipped calibration file (assets/models/detector_<name>.json), or the real pretrained
+// detector that detectors/ runs on the images (no parameters here).
+enum class DetectorModelKind { kSimulated, kCalibrated, kReal };
+struct DetectorModelInfo {
+  std::string name;
+  DetectorModelKind kind;
+  std::string description;
+};
+// Every named model, in the order tables and help list them.
+const std::vector<DetectorModelInfo>& detector_models();
+// Their names; "real" last.
 std::vector<std::string> detector_model_names();
+// "name (description), ..." for help texts; a calibration file is accepted too.
+std::string detector_models_help();
+bool is_real_detector_model(const std::string& model);
 inline constexpr const char* kDefaultDetectorModel = "movenet";
-// A model by name, or a calibration file (csrd calibrate-detector) by path (a name
-// ending in .json). Throws InputError(source, "--model") for an unknown name or a bad file.
+// A simulated model by name, or a calibration file (csrd calibrate-detector) by path (a
+// name ending in .json). Throws InputError(source, "--model") for an unknown name, the
+// real detector (it has no parameters) or a bad file.
 DetectorParams detector_params_for_model(const std::string& model, const std::string& source);
 std::filesystem::path detector_calibration_path(const std::string& model);
 // The detection probability of recall_model = 1 for a person seen as `context`.

@@ -172,13 +172,15 @@ BenchResult run_bench(const BenchRequest& req) {
   }
   // --detector real: a pretrained detector run on the images (detectors/real_detector.h);
   // else a simulated model.
-  const bool real_detector = req.detector == "real";
+  const bool real_detector = is_real_detector_model(req.detector);
   if (real_detector && !req.detector_set.empty())
     throw InputError("command line", "--detector-set", "the real detector has no parameters");
-  DetectorParams det_params =
-      detector_params_for_model(real_detector ? "pifpaf" : req.detector, "--detector");
-  for (const auto& s : req.detector_set) set_detector_param(det_params, s, "--detector-set");
-  validate_detector_params(det_params, "--detector-set");
+  DetectorParams det_params;
+  if (!real_detector) {
+    det_params = detector_params_for_model(req.detector, "--detector");
+    for (const auto& s : req.detector_set) set_detector_param(det_params, s, "--detector-set");
+    validate_detector_params(det_params, "--detector-set");
+  }
   RealDetectorOptions real_options;
   real_options.cache_dir = cache;
   // Checked before the long stages: the install, and its version for the cache key.

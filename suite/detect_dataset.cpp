@@ -12,7 +12,7 @@ namespace csrd {
 DetectResult detect_dataset(const DetectRequest& req) {
   const DatasetManifest manifest = read_dataset_manifest(req.dataset);
   const std::vector<FrameAnnotation> frames = read_dataset_frames(req.dataset, manifest, req.split);
-  const bool real = req.model == "real";
+  const bool real = is_real_detector_model(req.model);
   DetectResult out;
   DetectionStats stats;
   if (!req.from.empty() || real) {

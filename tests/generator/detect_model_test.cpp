@@ -209,6 +209,33 @@ TEST(DetectModel, ParametersAreCheckedAndDocumented) {
   EXPECT_THROW(validate_detector_params(p, "--set"), InputError);
 }
 
+// One registry names the models: help, parameter tables and dispatch read it.
+TEST(DetectModel, RegistryDrivesNamesTablesAndDispatch) {
+  std::set<std::string> names;
+  int real = 0;
+  for (const DetectorModelInfo& m : detector_models()) {
+    EXPECT_TRUE(names.insert(m.name).second) << m.name;
+    EXPECT_FALSE(m.description.empty()) << m.name;
+    EXPECT_NE(detector_models_help().find(m.name + " ("), std::string::npos) << m.name;
+    EXPECT_EQ(is_real_detector_model(m.name), m.kind == DetectorModelKind::kReal) << m.name;
+    if (m.kind == DetectorModelKind::kReal) {
+      ++real;
+      // The real detector runs on images; it has no simulation parameters.
+      EXPECT_THROW(detector_params_for_model(m.name, "test"), InputError);
+    } else {
+      EXPECT_EQ(detector_params_for_model(m.name, "test").model, m.name);
+    }
+  }
+  EXPECT_EQ(real, 1);
+  EXPECT_EQ(detector_model_names().back(), "real");
+  EXPECT_FALSE(is_real_detector_model("movenet"));
+  EXPECT_FALSE(is_real_detector_model("real.json"));
+  // The parameter table has a column per model with parameters, in registry order.
+  const std::string md = detector_params_markdown();
+  const std::string header = md.substr(0, md.find('\n'));
+  EXPECT_EQ(header, "| parameter | unit | none | pifpaf | hard | movenet | meaning |");
+}
+
 // docs/detections.md carries the parameter table as `csrd detect --params` prints it.
 TEST(DetectModel, DocumentedParameterTableIsCurrent) {
   const std::filesystem::path doc = data_dir() / "docs" / "detections.md";
