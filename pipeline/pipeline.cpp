@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <sstream>
 
 #include <tbb/parallel_for.h>
 
@@ -48,31 +49,45 @@ Json weights_json(const VecX& w) {
 TunedParams tuned_params_from_json(const Json& j, const std::string& file, bool load_network) {
   TunedParams t;
   const JsonView v(j, file);
+  // Gates are read here with their ranges, so a bad file is an error naming it rather than a
+  // failed check inside registration (RegistrationParams::check).
+  auto in_range = [](const JsonView& x, double lo, double hi) {
+    const double value = x.as_number();
+    if (value < lo || value > hi) {
+      std::ostringstream m;
+      m << "value " << value << " is outside [" << lo << ", " << hi << "]";
+      x.fail(m.str());
+    }
+    return value;
+  };
+  auto similarity = [&](const JsonView& x) { return in_range(x, -1, 1); };
+  auto angle = [&](const JsonView& x) { return in_range(x, 0, 180); };
   if (v.at("format").as_string() != "csrd-registration-params 1")
     v.at("format").fail("expected \"csrd-registration-params 1\"");
-  t.min_similarity = v.at("min_similarity").as_number();
-  t.max_angle_deg = v.at("max_angle_deg").as_number();
+  t.min_similarity = similarity(v.at("min_similarity"));
+  t.max_angle_deg = angle(v.at("max_angle_deg"));
   if (v.has("selfsup_min_similarity")) {
-    t.selfsup_min_similarity = v.at("selfsup_min_similarity").as_number();
-    t.selfsup_max_angle_deg = v.at("selfsup_max_angle_deg").as_number();
+    t.selfsup_min_similarity = similarity(v.at("selfsup_min_similarity"));
+    t.selfsup_max_angle_deg = angle(v.at("selfsup_max_angle_deg"));
   }
   if (v.has("consensus_min_similarity"))
-    t.consensus_min_similarity = v.at("consensus_min_similarity").as_number();
+    t.consensus_min_similarity = similarity(v.at("consensus_min_similarity"));
   if (v.has("selfsup_weights"))
     t.selfsup_weights = read_weights(v.at("selfsup_weights"), kAppearanceDims);
   if (v.has("reid")) {
     const JsonView r = v.at("reid");
-    t.reid_min_similarity = r.at("min_similarity").as_number();
-    t.reid_max_angle_deg = r.at("max_angle_deg").as_number();
+    t.reid_min_similarity = similarity(r.at("min_similarity"));
+    t.reid_max_angle_deg = angle(r.at("max_angle_deg"));
     t.reid_rigid_min_similarity = r.has("rigid_min_similarity")
-                                      ? r.at("rigid_min_similarity").as_number()
+                                      ? similarity(r.at("rigid_min_similarity"))
                                       : t.reid_min_similarity;
     if (r.has("rigid_consensus_min_similarity"))
-      t.reid_rigid_consensus_min_similarity = r.at("rigid_consensus_min_similarity").as_number();
+      t.reid_rigid_consensus_min_similarity = similarity(r.at("rigid_consensus_min_similarity"));
     if (r.has("rigid_match_similarity_weight_m"))
-      t.reid_rigid_match_similarity_weight_m = r.at("rigid_match_similarity_weight_m").as_number();
+      t.reid_rigid_match_similarity_weight_m =
+          in_range(r.at("rigid_match_similarity_weight_m"), 0, 100);
     if (r.has("rigid_multiview_min_similarity"))
-      t.reid_rigid_multiview_min_similarity = r.at("rigid_multiview_min_similarity").as_number();
+      t.reid_rigid_multiview_min_similarity = similarity(r.at("rigid_multiview_min_similarity"));
     t.reid_metric = AppearanceMetric::from_json(r.at("metric"));
   }
   if (v.has("cnn")) {
@@ -80,14 +95,14 @@ TunedParams tuned_params_from_json(const Json& j, const std::string& file, bool 
     const std::string network = c.at("network").as_string();
     if (network.empty() || network.find('/') != std::string::npos)
       c.at("network").fail("expected a file name beside the parameters file");
-    t.cnn_min_similarity = c.at("min_similarity").as_number();
-    t.cnn_max_angle_deg = c.at("max_angle_deg").as_number();
+    t.cnn_min_similarity = similarity(c.at("min_similarity"));
+    t.cnn_max_angle_deg = angle(c.at("max_angle_deg"));
     if (c.has("selfsup_weights")) {
       const JsonView w = c.at("selfsup_weights");
       t.cnn_selfsup_weights = read_weights(w, static_cast<int>(w.size()));
       if (t.cnn_selfsup_weights.size() == 0) w.fail("expected at least one weight");
-      t.cnn_selfsup_min_similarity = c.at("selfsup_min_similarity").as_number();
-      t.cnn_selfsup_max_angle_deg = c.at("selfsup_max_angle_deg").as_number();
+      t.cnn_selfsup_min_similarity = similarity(c.at("selfsup_min_similarity"));
+      t.cnn_selfsup_max_angle_deg = angle(c.at("selfsup_max_angle_deg"));
     }
     if (load_network) {
       t.reid_network = std::make_shared<const ReidNetwork>(

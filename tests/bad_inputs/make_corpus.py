@@ -332,6 +332,8 @@ rp("metric_unknown_method", rmod(lambda b: b["reid"]["metric"].update(method="ki
 rp("metric_weight_negative", rmod(lambda b: b["reid"]["metric"]["weights"].__setitem__(1, -0.5)), "weights must be >= 0", "/reid/metric/weights")
 rp("metric_projection_row_short", rmod(lambda b: b["reid"]["metric"]["projection"].__setitem__(7, [0.1])), "expected an array of 2 elements", "/reid/metric/projection/7")
 rp("metric_subspace_too_big", rmod(lambda b: b["reid"]["metric"].update(subspace_dims=1000)), "expected 1 ... feature_dims", "/reid/metric/subspace_dims")
+rp("gate_angle_out_of_range", rmod(lambda b: b.update(max_angle_deg=270.0)), "is outside [0, 180]", "/max_angle_deg")
+rp("reid_gate_similarity_out_of_range", rmod(lambda b: b["reid"].update(rigid_min_similarity=1.5)), "is outside [-1, 1]", "/reid/rigid_min_similarity")
 good_cnn = {"network": "reid_csrd2.onnx", "min_similarity": 0.5, "max_angle_deg": 60.0,
             "selfsup_min_similarity": 0.5, "selfsup_max_angle_deg": 60.0, "selfsup_weights": [1.0] * 128}
 def with_cnn(fn): return rmod(lambda b: (b.update(cnn=json.loads(json.dumps(good_cnn))), fn(b["cnn"])))
