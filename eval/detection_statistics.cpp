@@ -152,8 +152,11 @@ DetectionStatistics detection_statistics(const std::vector<FrameAnnotation>& fra
         const int swap = left_right_swap_decision(a, det);
         if (swap >= 0) {
           s.swapped.add(swap == 1);
-          if (frame.find_subject(a.id))
+          if (frame.find_subject(a.id)) {
             s.swapped_by_facing[static_cast<int>(c.facing)].add(swap == 1);
+            if (c.facing == Facing::kFront && c.has_visible_fraction)
+              s.swapped_front_by_visibility[c.visible_fraction >= 0.9 ? 0 : 1].add(swap == 1);
+          }
         }
         for (const auto& [group, joints] : joint_groups())
           for (int j : joints) {
@@ -208,8 +211,13 @@ std::string detection_statistics_table(const std::vector<DetectionStatistics>& c
     row(visible[b], [b](const auto& c) { return rate(c.recall_by_visible[b]); });
   row("left/right swapped, all", [](const auto& c) { return rate(c.swapped); });
   const char* facing[] = {"  facing the camera", "  side on", "  back to the camera"};
-  for (int b = 0; b < 3; ++b)
+  for (int b = 0; b < 3; ++b) {
     row(facing[b], [b](const auto& c) { return rate(c.swapped_by_facing[b]); });
+    if (b != 0) continue;
+    const char* visibility[] = {"    facing, >= 90 % visible", "    facing, < 90 % visible"};
+    for (int k = 0; k < 2; ++k)
+      row(visibility[k], [k](const auto& c) { return rate(c.swapped_front_by_visibility[k]); });
+  }
   row("keypoint error, visible joints (median / p90 px)", [](const auto& c) {
     return fmt(c.joint_error_visible_px.median) + " / " + fmt(c.joint_error_visible_px.p90);
   });
@@ -269,6 +277,7 @@ Json to_json(const DetectionStatistics& s) {
   j["recall_by_visible_fraction"] = rates(s.recall_by_visible);
   j["swapped"] = r(s.swapped);
   j["swapped_by_facing"] = rates(s.swapped_by_facing);
+  j["swapped_front_by_visibility"] = rates(s.swapped_front_by_visibility);
   j["joint_error_visible_px"] = dist(s.joint_error_visible_px);
   for (const auto& [group, e] : s.joint_error_px)
     j["joint_error_px"][group] = {{"visible", dist(e.visible)}, {"occluded", dist(e.occluded)}};

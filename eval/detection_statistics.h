@@ -41,6 +41,8 @@ struct DetectionStatistics {
   // swapped; by facing: front (the person faces the camera within 45 deg), side, back.
   RateCount swapped;
   std::array<RateCount, 3> swapped_by_facing;
+  // People facing the camera, >= 90 % visible and less: how a person looks against crowding.
+  std::array<RateCount, 2> swapped_front_by_visibility;
   struct JointErrors {
     Distribution visible, occluded;  // pixel error of detected joints with vis 2 / vis 1
   };

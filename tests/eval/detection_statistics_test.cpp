@@ -58,6 +58,7 @@ TEST(DetectionStatistics, CountsEveryKindOfSuccessAndFailure) {
   ViewAnnotation v;
   v.view = 1;
   v.annotations = {person(1, 100), person(2, 300), person(3, 500)};
+  v.annotations[1].visible_fraction = 0.6;  // the swapped one is partly hidden
   f.views = {v};
 
   FrameDetections fd;
@@ -94,7 +95,11 @@ TEST(DetectionStatistics, CountsEveryKindOfSuccessAndFailure) {
   EXPECT_EQ(s.swapped.total, 2);
   EXPECT_EQ(s.swapped_by_facing[0].hits, 1);  // both detected people face the camera
   EXPECT_EQ(s.swapped_by_facing[0].total, 2);
-  EXPECT_EQ(s.swapped_by_facing[2].total, 0);  // the back-turned one was missed
+  EXPECT_EQ(s.swapped_by_facing[2].total, 0);           // the back-turned one was missed
+  EXPECT_EQ(s.swapped_front_by_visibility[0].hits, 0);  // unhidden: not swapped
+  EXPECT_EQ(s.swapped_front_by_visibility[0].total, 1);
+  EXPECT_EQ(s.swapped_front_by_visibility[1].hits, 1);  // 60 % visible: swapped
+  EXPECT_EQ(s.swapped_front_by_visibility[1].total, 1);
   EXPECT_EQ(s.dropped_joints.hits, 1);
   EXPECT_EQ(s.dropped_joints.total, 34);
   // The perfect detection has zero error; the swapped one 16 px on every lateral joint.
