@@ -51,9 +51,16 @@ bool is_clean(const PersonViewContext& c) {
   return c.visible_height_px >= 50 && c.visible_fraction >= 0.5 && !c.truncated;
 }
 
-int left_right_swap_decision(const ViewSubjectAnnotation& truth, const Detection& d) {
-  double direct = 0, swapped = 0;
-  bool usable = false;
+namespace {
+
+// Sums of the detected torso joints' distances to the truth's, as given and left/right
+// swapped, over the usable pairs (both joints in the image and detected, the truth's two
+// at least 4 px apart: a person seen side on says nothing; with `visible_only` both
+// visible, not behind something). Returns the usable pairs.
+int torso_distances(const ViewSubjectAnnotation& truth, const Detection& d, double* direct,
+                    double* swapped, bool visible_only = false) {
+  *direct = *swapped = 0;
+  int pairs = 0;
   auto dist = [](const DetectedKeypoint& k, const Keypoint& t) {
     return std::hypot(k.u - t.u, k.v - t.v);
   };
@@ -62,14 +69,37 @@ int left_right_swap_decision(const ViewSubjectAnnotation& truth, const Detection
     const DetectedKeypoint &dl = d.keypoints[l], &dr = d.keypoints[r];
     if (tl.vis == kOutsideImage || tr.vis == kOutsideImage || dl.conf <= 0 || dr.conf <= 0)
       continue;
-    // Left and right less than 4 px apart (a person seen side on) say nothing.
+    if (visible_only && (tl.vis != kVisible || tr.vis != kVisible)) continue;
     if (std::hypot(tl.u - tr.u, tl.v - tr.v) < 4.0) continue;
-    usable = true;
-    direct += dist(dl, tl) + dist(dr, tr);
-    swapped += dist(dl, tr) + dist(dr, tl);
+    ++pairs;
+    *direct += dist(dl, tl) + dist(dr, tr);
+    *swapped += dist(dl, tr) + dist(dr, tl);
   }
-  if (!usable) return -1;
+  return pairs;
+}
+
+}  // namespace
+
+int left_right_swap_decision(const ViewSubjectAnnotation& truth, const Detection& d) {
+  double direct = 0, swapped = 0;
+  if (torso_distances(truth, d, &direct, &swapped) == 0) return -1;
   return swapped < direct ? 1 : 0;
+}
+
+bool keypoints_on_other_person(const ViewAnnotation& view, size_t person, const Detection& d) {
+  double direct = 0, swapped = 0;
+  const int pairs = torso_distances(view.annotations[person], d, &direct, &swapped);
+  if (pairs == 0) return false;
+  // Per usable pair, so a person with fewer usable pairs is not favoured.
+  const double own = std::min(direct, swapped) / pairs;
+  // Only another person's visible joints count: the body of someone hidden right behind
+  // projects where the detected person stands.
+  for (size_t k = 0; k < view.annotations.size(); ++k) {
+    if (k == person) continue;
+    const int other_pairs = torso_distances(view.annotations[k], d, &direct, &swapped, true);
+    if (other_pairs > 0 && std::min(direct, swapped) / other_pairs < own) return true;
+  }
+  return false;
 }
 
 double RateCount::percent() const {
@@ -150,7 +180,10 @@ DetectionStatistics detection_statistics(const std::vector<FrameAnnotation>& fra
         if (!hit) continue;
         const Detection& det = *d->second;
         const int swap = left_right_swap_decision(a, det);
-        if (swap >= 0) {
+        const bool on_other = swap >= 0 && keypoints_on_other_person(view, k, det);
+        if (swap >= 0) s.on_other_person.add(on_other);
+        // Keypoints that sit on someone else read nobody's left and right: not a swap.
+        if (swap >= 0 && !on_other) {
           s.swapped.add(swap == 1);
           if (frame.find_subject(a.id)) {
             s.swapped_by_facing[static_cast<int>(c.facing)].add(swap == 1);
@@ -209,6 +242,7 @@ std::string detection_statistics_table(const std::vector<DetectionStatistics>& c
                            "recall, 50-75 % visible", "recall, >= 75 % visible"};
   for (int b = 0; b < 4; ++b)
     row(visible[b], [b](const auto& c) { return rate(c.recall_by_visible[b]); });
+  row("keypoints on another person", [](const auto& c) { return rate(c.on_other_person); });
   row("left/right swapped, all", [](const auto& c) { return rate(c.swapped); });
   const char* facing[] = {"  facing the camera", "  side on", "  back to the camera"};
   for (int b = 0; b < 3; ++b) {
@@ -275,6 +309,7 @@ Json to_json(const DetectionStatistics& s) {
   j["recall_clean_by_overlap"] = rates(s.recall_clean_by_overlap);
   j["recall_by_height_px"] = rates(s.recall_by_height);
   j["recall_by_visible_fraction"] = rates(s.recall_by_visible);
+  j["keypoints_on_other_person"] = r(s.on_other_person);
   j["swapped"] = r(s.swapped);
   j["swapped_by_facing"] = rates(s.swapped_by_facing);
   j["swapped_front_by_visibility"] = rates(s.swapped_front_by_visibility);

@@ -37,6 +37,10 @@ struct DetectionStatistics {
   std::array<RateCount, 3> recall_clean_by_overlap;  // 0, 1, >= 2 other people on the box
   std::array<RateCount, 4> recall_by_height;         // < 50, 50-100, 100-200, >= 200 px
   std::array<RateCount, 4> recall_by_visible;        // < 25, 25-50, 50-75, >= 75 % visible
+  // Detected people whose shoulders and hips fit another annotated person of the image
+  // better than their own (either order): in a crowd the detector took someone else's
+  // body. They are not counted as swaps.
+  RateCount on_other_person;
   // Detected people whose shoulders and hips fit the ground truth better left/right
   // swapped; by facing: front (the person faces the camera within 45 deg), side, back.
   RateCount swapped;
@@ -60,6 +64,10 @@ bool is_clean(const PersonViewContext& c);
 // swapped, 0 not, -1 undecidable (no pair with both joints detected and >= 4 px apart in
 // truth).
 int left_right_swap_decision(const ViewSubjectAnnotation& truth, const Detection& detection);
+// Whether the detection's shoulders and hips (in the better of the two orders, per usable
+// pair) fit another person of `view` better than view.annotations[person].
+bool keypoints_on_other_person(const ViewAnnotation& view, size_t person,
+                               const Detection& detection);
 
 // Joint groups of the tables: head (nose, eyes, ears), shoulders, elbows, wrists, hips,
 // knees, ankles.

@@ -113,6 +113,61 @@ TEST(DetectionStatistics, CountsEveryKindOfSuccessAndFailure) {
   EXPECT_NE(table.find("50.0 % (2)"), std::string::npos) << table;
 }
 
+// In a crowd a top-down detector may put a person's keypoints on the body of someone next
+// to them; that reads nobody's left and right, so it is counted apart, not as a swap.
+TEST(DetectionStatistics, KeypointsOnAnotherPersonAreNotSwaps) {
+  ViewAnnotation v;
+  v.view = 1;
+  v.annotations = {person(1, 100), person(2, 112)};  // 2 stands 12 px right of 1
+  // 1's box with the keypoints of 2, who has turned away (its left on the image's left):
+  // seen against 1, they fit better mirrored, which the swap test alone calls a swap.
+  Detection d = detection_of(v.annotations[1], true);
+  EXPECT_EQ(left_right_swap_decision(v.annotations[0], d), 1);
+  EXPECT_TRUE(keypoints_on_other_person(v, 0, d));
+  EXPECT_FALSE(keypoints_on_other_person(v, 1, d));
+  // A real swap stays a swap: mirrored keypoints of 1 are nearer 1 than 2.
+  const Detection mirrored = detection_of(v.annotations[0], true);
+  EXPECT_EQ(left_right_swap_decision(v.annotations[0], mirrored), 1);
+  EXPECT_FALSE(keypoints_on_other_person(v, 0, mirrored));
+  // Someone hidden behind (torso not visible) does not claim the keypoints.
+  for (int j : {5, 6, 11, 12}) v.annotations[1].keypoints[j].vis = kOccluded;
+  EXPECT_FALSE(keypoints_on_other_person(v, 0, d));
+
+  // Through the statistics: the detection matched to 1 sits on 2.
+  FrameAnnotation f;
+  f.frame = 3;
+  CameraAnnotation cam;
+  cam.view = 1;
+  cam.position = Vec3(0, 0, 1.6);
+  cam.camera.width = 640, cam.camera.height = 480;
+  f.cameras = {cam};
+  for (int id = 1; id <= 2; ++id) {
+    SubjectAnnotation s;
+    s.id = id;
+    s.position = Vec2(10, 0.1 * id);
+    s.yaw_deg = 180;  // both face the camera
+    f.subjects.push_back(s);
+  }
+  v.annotations = {person(1, 100), person(2, 112)};
+  f.views = {v};
+  FrameDetections fd;
+  fd.frame = 3;
+  ViewDetections vd;
+  vd.view = 1;
+  vd.detections = {d};
+  fd.views = {vd};
+  DetectionSet dets;
+  dets.frames[3] = fd;
+  DetectionIdSet ids;
+  ids.frames[3].frame = 3;
+  ids.frames[3].ids_by_view[1] = {1};
+  const DetectionStatistics st = detection_statistics({f}, dets, ids, "test");
+  EXPECT_EQ(st.on_other_person.hits, 1);
+  EXPECT_EQ(st.on_other_person.total, 1);
+  EXPECT_EQ(st.swapped.total, 0);
+  EXPECT_EQ(st.swapped_by_facing[0].total, 0);
+}
+
 TEST(DetectionStatistics, FramesMissingFromTheDatasetOrSidecarAreErrors) {
   DetectionSet dets;
   dets.frames[3].frame = 3;
