@@ -51,8 +51,8 @@ enum class SubjectFusion { kCentroidMember, kMean };
 //   C(p) = floor² I + (along_per_m |p|)² u uᵀ + (cross_per_m |p|)² v vᵀ,  u = p / |p|, v ⟂ u.
 // When enabled, the pose refinements weight each residual by the inverse of its members'
 // covariances (rotated into the common frame) instead of the isotropic
-// consensus_sigma_pos_m, and the mean fusion becomes the information-weighted mean, which
-// for two views intersects the two rays. With more views the bearings constrain the poses
+// RefinementOptions::sigma_pos_m, and the mean fusion becomes the information-weighted
+// mean, which for two views intersects the two rays. With more views the bearings constrain the poses
 // too (three rays must meet), which the isotropic weights throw away.
 // Defaults: LocoNet's measured error (csrd train --evaluate-only) plus a floor.
 struct RayNoiseModel {
