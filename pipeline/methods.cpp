@@ -62,17 +62,21 @@ bool has_key(const Json& params, const std::string& key) {
 void apply_gates(MethodGates gates, const std::string& requested, const TunedParams& t,
                  MethodSpec& m) {
   MatchingOptions& g = m.params.matching;
+  auto use = [&](AppearanceMode mode, double min_similarity, double max_angle_deg) {
+    m.appearance = mode;
+    g.min_similarity = min_similarity;
+    g.max_angle_deg = max_angle_deg;
+  };
   const bool has_selfsup = t.selfsup_weights.size() == kAppearanceDims;
   switch (gates) {
     case MethodGates::kDefault:
-      m.appearance = has_selfsup ? AppearanceMode::kSelfSupervised : AppearanceMode::kHistogram;
-      g.min_similarity = has_selfsup ? t.selfsup_min_similarity : t.min_similarity;
-      g.max_angle_deg = has_selfsup ? t.selfsup_max_angle_deg : t.max_angle_deg;
+      if (has_selfsup)
+        use(AppearanceMode::kSelfSupervised, t.selfsup_min_similarity, t.selfsup_max_angle_deg);
+      else
+        use(AppearanceMode::kHistogram, t.min_similarity, t.max_angle_deg);
       return;
     case MethodGates::kHistogram:
-      m.appearance = AppearanceMode::kHistogram;
-      g.min_similarity = t.min_similarity;
-      g.max_angle_deg = t.max_angle_deg;
+      use(AppearanceMode::kHistogram, t.min_similarity, t.max_angle_deg);
       return;
     case MethodGates::kSelfSupervisedHist:
       if (!has_selfsup)
@@ -80,20 +84,14 @@ void apply_gates(MethodGates gates, const std::string& requested, const TunedPar
                          requested +
                              " needs the self-supervised histogram weights (csrd tune "
                              "--selfsup); use bevsee-noselfsup for the untrained baseline");
-      m.appearance = AppearanceMode::kSelfSupervised;
-      g.min_similarity = t.selfsup_min_similarity;
-      g.max_angle_deg = t.selfsup_max_angle_deg;
+      use(AppearanceMode::kSelfSupervised, t.selfsup_min_similarity, t.selfsup_max_angle_deg);
       return;
     case MethodGates::kLearnedMetric:
-      m.appearance = AppearanceMode::kLearnedMetric;
-      g.min_similarity = t.reid_min_similarity;
-      g.max_angle_deg = t.reid_max_angle_deg;
+      use(AppearanceMode::kLearnedMetric, t.reid_min_similarity, t.reid_max_angle_deg);
       return;
     case MethodGates::kLearnedMetricRigid:
-      m.appearance = AppearanceMode::kLearnedMetric;
-      g.min_similarity = t.reid_rigid_min_similarity;
+      use(AppearanceMode::kLearnedMetric, t.reid_rigid_min_similarity, t.reid_max_angle_deg);
       m.params.pose.consensus_min_similarity = t.reid_rigid_consensus_min_similarity;
-      g.max_angle_deg = t.reid_max_angle_deg;
       g.similarity_weight_m = t.reid_rigid_match_similarity_weight_m;
       g.multiview_min_similarity = t.reid_rigid_multiview_min_similarity;
       return;
@@ -103,9 +101,7 @@ void apply_gates(MethodGates gates, const std::string& requested, const TunedPar
       if (!t.reid_network)
         throw InputError("command line", "--method",
                          requested + " needs the re-id network (csrd tune --cnn)");
-      m.appearance = AppearanceMode::kCnn;
-      g.min_similarity = t.cnn_min_similarity;
-      g.max_angle_deg = t.cnn_max_angle_deg;
+      use(AppearanceMode::kCnn, t.cnn_min_similarity, t.cnn_max_angle_deg);
       return;
     case MethodGates::kCnnSelfSupervised:
       if (!t.reid_network || t.cnn_selfsup_weights.size() == 0)
@@ -113,9 +109,8 @@ void apply_gates(MethodGates gates, const std::string& requested, const TunedPar
                          requested +
                              " needs the re-id network and its self-supervised weights (csrd "
                              "tune --cnn); bevsee-hist and bevsee-noselfsup run without them");
-      m.appearance = AppearanceMode::kCnnSelfSupervised;
-      g.min_similarity = t.cnn_selfsup_min_similarity;
-      g.max_angle_deg = t.cnn_selfsup_max_angle_deg;
+      use(AppearanceMode::kCnnSelfSupervised, t.cnn_selfsup_min_similarity,
+          t.cnn_selfsup_max_angle_deg);
       return;
     case MethodGates::kOracleIds:
       m.appearance = AppearanceMode::kOracleIds;

@@ -40,6 +40,36 @@ double association_f1(const std::vector<FrameInputs>& frames,
   return association_score(p, ids).f1;
 }
 
+// The self-supervised weights' epoch count is chosen on the train split like the gates:
+// `train_and_score(epochs, &loss)` trains with that many epochs and returns the train F1;
+// `keep(epochs)` is called whenever a count beats every earlier one.
+struct EpochChoice {
+  int epochs = 0;
+  double f1 = -1, loss = 0;
+};
+constexpr int kSelfSupEpochChoices[] = {5, 10, 20, 50, 100, 200};
+
+// "5, 10, ..., 200", for the provenance.
+std::string epoch_choices_text() {
+  std::string text;
+  for (int e : kSelfSupEpochChoices) text += (text.empty() ? "" : ", ") + std::to_string(e);
+  return text;
+}
+
+template <typename TrainAndScore, typename Keep>
+EpochChoice choose_epochs(TrainAndScore train_and_score, Keep keep) {
+  EpochChoice best;
+  for (int epochs : kSelfSupEpochChoices) {
+    double loss = 0;
+    const double f1 = train_and_score(epochs, &loss);
+    if (f1 > best.f1 + 1e-12) {
+      best = {epochs, f1, loss};
+      keep(epochs);
+    }
+  }
+  return best;
+}
+
 // Cross-view labelled appearance of frames (ids from the sidecar): what the re-id metric is
 // fitted and scored on.
 std::vector<LabelledFrame> labelled_frames(const std::vector<FrameInputs>& frames,
@@ -157,24 +187,21 @@ Json tune_cnn(const TuneRequest& a, std::ostream& log, const DatasetManifest& ma
       << cnn_f1 << "\n";
   std::vector<SelfSupervisionFrame> ss;
   for (size_t f = 0; f < frames.size(); ++f) ss.push_back({features[f], regs[f]});
-  double best_f1 = -1, best_loss = 0;
-  int best_epochs = 0;
-  for (int epochs : {5, 10, 20, 50, 100, 200}) {
-    SelfSupervisionOptions options;
-    options.epochs = epochs;
-    double loss = 0;
-    TunedParams t = tuned;
-    t.cnn_selfsup_weights =
-        train_cnn_selfsup_weights(ss, network->dims(), network->calibration(), options, &loss);
-    const double f1 = association_f1(frames, features, ids, method_spec("bevsee", t),
-                                     FrameModels(frames.size(), &t), nullptr);
-    log << "  self-supervised network weights, " << epochs << " epochs: loss " << loss
-        << ", bevsee train F1 " << f1 << "\n";
-    if (f1 > best_f1 + 1e-12) {
-      best_f1 = f1, best_loss = loss, best_epochs = epochs;
-      tuned.cnn_selfsup_weights = t.cnn_selfsup_weights;
-    }
-  }
+  TunedParams t = tuned;
+  const EpochChoice best = choose_epochs(
+      [&](int epochs, double* loss) {
+        SelfSupervisionOptions options;
+        options.epochs = epochs;
+        t = tuned;
+        t.cnn_selfsup_weights =
+            train_cnn_selfsup_weights(ss, network->dims(), network->calibration(), options, loss);
+        const double f1 = association_f1(frames, features, ids, method_spec("bevsee", t),
+                                         FrameModels(frames.size(), &t), nullptr);
+        log << "  self-supervised network weights, " << epochs << " epochs: loss " << *loss
+            << ", bevsee train F1 " << f1 << "\n";
+        return f1;
+      },
+      [&](int) { tuned.cnn_selfsup_weights = t.cnn_selfsup_weights; });
   Json c;
   c["network"] = network->path().filename().string();
   c["network_sha256"] = network->card().value("onnx_sha256", "");
@@ -183,10 +210,10 @@ Json tune_cnn(const TuneRequest& a, std::ostream& log, const DatasetManifest& ma
       "min_similarity 0.5 (the similarity is calibrated on people held out of the network's "
       "training: equal odds); max_angle_deg the learned metric's, else the histogram's";
   c["train_f1"] = cnn_f1;
-  c["selfsup_epochs"] = best_epochs;
-  c["selfsup_epochs_selection"] = "bevsee train F1 over 5, 10, 20, 50, 100, 200 epochs";
-  c["selfsup_train_f1"] = best_f1;
-  c["selfsup_loss"] = best_loss;
+  c["selfsup_epochs"] = best.epochs;
+  c["selfsup_epochs_selection"] = "bevsee train F1 over " + epoch_choices_text() + " epochs";
+  c["selfsup_train_f1"] = best.f1;
+  c["selfsup_loss"] = best.loss;
   // Re-id on people the network never saw: reported, never used to choose anything.
   const auto held = heldout_set(a, manifest);
   if (!held->frames.empty()) {
@@ -297,29 +324,29 @@ TuneResult tune_dataset(const TuneRequest& req) {
     // The number of epochs is a hyper-parameter chosen on the train split like the
     // gates: trained to convergence the per-bin weights collapse onto a few bins and
     // lose to the untrained histograms; stopped early they beat them.
-    double best_f1 = -1, best_loss = 0;
-    int best_epochs = 0;
-    for (int epochs : {5, 10, 20, 50, 100, 200}) {
-      SelfSupervisionOptions options;
-      options.epochs = epochs;
-      double loss = 0;
-      TunedParams models;
-      models.selfsup_weights = train_selfsup_weights(ss, options, &loss);
-      log << "  self-supervised weights, " << epochs << " epochs: pseudo-similarity L2 loss "
-          << loss << "\n";
-      auto [ssp, ss_f1] = grid(AppearanceMode::kSelfSupervised, same_for_all(models));
-      if (ss_f1 > best_f1 + 1e-12) {
-        best_f1 = ss_f1, best_loss = loss, best_epochs = epochs;
-        tuned.selfsup_min_similarity = ssp.min_similarity;
-        tuned.selfsup_max_angle_deg = ssp.max_angle_deg;
-        tuned.selfsup_weights = models.selfsup_weights;
-      }
-    }
-    log << "  self-supervised weights: " << best_epochs << " epochs chosen\n";
-    prov["selfsup_epochs"] = best_epochs;
-    prov["selfsup_epochs_selection"] = "train F1 over 5, 10, 20, 50, 100, 200 epochs";
-    prov["selfsup_train_f1"] = best_f1;
-    prov["selfsup_loss"] = best_loss;
+    TunedParams models;
+    std::pair<TunedParams, double> gates;
+    const EpochChoice best = choose_epochs(
+        [&](int epochs, double* loss) {
+          SelfSupervisionOptions options;
+          options.epochs = epochs;
+          models = TunedParams();
+          models.selfsup_weights = train_selfsup_weights(ss, options, loss);
+          log << "  self-supervised weights, " << epochs << " epochs: pseudo-similarity L2 loss "
+              << *loss << "\n";
+          gates = grid(AppearanceMode::kSelfSupervised, same_for_all(models));
+          return gates.second;
+        },
+        [&](int) {
+          tuned.selfsup_min_similarity = gates.first.min_similarity;
+          tuned.selfsup_max_angle_deg = gates.first.max_angle_deg;
+          tuned.selfsup_weights = models.selfsup_weights;
+        });
+    log << "  self-supervised weights: " << best.epochs << " epochs chosen\n";
+    prov["selfsup_epochs"] = best.epochs;
+    prov["selfsup_epochs_selection"] = "train F1 over " + epoch_choices_text() + " epochs";
+    prov["selfsup_train_f1"] = best.f1;
+    prov["selfsup_loss"] = best.loss;
   }
   if (req.reid) {
     // Supervised by the sidecar's identities of the train split, as a re-id network is
