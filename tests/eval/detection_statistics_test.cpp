@@ -39,22 +39,29 @@ Detection detection_of(const ViewSubjectAnnotation& a, bool swap_sides) {
   return d;
 }
 
-TEST(DetectionStatistics, CountsEveryKindOfSuccessAndFailure) {
+// Frame `number` with one 640x480 camera (view 1) at the origin and subjects 1..n ten
+// metres ahead; yaw_deg[i] is subject i+1's facing (180 = towards the camera).
+FrameAnnotation frame_facing(int number, const std::vector<double>& yaw_deg) {
   FrameAnnotation f;
-  f.frame = 7;
+  f.frame = number;
   CameraAnnotation cam;
   cam.view = 1;
   cam.position = Vec3(0, 0, 1.6);
   cam.camera.width = 640, cam.camera.height = 480;
   f.cameras = {cam};
-  // Subjects 1 and 2 face the camera (at the origin), 3 turns its back.
-  for (int id = 1; id <= 3; ++id) {
+  for (size_t i = 0; i < yaw_deg.size(); ++i) {
     SubjectAnnotation s;
-    s.id = id;
-    s.position = Vec2(10, 0);
-    s.yaw_deg = id == 3 ? 0 : 180;
+    s.id = static_cast<int>(i) + 1;
+    s.position = Vec2(10, 0.1 * static_cast<double>(i));
+    s.yaw_deg = yaw_deg[i];
     f.subjects.push_back(s);
   }
+  return f;
+}
+
+TEST(DetectionStatistics, CountsEveryKindOfSuccessAndFailure) {
+  // Subjects 1 and 2 face the camera (at the origin), 3 turns its back.
+  FrameAnnotation f = frame_facing(7, {180, 180, 0});
   ViewAnnotation v;
   v.view = 1;
   v.annotations = {person(1, 100), person(2, 300), person(3, 500)};
@@ -133,21 +140,8 @@ TEST(DetectionStatistics, KeypointsOnAnotherPersonAreNotSwaps) {
   for (int j : {5, 6, 11, 12}) v.annotations[1].keypoints[j].vis = kOccluded;
   EXPECT_FALSE(keypoints_on_other_person(v, 0, d));
 
-  // Through the statistics: the detection matched to 1 sits on 2.
-  FrameAnnotation f;
-  f.frame = 3;
-  CameraAnnotation cam;
-  cam.view = 1;
-  cam.position = Vec3(0, 0, 1.6);
-  cam.camera.width = 640, cam.camera.height = 480;
-  f.cameras = {cam};
-  for (int id = 1; id <= 2; ++id) {
-    SubjectAnnotation s;
-    s.id = id;
-    s.position = Vec2(10, 0.1 * id);
-    s.yaw_deg = 180;  // both face the camera
-    f.subjects.push_back(s);
-  }
+  // Through the statistics: the detection matched to 1 sits on 2; both face the camera.
+  FrameAnnotation f = frame_facing(3, {180, 180});
   v.annotations = {person(1, 100), person(2, 112)};
   f.views = {v};
   FrameDetections fd;
