@@ -241,6 +241,43 @@ double bare_primary_rays(const FrameScene& frame, const PinholeCamera& camera) {
   return static_cast<double>(W) * H;
 }
 
+// The same packets through csrd's scene and its exact hit decisions (FrameScene::
+// intersect16: grown triangles, csrd's triangle test in the filter, the tie window pass)
+// and nothing else: what tracing costs before any shading, so that the renderer's gap to
+// the bare loop splits into the price of CPU-independent hits and everything else.
+double exact_primary_rays(const FrameScene& frame, const PinholeCamera& camera) {
+  const CameraRays cr(camera);
+  const int W = camera.width, H = camera.height;
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  std::atomic<uint64_t> hits{0};
+  tbb::parallel_for(tbb::blocked_range2d<int>(0, (H + 15) / 16, 0, (W + 15) / 16),
+                    [&](const auto& r) {
+                      RayQuery query(/*coherent=*/true);
+                      uint64_t local = 0;
+                      for (int ty = r.rows().begin(); ty < r.rows().end(); ++ty)
+                        for (int tx = r.cols().begin(); tx < r.cols().end(); ++tx)
+                          for (int by = ty * 16; by < std::min(H, ty * 16 + 16); by += 4)
+                            for (int bx = tx * 16; bx < std::min(W, tx * 16 + 16); bx += 4) {
+                              RTCRayHit16 rh;
+                              alignas(64) int valid[16];
+                              for (int i = 0; i < 16; ++i) {
+                                const int x = bx + (i & 3), y = by + (i >> 2);
+                                valid[i] = x < W && y < H ? -1 : 0;
+                                set_packet_ray(rh.ray, i, cr.origin,
+                                               cr.direction(x + 0.5f, y + 0.5f), 0xFFFFFFFFu);
+                                query.set_range(i, 0.0f, kInf, &rh.ray.tnear[i], &rh.ray.tfar[i]);
+                                rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+                                rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+                              }
+                              frame.intersect16(valid, rh, query);
+                              for (int i = 0; i < 16; ++i) local += valid[i] && query.best[i].hit;
+                            }
+                      hits += local;
+                    });
+  benchmark::DoNotOptimize(hits.load());
+  return static_cast<double>(W) * H;
+}
+
 void BM_BareEmbreeFpv(benchmark::State& state) {
   const std::vector<View> views = fpv_views();
   for (const View& v : views) plain_scene(*v.frame->scene);  // built outside the timing
@@ -260,12 +297,13 @@ BENCHMARK(BM_BareEmbreeFpv)
 
 // Issue 3's figure: the renderer's ray rate (every ray it traces: primary, shadow, sky
 // occlusion) over the bare loop's primary-ray rate, on the same views. Each iteration
-// renders one view and runs the bare loop on it, so both see the same machine load.
+// renders one view and runs the bare loop and the exact-hit loop on it, so all three see
+// the same machine load.
 void BM_RayRateRatio(benchmark::State& state) {
   const std::vector<View> views = fpv_views();
   for (const View& v : views) plain_scene(*v.frame->scene);
   const RenderSettings settings = render_settings();
-  double render_rays = 0, bare_rays = 0, render_s = 0, bare_s = 0;
+  double render_rays = 0, bare_rays = 0, exact_rays = 0, render_s = 0, bare_s = 0, exact_s = 0;
   size_t k = 0;
   for (auto _ : state) {
     const View& v = views[k++ % views.size()];
@@ -276,14 +314,23 @@ void BM_RayRateRatio(benchmark::State& state) {
     const auto t1 = Clock::now();
     bare_rays += bare_primary_rays(*v.frame->scene, *v.camera);
     const auto t2 = Clock::now();
+    exact_rays += exact_primary_rays(*v.frame->scene, *v.camera);
+    const auto t3 = Clock::now();
     render_rays += static_cast<double>(r.rays_traced);
     render_s += std::chrono::duration<double>(t1 - t0).count();
     bare_s += std::chrono::duration<double>(t2 - t1).count();
+    exact_s += std::chrono::duration<double>(t3 - t2).count();
   }
   const double render_rate = render_rays / render_s, bare_rate = bare_rays / bare_s;
+  const double exact_rate = exact_rays / exact_s;
   state.counters["render_rays/s"] = render_rate;
   state.counters["bare_rays/s"] = bare_rate;
   state.counters["ratio"] = render_rate / bare_rate;
+  // ratio = exact_vs_bare * render_vs_exact: the price of CPU-independent hits on the
+  // primary rays, times what the renderer spends beyond tracing them.
+  state.counters["exact_rays/s"] = exact_rate;
+  state.counters["exact_vs_bare"] = exact_rate / bare_rate;
+  state.counters["render_vs_exact"] = render_rate / exact_rate;
   state.counters["fpv_images/s"] = static_cast<double>(k) / render_s;
   state.counters["rays/pixel"] =
       render_rays / (static_cast<double>(k) * views[0].camera->width * views[0].camera->height);
