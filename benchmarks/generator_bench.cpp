@@ -192,67 +192,18 @@ const PlainScene& plain_scene(const FrameScene& frame) {
   return *slot;
 }
 
-// The reference: one coherent 16-ray packet per 4x4 pixel block through the pixel
-// centres, same tiles and threads as the renderer, nothing else, on the plain scene;
-// hits are counted so nothing is optimised away. Returns the number of rays.
-double bare_primary_rays(const FrameScene& frame, const PinholeCamera& camera) {
-  const PlainScene& scene = plain_scene(frame);
+// One 16-ray packet per 4x4 pixel block through the pixel centres, over the renderer's
+// 16x16 tiles and threads: make_tracer() gives each TBB range a tracer that takes a filled
+// packet (range [0, inf), no hit) and returns how many of its lanes hit, so nothing is
+// optimised away. Returns the number of rays.
+template <class MakeTracer>
+double trace_primary_packets(const PinholeCamera& camera, const MakeTracer& make_tracer) {
   const CameraRays cr(camera);
   const int W = camera.width, H = camera.height;
   std::atomic<uint64_t> hits{0};
   tbb::parallel_for(tbb::blocked_range2d<int>(0, (H + 15) / 16, 0, (W + 15) / 16),
                     [&](const auto& r) {
-                      RTCIntersectContext context;
-                      rtcInitIntersectContext(&context);
-                      context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-                      uint64_t local = 0;
-                      for (int ty = r.rows().begin(); ty < r.rows().end(); ++ty)
-                        for (int tx = r.cols().begin(); tx < r.cols().end(); ++tx)
-                          for (int by = ty * 16; by < std::min(H, ty * 16 + 16); by += 4)
-                            for (int bx = tx * 16; bx < std::min(W, tx * 16 + 16); bx += 4) {
-                              RTCRayHit16 rh;
-                              alignas(64) int valid[16];
-                              for (int i = 0; i < 16; ++i) {
-                                const int x = bx + (i & 3), y = by + (i >> 2);
-                                valid[i] = x < W && y < H ? -1 : 0;
-                                const Eigen::Vector3f d = cr.direction(x + 0.5f, y + 0.5f);
-                                rh.ray.org_x[i] = cr.origin.x();
-                                rh.ray.org_y[i] = cr.origin.y();
-                                rh.ray.org_z[i] = cr.origin.z();
-                                rh.ray.dir_x[i] = d.x();
-                                rh.ray.dir_y[i] = d.y();
-                                rh.ray.dir_z[i] = d.z();
-                                rh.ray.tnear[i] = 0.0f;
-                                rh.ray.tfar[i] = std::numeric_limits<float>::infinity();
-                                rh.ray.time[i] = 0.0f;
-                                rh.ray.mask[i] = 0xFFFFFFFFu;
-                                rh.ray.id[i] = i;
-                                rh.ray.flags[i] = 0;
-                                rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-                                rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
-                              }
-                              rtcIntersect16(valid, scene.handle(), &context, &rh);
-                              for (int i = 0; i < 16; ++i)
-                                local += valid[i] && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
-                            }
-                      hits += local;
-                    });
-  benchmark::DoNotOptimize(hits.load());
-  return static_cast<double>(W) * H;
-}
-
-// The same packets through csrd's scene and its exact hit decisions (FrameScene::
-// intersect16: grown triangles, csrd's triangle test in the filter, the tie window pass)
-// and nothing else: what tracing costs before any shading, so that the renderer's gap to
-// the bare loop splits into the price of CPU-independent hits and everything else.
-double exact_primary_rays(const FrameScene& frame, const PinholeCamera& camera) {
-  const CameraRays cr(camera);
-  const int W = camera.width, H = camera.height;
-  constexpr float kInf = std::numeric_limits<float>::infinity();
-  std::atomic<uint64_t> hits{0};
-  tbb::parallel_for(tbb::blocked_range2d<int>(0, (H + 15) / 16, 0, (W + 15) / 16),
-                    [&](const auto& r) {
-                      RayQuery query(/*coherent=*/true);
+                      auto trace = make_tracer();
                       uint64_t local = 0;
                       for (int ty = r.rows().begin(); ty < r.rows().end(); ++ty)
                         for (int tx = r.cols().begin(); tx < r.cols().end(); ++tx)
@@ -265,17 +216,52 @@ double exact_primary_rays(const FrameScene& frame, const PinholeCamera& camera) 
                                 valid[i] = x < W && y < H ? -1 : 0;
                                 set_packet_ray(rh.ray, i, cr.origin,
                                                cr.direction(x + 0.5f, y + 0.5f), 0xFFFFFFFFu);
-                                query.set_range(i, 0.0f, kInf, &rh.ray.tnear[i], &rh.ray.tfar[i]);
+                                rh.ray.tnear[i] = 0.0f;
+                                rh.ray.tfar[i] = std::numeric_limits<float>::infinity();
                                 rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
                                 rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
                               }
-                              frame.intersect16(valid, rh, query);
-                              for (int i = 0; i < 16; ++i) local += valid[i] && query.best[i].hit;
+                              local += trace(valid, rh);
                             }
                       hits += local;
                     });
   benchmark::DoNotOptimize(hits.load());
   return static_cast<double>(W) * H;
+}
+
+// The reference: the primary packets through Embree's own hit decisions on the plain
+// scene, nothing else.
+double bare_primary_rays(const FrameScene& frame, const PinholeCamera& camera) {
+  const PlainScene& scene = plain_scene(frame);
+  return trace_primary_packets(camera, [&] {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    return [&scene, context](const int* valid, RTCRayHit16& rh) mutable {
+      rtcIntersect16(valid, scene.handle(), &context, &rh);
+      uint64_t n = 0;
+      for (int i = 0; i < 16; ++i) n += valid[i] && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+      return n;
+    };
+  });
+}
+
+// The same packets through csrd's scene and its exact hit decisions (FrameScene::
+// intersect16: grown triangles, csrd's triangle test in the filter, the tie window pass)
+// and nothing else: what tracing costs before any shading, so that the renderer's gap to
+// the bare loop splits into the price of CPU-independent hits and everything else.
+double exact_primary_rays(const FrameScene& frame, const PinholeCamera& camera) {
+  return trace_primary_packets(camera, [&] {
+    return
+        [&frame, query = RayQuery(/*coherent=*/true)](const int* valid, RTCRayHit16& rh) mutable {
+          for (int i = 0; i < 16; ++i)
+            query.set_range(i, rh.ray.tnear[i], rh.ray.tfar[i], &rh.ray.tnear[i], &rh.ray.tfar[i]);
+          frame.intersect16(valid, rh, query);
+          uint64_t n = 0;
+          for (int i = 0; i < 16; ++i) n += valid[i] && query.best[i].hit;
+          return n;
+        };
+  });
 }
 
 void BM_BareEmbreeFpv(benchmark::State& state) {
