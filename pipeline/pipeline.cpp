@@ -309,26 +309,72 @@ std::vector<FrameInputs> frame_inputs(const std::filesystem::path& root,
   return out;
 }
 
+bool reads_detection_ids(const MethodSpec& method) {
+  return method.appearance == AppearanceMode::kOracleIds;
+}
+bool reads_camera_truth(const MethodSpec& method) {
+  return method.params.pose.estimator == PoseEstimator::kTruth;
+}
+
+std::map<int, std::map<int, Pose2>> read_camera_truth(const std::filesystem::path& root,
+                                                      const DatasetManifest& manifest,
+                                                      const Split& split) {
+  std::map<int, std::map<int, Pose2>> out;
+  for (const FrameAnnotation& fa : read_dataset_frames(root, manifest, split))
+    for (const CameraAnnotation& c : fa.cameras) out[fa.frame][c.view] = c.ground_pose();
+  return out;
+}
+
+namespace {
+
+// Each non-reference view's annotated pose in the reference view's ego frame.
+std::map<int, RelativePose> true_cameras_of(const FrameObservation& obs,
+                                            const std::map<int, std::map<int, Pose2>>& truth) {
+  std::map<int, RelativePose> out;
+  if (obs.views.empty()) return out;
+  const auto frame = truth.find(obs.frame);
+  if (frame == truth.end())
+    throw InputError("annotations", "frame " + std::to_string(obs.frame),
+                     "missing: oracle-cameras reads the annotated camera poses");
+  auto camera = [&](int view) {
+    const auto it = frame->second.find(view);
+    if (it == frame->second.end())
+      throw InputError("annotations", "frame " + std::to_string(obs.frame),
+                       "no camera for view " + std::to_string(view));
+    return it->second;
+  };
+  const Pose2 ego = camera(obs.views.front().view);
+  for (size_t v = 1; v < obs.views.size(); ++v) {
+    const Pose2 p = pose_in_ego(ego, camera(obs.views[v].view));
+    out[obs.views[v].view] = RelativePose{p.position.x(), p.position.y(), p.yaw_deg};
+  }
+  return out;
+}
+
+}  // namespace
+
 Predictions run_method(const MethodSpec& method, const std::vector<FrameInputs>& frames,
                        const LocoNet& loconet, const std::string& dataset_id,
-                       const TunedParams& tuned, const DetectionIdSet* oracle_ids) {
-  CSRD_CHECK((method.appearance == AppearanceMode::kOracleIds) == (oracle_ids != nullptr),
-             "the id sidecar is for oracle-ids only");
-  return run_methods({method}, frames, loconet, dataset_id, tuned, oracle_ids).front();
+                       const TunedParams& tuned, const OracleTruth* oracle) {
+  return run_methods({method}, frames, loconet, dataset_id, tuned, oracle).front();
 }
 
 std::vector<Predictions> run_methods(const std::vector<MethodSpec>& methods,
                                      const std::vector<FrameInputs>& frames, const LocoNet& loconet,
                                      const std::string& dataset_id, const TunedParams& tuned,
-                                     const DetectionIdSet* oracle_ids) {
-  bool any_oracle = false, any_cnn = false;
+                                     const OracleTruth* oracle) {
+  bool any_ids = false, any_cameras = false, any_cnn = false;
   for (const MethodSpec& m : methods) {
-    any_oracle |= m.appearance == AppearanceMode::kOracleIds;
+    any_ids |= reads_detection_ids(m);
+    any_cameras |= reads_camera_truth(m);
     any_cnn |= uses_reid_network(m.appearance);
   }
   CSRD_CHECK(!any_cnn || tuned.reid_network, "a network method without the network");
   const ReidNetwork* reid = any_cnn ? tuned.reid_network.get() : nullptr;
-  CSRD_CHECK(any_oracle == (oracle_ids != nullptr), "the id sidecar is for oracle-ids only");
+  CSRD_CHECK((any_ids || any_cameras) == (oracle != nullptr),
+             "ground truth is for the oracle methods only");
+  CSRD_CHECK(!any_ids || oracle->ids, "oracle-ids needs the id sidecar");
+  CSRD_CHECK(!any_cameras || oracle->cameras, "oracle-cameras needs the annotated cameras");
   std::vector<Predictions> out(methods.size());
   for (size_t m = 0; m < methods.size(); ++m) {
     out[m].method = methods[m].name;
@@ -340,12 +386,12 @@ std::vector<Predictions> run_methods(const std::vector<MethodSpec>& methods,
     const FrameInputs& in = frames[f];
     const std::vector<ViewFeatures> views = extract_features(in, loconet, reid);
     for (size_t m = 0; m < methods.size(); ++m) {
-      const bool oracle = methods[m].appearance == AppearanceMode::kOracleIds;
-      const FrameDetectionIds* ids = oracle ? oracle_ids->find_frame(in.frame) : nullptr;
-      if (oracle && !ids)
+      const bool read_ids = reads_detection_ids(methods[m]);
+      const FrameDetectionIds* ids = read_ids ? oracle->ids->find_frame(in.frame) : nullptr;
+      if (read_ids && !ids)
         throw InputError("id sidecar", "frame " + std::to_string(in.frame), "frame missing");
-      const FrameObservation obs =
-          make_observation(in.frame, views, methods[m].appearance, tuned, ids);
+      FrameObservation obs = make_observation(in.frame, views, methods[m].appearance, tuned, ids);
+      if (reads_camera_truth(methods[m])) obs.true_cameras = true_cameras_of(obs, *oracle->cameras);
       out[m].frames[f] =
           to_frame_prediction(in.frame, views, register_frame(obs, methods[m].params));
     }
@@ -359,10 +405,11 @@ std::vector<Predictions> register_dataset(const RegisterRequest& r) {
   const TunedParams tuned =
       read_tuned_params(r.params.empty() ? default_tuned_params_path(preset) : r.params);
   std::vector<MethodSpec> methods;
-  bool oracle = false;
+  bool need_ids = false, need_cameras = false;
   for (const std::string& name : r.methods) {
     methods.push_back(method_spec(name, tuned));
-    oracle |= methods.back().appearance == AppearanceMode::kOracleIds;
+    need_ids |= reads_detection_ids(methods.back());
+    need_cameras |= reads_camera_truth(methods.back());
   }
   const LocoNet loconet =
       LocoNet::load(r.loconet.empty() ? default_loconet_path(preset) : r.loconet);
@@ -380,14 +427,14 @@ std::vector<Predictions> register_dataset(const RegisterRequest& r) {
                              " views");
   }
   const auto frames = frame_inputs(r.dataset, manifest, detections, r.split, r.use_images);
-  // Only the oracle reads the sidecar; every other method gets a null pointer.
-  std::unique_ptr<DetectionIdSet> ids;
-  if (oracle) {
-    const std::filesystem::path p =
-        r.detections_gt.empty() ? default_detection_ids_path(r.detections) : r.detections_gt;
-    ids = std::make_unique<DetectionIdSet>(read_detection_ids(p));
-  }
-  return run_methods(methods, frames, loconet, manifest.dataset_id, tuned, ids.get());
+  // Only the oracles read ground truth; every other method gets a null pointer.
+  std::unique_ptr<OracleTruth> oracle;
+  if (need_ids || need_cameras) oracle = std::make_unique<OracleTruth>();
+  if (need_ids)
+    oracle->ids = read_detection_ids(
+        r.detections_gt.empty() ? default_detection_ids_path(r.detections) : r.detections_gt);
+  if (need_cameras) oracle->cameras = read_camera_truth(r.dataset, manifest, r.split);
+  return run_methods(methods, frames, loconet, manifest.dataset_id, tuned, oracle.get());
 }
 
 }  // namespace csrd

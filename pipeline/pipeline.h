@@ -1,10 +1,12 @@
 // Running a registration method over a dataset: observation of each frame (LocoNet on
 // the keypoints, appearance from the image crops), registration, and the submission
 // record. The methods' inputs are the images, the detections and the image size only;
-// `oracle-ids` alone also reads the id sidecar (and says so in its name).
+// the two oracles alone also read ground truth (and say so in their names): `oracle-ids`
+// the id sidecar, `oracle-cameras` the annotated camera poses.
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -120,25 +122,40 @@ std::vector<FrameInputs> frame_inputs(const std::filesystem::path& root,
                                       const DetectionSet& detections, const Split& split,
                                       bool use_images);
 
-// Runs a method over the frames. `oracle_ids` is required for oracle-ids and must be
-// null otherwise (so a non-oracle method cannot see it).
+// What the oracle methods read and no other method is given.
+struct OracleTruth {
+  std::optional<DetectionIdSet> ids;  // the id sidecar: oracle-ids (AppearanceMode::kOracleIds)
+  // The annotated ground pose in world of each camera, by frame and view: oracle-cameras
+  // (PoseEstimator::kTruth).
+  std::optional<std::map<int, std::map<int, Pose2>>> cameras;
+};
+bool reads_detection_ids(const MethodSpec& method);
+bool reads_camera_truth(const MethodSpec& method);
+// The cameras of OracleTruth from the annotations of the split's frames.
+std::map<int, std::map<int, Pose2>> read_camera_truth(const std::filesystem::path& root,
+                                                      const DatasetManifest& manifest,
+                                                      const Split& split);
+
+// Runs a method over the frames. `oracle` must hold what an oracle method reads and be
+// null for every other method (so a non-oracle method cannot see ground truth).
 Predictions run_method(const MethodSpec& method, const std::vector<FrameInputs>& frames,
                        const LocoNet& loconet, const std::string& dataset_id,
-                       const TunedParams& tuned, const DetectionIdSet* oracle_ids);
+                       const TunedParams& tuned, const OracleTruth* oracle);
 
 // Several methods over the same frames: each frame's features are computed once and
 // shared, frames run in parallel (results do not depend on the thread count). One
-// Predictions per method, in the order given; `oracle_ids` as for run_method (required
-// when an oracle method is among them, never passed to the others).
+// Predictions per method, in the order given; `oracle` as for run_method (required when
+// an oracle method is among them; each method is given only what it reads).
 std::vector<Predictions> run_methods(const std::vector<MethodSpec>& methods,
                                      const std::vector<FrameInputs>& frames, const LocoNet& loconet,
                                      const std::string& dataset_id, const TunedParams& tuned,
-                                     const DetectionIdSet* oracle_ids);
+                                     const OracleTruth* oracle);
 
 // What `csrd register` and `csrd bench` do: reads the manifest (frame list, image size,
 // image paths) and the detections, checks the detections belong to the dataset, and runs
 // the methods over the frames of the split (features computed once for all of them).
-// The id sidecar is read only when an oracle method is among them. Never the annotations.
+// The id sidecar and the annotations are read only when an oracle method that reads them
+// is among them.
 struct RegisterRequest {
   std::filesystem::path dataset, detections, detections_gt;  // gt: oracle-ids only
   std::vector<std::string> methods = {"bevsee"};

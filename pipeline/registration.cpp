@@ -660,12 +660,19 @@ FrameRegistration register_frame(const FrameObservation& obs, const Registration
   if (nv > 2 && matching.multiview_min_similarity >= 0)
     matching.min_similarity = matching.multiview_min_similarity;
   // 1. Cameras: every view against the reference (index 0), or along the pose tree.
-  const bool tree = po.pose_tree && po.estimator != PoseEstimator::kSam && nv > 2;
+  const bool truth = po.estimator == PoseEstimator::kTruth;
+  const bool tree = po.pose_tree && po.estimator != PoseEstimator::kSam && !truth && nv > 2;
   std::vector<std::optional<RelativePose>> pose =
       tree ? pose_tree(obs, po, params.refinement, noise)
            : std::vector<std::optional<RelativePose>>(nv);
   pose[0] = RelativePose{};
   for (int v = 1; v < nv && !tree; ++v) {
+    if (truth) {
+      const auto it = obs.true_cameras.find(obs.views[v].view);
+      CSRD_CHECK(it != obs.true_cameras.end(), "kTruth without the annotated camera of a view");
+      pose[v] = it->second;
+      continue;
+    }
     Rng rng = Rng::stream({po.seed, static_cast<uint64_t>(obs.frame), static_cast<uint64_t>(v)});
     const auto& ref = obs.views[0].points;
     const auto& unr = obs.views[v].points;
@@ -677,7 +684,7 @@ FrameRegistration register_frame(const FrameObservation& obs, const Registration
   // jointly against the clusters and match again (outliers: beyond the consensus radius).
   std::vector<Node> nodes;
   std::vector<std::vector<int>> clusters = match_subjects(obs, pose, matching, noise, nodes);
-  for (int round = 0; nv > 2 && round < params.refinement.joint_rounds; ++round) {
+  for (int round = 0; nv > 2 && !truth && round < params.refinement.joint_rounds; ++round) {
     pose = refine_poses_jointly(obs, pose, nodes, clusters, params.refinement,
                                 po.consensus_radius_m, noise);
     clusters = match_subjects(obs, pose, matching, noise, nodes);

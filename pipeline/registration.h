@@ -16,7 +16,8 @@
 namespace csrd {
 
 // What the pipeline knows about one view of one frame: LocoNet output per detection and
-// the appearance similarity to other views. Nothing here comes from ground truth.
+// the appearance similarity to other views. Nothing here comes from ground truth, except
+// `true_cameras`, which only the oracle-cameras method is given.
 struct ViewObservation {
   int view = 0;
   std::vector<BevPoint> points;  // per detection, in this view's ego frame
@@ -29,12 +30,17 @@ struct FrameObservation {
   std::map<std::pair<int, int>, MatX> similarity;
   const MatX& sim(int a, int b) const { return similarity.at({a, b}); }
   double sim(int a, int i, int b, int j) const;  // any order of a, b
+  // PoseEstimator::kTruth only: the annotated pose of each non-reference view (by view
+  // number) in the reference view's ego frame.
+  std::map<int, RelativePose> true_cameras;
 };
 
 // kSam: the paper's camera selection among the top-K pair candidates. kConsensus: csrd's
 // consensus over every single-pair candidate. kRigidConsensus: also two-pair rigid fits,
 // whose rotation comes from the two positions and not from the (noisier) face yaws.
-enum class PoseEstimator { kSam, kConsensus, kRigidConsensus };
+// kTruth (oracle): the annotated poses of FrameObservation::true_cameras, so that what
+// follows (matching, fusion) can be measured apart from the camera stage.
+enum class PoseEstimator { kSam, kConsensus, kRigidConsensus, kTruth };
 // kConstrained: union-find over the gated pairs, then the hierarchical split (the paper).
 // kGreedyMerge (csrd): the two-view greedy one-to-one matching generalised to many views:
 // pairs in matching order, two clusters merged only when they share no view and every
@@ -52,9 +58,9 @@ enum class SubjectFusion { kCentroidMember, kMean };
 // When enabled, the pose refinements weight each residual by the inverse of its members'
 // covariances (rotated into the common frame) instead of the isotropic
 // RefinementOptions::sigma_pos_m, and the mean fusion becomes the information-weighted
-// mean, which for two views intersects the two rays. With more views the bearings constrain the poses
-// too (three rays must meet), which the isotropic weights throw away.
-// Defaults: LocoNet's measured error (csrd train --evaluate-only) plus a floor.
+// mean, which for two views intersects the two rays. With more views the bearings constrain the
+// poses too (three rays must meet), which the isotropic weights throw away. Defaults: LocoNet's
+// measured error (csrd train --evaluate-only) plus a floor.
 struct RayNoiseModel {
   bool enabled = false;
   double floor_m = 0.2;

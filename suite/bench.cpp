@@ -33,11 +33,11 @@ namespace csrd {
 namespace fs = std::filesystem;
 
 std::vector<std::string> default_bench_methods() {
-  // Every bundled method, the oracle last (it is an upper bound, not a competitor).
-  std::vector<std::string> names;
+  // Every bundled method, the oracles last (upper bounds, not competitors).
+  std::vector<std::string> names, oracles;
   for (const std::string& n : method_names())
-    if (n != "oracle-ids") names.push_back(n);
-  names.push_back("oracle-ids");
+    (n.rfind("oracle-", 0) == 0 ? oracles : names).push_back(n);
+  names.insert(names.end(), oracles.begin(), oracles.end());
   return names;
 }
 

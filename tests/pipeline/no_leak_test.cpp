@@ -6,6 +6,8 @@
 #include "core/annotation.h"
 #include "core/dataset_manifest.h"
 #include "core/detections.h"
+#include "core/error.h"
+#include "core/geometry.h"
 #include "core/json_io.h"
 #include "pipeline/methods.h"
 #include "pipeline/pipeline.h"
@@ -35,6 +37,10 @@ FrameAnnotation annotation(int frame, double focal_scale, double yaw_offset, int
     c.yaw_deg = 40.0 * v + yaw_offset;
     a.cameras.push_back(c);
   }
+  // A valid top view: oracle-cameras reads the annotations through the dataset reader.
+  a.top.camera.width = kW;
+  a.top.camera.height = kH;
+  a.top.camera.K << 100, 0, 80, 0, 100, 60, 0, 0, 1;
   for (int i = 0; i < 4; ++i) {
     SubjectAnnotation s;
     s.id = 1 + i + id_shift;
@@ -54,7 +60,10 @@ void write_annotations(const Fixture& f, double focal_scale, double yaw_offset, 
 
 Fixture make_fixture() {
   Fixture f;
-  f.root = fs::temp_directory_path() / "csrd_no_leak_test";
+  // One folder per test: ctest runs the tests of this file in parallel.
+  f.root =
+      fs::temp_directory_path() / (std::string("csrd_no_leak_test_") +
+                                   ::testing::UnitTest::GetInstance()->current_test_info()->name());
   fs::remove_all(f.root);
   fs::create_directories(f.root / "frames");
   DatasetManifest m;
@@ -150,6 +159,30 @@ std::string run(const Fixture& f, const std::string& method) {
   return dump_json(to_json(register_dataset(r).front()));
 }
 
+// oracle-cameras' cameras are the annotated ones, in the reference view's ego frame.
+TEST(NoLeak, OracleCamerasPredictsTheAnnotatedCameras) {
+  const Fixture f = make_fixture();
+  RegisterRequest r;
+  r.dataset = f.root;
+  r.detections = f.dets;
+  r.methods = {"oracle-cameras"};
+  r.split = Split::all();
+  r.loconet = f.root / "loconet.bin";
+  r.params = f.root / "params.json";
+  const Predictions p = register_dataset(r).front();
+  ASSERT_EQ(p.frames.size(), 3u);
+  const FrameAnnotation a = annotation(1, 1.0, 0.0, 0);
+  const Pose2 truth = pose_in_ego(a.cameras[0].ground_pose(), a.cameras[1].ground_pose());
+  for (const FramePrediction& fp : p.frames) {
+    ASSERT_EQ(fp.cameras.size(), 1u);
+    EXPECT_EQ(fp.cameras[0].view, 2);
+    EXPECT_NEAR(fp.cameras[0].x, truth.position.x(), 1e-4);
+    EXPECT_NEAR(fp.cameras[0].y, truth.position.y(), 1e-4);
+    EXPECT_NEAR(fp.cameras[0].yaw_deg, truth.yaw_deg, 1e-3);
+  }
+  fs::remove_all(f.root);
+}
+
 TEST(NoLeak, GroundTruthChangesLeaveNonOraclePredictionsIdentical) {
   const Fixture f = make_fixture();
   std::map<std::string, std::string> before;
@@ -163,14 +196,16 @@ TEST(NoLeak, GroundTruthChangesLeaveNonOraclePredictionsIdentical) {
   write_detection_ids_jsonl(default_detection_ids_path(f.dets), ids);
   for (const auto& m : method_names()) {
     const std::string after = run(f, m);
-    if (m == "oracle-ids")
-      EXPECT_NE(after, before[m]) << "the oracle reads the sidecar, so the test can fail";
+    if (m.rfind("oracle-", 0) == 0)
+      EXPECT_NE(after, before[m]) << m << " reads ground truth, so the test can fail";
     else
       EXPECT_EQ(after, before[m]) << m;
   }
-  // Deleting the annotations entirely changes nothing either (they are never read).
+  // Deleting the annotations entirely changes nothing either (only oracle-cameras reads
+  // them, and it names the missing file).
   fs::remove_all(f.root / "frames");
   EXPECT_EQ(run(f, "csrd-consensus"), before["csrd-consensus"]);
+  EXPECT_THROW(run(f, "oracle-cameras"), InputError);
   fs::remove_all(f.root);
 }
 

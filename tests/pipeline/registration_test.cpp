@@ -432,6 +432,41 @@ TEST(Registration, JointRefinementImprovesNoisyMultiViewPoses) {
   EXPECT_EQ(camera_error(two, truth, 0), camera_error(two, truth, 3));
 }
 
+// The oracle-cameras estimator takes the given poses as they are (no refinement, even
+// with joint rounds) and matches the subjects in their frame; a wrong given pose leaves
+// the people unmatched, so the matching really uses it.
+TEST(Registration, TruthEstimatorUsesTheGivenCameras) {
+  std::vector<RelativePose> truth;
+  FrameObservation obs = multi_view_frame(3, 12, 0.3, 10.0, 11, &truth);
+  for (int v = 1; v < 3; ++v) obs.true_cameras[v + 1] = truth[v];
+  RegistrationParams p;
+  p.pose.estimator = PoseEstimator::kTruth;
+  p.pose.pose_tree = true;
+  p.refinement.joint_rounds = 3;
+  p.matching.method = MultiViewMatching::kGreedyMerge;
+  p.matching.min_similarity = 0.5;
+  auto matched_members = [](const FrameRegistration& r) {
+    int n = 0;
+    for (const auto& s : r.subjects)
+      n += s.members.size() > 1 ? static_cast<int>(s.members.size()) : 0;
+    return n;
+  };
+  const FrameRegistration r = register_frame(obs, p);
+  for (int v = 1; v < 3; ++v) {
+    const RelativePose& c = r.cameras.at(v + 1);
+    EXPECT_EQ(c.x, truth[v].x);
+    EXPECT_EQ(c.y, truth[v].y);
+    EXPECT_EQ(c.yaw_deg, truth[v].yaw_deg);
+  }
+  const int with_truth = matched_members(r);
+  EXPECT_GE(with_truth, 8);
+  // Shift view 3's given pose by 20 m: its detections no longer meet the others'.
+  obs.true_cameras[3].x += 20.0;
+  const FrameRegistration wrong = register_frame(obs, p);
+  EXPECT_EQ(wrong.cameras.at(3).x, truth[2].x + 20.0);
+  EXPECT_LT(matched_members(wrong), with_truth);
+}
+
 // Three views of one person (plus an anchor fixing identity poses): the paper's fusion
 // takes the member nearest the centroid, kMean the mean position and circular mean yaw.
 TEST(Registration, MeanFusionAveragesEveryMember) {
