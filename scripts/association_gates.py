@@ -9,8 +9,9 @@ the LocoNet positions within --max-distance-m, the LocoNet face yaws within the 
 and the re-id network's calibrated similarity at least the similarity gate (both gates from
 the tuned parameters file, as bevsee-cnn uses them). The share of true pairs each gate
 turns away says which stage bounds the association's recall with perfect cameras: LocoNet's
-distance, LocoNet's yaw, or the re-id network. An evaluation tool over the id sidecar,
-never a method's input.
+distance, LocoNet's yaw, or the re-id network; LocoNet's own position and yaw errors (against
+the annotations) follow. An evaluation tool over the id sidecar and the annotations, never a
+method's input.
 
   python3 scripts/association_gates.py --dataset D --detections D/detections.jsonl --crops C
       [--onnx assets/models/reid_csrd2.onnx] [--params assets/models/registration_csrd2.json]
@@ -137,6 +138,23 @@ def main():
                         else:
                             other_pairs += 1
                             other_inside += not any(out)
+    # LocoNet's own errors behind the distance and facing gates: each detection of a person
+    # against its subject in the annotations, in the reference view's ego frame.
+    yaw_err, pos_err = [], []
+    for frame in frames:
+        ann = json.load(open(os.path.join(args.dataset, "frames", f"{frame:06d}.json")))
+        ref_view = min(v for f, v, _ in points if f == frame)
+        ref = next(c for c in ann["cameras"] if c["view"] == ref_view)
+        c, s = math.cos(math.radians(ref["yaw_deg"])), math.sin(math.radians(ref["yaw_deg"]))
+        subjects = {sub["id"]: sub for sub in ann["subjects"]}
+        for view, view_ids in ids.get(frame, {}).items():
+            for det, sid in enumerate(view_ids):
+                if sid is None or (frame, view, det) not in points:
+                    continue
+                p, sub = points[(frame, view, det)], subjects[sid]
+                dx, dy = sub["position"][0] - ref["position"][0], sub["position"][1] - ref["position"][1]
+                pos_err.append(math.hypot(p[0] - (c * dx + s * dy), p[1] - (-s * dx + c * dy)))
+                yaw_err.append(abs((p[2] - (sub["yaw_deg"] - ref["yaw_deg"]) + 180) % 360 - 180))
     if not true_pairs:
         fail("no detection of a person is in two views (is the id sidecar beside the detections?)")
     print(f"{len(frames)} frames, {true_pairs} true cross-view pairs, gates: distance "
@@ -147,6 +165,10 @@ def main():
         print(f"| {name} | {true_fail[name] / true_pairs:.3f} | {true_only[name] / true_pairs:.3f} |")
     print(f"true pairs inside all three gates: {true_inside / true_pairs:.3f}; other pairs inside "
           f"them: {other_inside} ({other_inside / len(frames):.2f} per frame, of {other_pairs})")
+    yaw, pos = np.array(yaw_err), np.array(pos_err)
+    print(f"LocoNet per detection ({len(yaw)}): position error median {np.median(pos):.2f} m, mean "
+          f"{pos.mean():.2f} m; face yaw error median {np.median(yaw):.1f} deg, mean {yaw.mean():.1f} "
+          f"deg, beyond 90 deg {np.mean(yaw > 90):.3f}, beyond 150 deg {np.mean(yaw > 150):.3f}")
 
 
 if __name__ == "__main__":
