@@ -3,7 +3,7 @@
 # (LocoNet weights, the re-id network, tuned registration parameters and re-id metric) and the measured
 # leaderboard rows (full test splits of csrd2 and csrd5, plus a second seed of each).
 #
-#   scripts/remeasure.sh [WORK_DIR]      (default out/remeasure; about 2 h on 2 cores)
+#   scripts/remeasure.sh [WORK_DIR]      (default out/remeasure; several hours on 2 cores)
 #
 # Writes assets/models/loconet_csrd2.bin, reid_csrd2.onnx (+ its card), registration_csrd2.json,
 # tests/data/reid/ (the network's test fixture) and
@@ -49,11 +49,20 @@ lane2() {
   stage csrd2_test_detect detect "$work/csrd2_test"
   stage csrd5_shard0 gen "$work/csrd5_shard0" --preset csrd5 --shard 0/2
   stage csrd2_seed31 gen "$work/csrd2_seed31" --preset csrd2 --seed 31 --frame-range 1000:1100
-  # More people for the re-id network: another seed's train split (its own 633 identities).
-  stage c2s11_train300 gen "$work/c2s11_train300" --preset csrd2 --seed 11 --frame-range 0:300
-  stage c2s11_train300_detect detect "$work/c2s11_train300"
+  # More people for the re-id network: other seeds' train splits (each its own ~630
+  # identities; docs/reid.md).
+  for seed in $reid_seeds; do
+    stage "c2s${seed}_train300" gen "$work/c2s${seed}_train300" --preset csrd2 --seed "$seed" \
+      --frame-range 0:300
+    stage "c2s${seed}_train300_detect" detect "$work/c2s${seed}_train300"
+  done
   stage csrd5_seed41 gen "$work/csrd5_seed41" --preset csrd5 --seed 41 --frame-range 0:50
 }
+
+# Seeds of the re-id network's extra crop sets: with five of them (3,419 train identities
+# instead of 1,140) cross-view rank-1 on unseen people rose 0.674 -> 0.685, AUC 0.879 -> 0.887,
+# at 50 epochs in 58 minutes on 2 cores (docs/reid.md).
+reid_seeds="11 12 13 14 15"
 
 lane1 &
 pid1=$!
@@ -70,12 +79,13 @@ stage csrd5_merge "$csrd" merge "$work/csrd5_test" "$work/csrd5_shard0" "$work/c
 # the C++ tests' fixture.
 "$root/scripts/setup_reid.sh"
 python="${CSRD_PYTHON:-/usr/bin/python3}"
-for d in c2_train600 c2s11_train300; do
+crop_args=()
+for d in c2_train600 $(for seed in $reid_seeds; do echo "c2s${seed}_train300"; done); do
   stage "reid_crops_$d" bash -c "rm -rf '$work/reid_crops_$d' && '$csrd' crops --dataset '$work/$d' --out '$work/reid_crops_$d'"
+  crop_args+=(--crops "$work/reid_crops_$d")
 done
-stage reid_train "$python" "$root/scripts/train_reid.py" --crops "$work/reid_crops_c2_train600" \
-  --crops "$work/reid_crops_c2s11_train300" --epochs 50 --out "$models/reid_csrd2.onnx" \
-  --fixture "$root/tests/data/reid"
+stage reid_train "$python" "$root/scripts/train_reid.py" "${crop_args[@]}" --epochs 50 \
+  --out "$models/reid_csrd2.onnx" --fixture "$root/tests/data/reid"
 # Chosen on the train split only; the re-id metric's rank-1 on unseen people is reported on
 # the test split's people (never used to choose anything).
 stage tune "$csrd" tune --dataset "$work/c2_train600" \
