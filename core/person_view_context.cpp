@@ -36,6 +36,12 @@ Facing facing_of(const SubjectAnnotation& s, const CameraAnnotation& c) {
   return Facing::kSide;
 }
 
+double facing_deg(const SubjectAnnotation& s, const CameraAnnotation& c) {
+  const Vec2 to_camera = c.position.head<2>() - s.position;
+  if (to_camera.norm() < 1e-9) return 0.0;
+  return wrap_deg(s.yaw_deg - rad_to_deg(std::atan2(to_camera.y(), to_camera.x())));
+}
+
 std::vector<PersonViewContext> person_view_contexts(const FrameAnnotation& frame,
                                                     const ViewAnnotation& view,
                                                     const CameraAnnotation& camera) {

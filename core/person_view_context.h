@@ -33,6 +33,11 @@ bool detector_visible_box(const ViewSubjectAnnotation& person, const PinholeCame
                           Box& box);
 
 Facing facing_of(const SubjectAnnotation& subject, const CameraAnnotation& camera);
+// The person's heading relative to the ground direction from the person to the camera, in
+// (-180, 180] degrees: 0 faces the camera, 180 faces away, positive when the heading lies
+// counter-clockwise of that direction seen from above (the right side towards the camera).
+// A mirrored image negates it.
+double facing_deg(const SubjectAnnotation& subject, const CameraAnnotation& camera);
 
 // One context per view.annotations entry, in that order. A person without a subject
 // entry in the frame counts as side on.

@@ -12,7 +12,9 @@
 #include "core/annotation.h"
 #include "core/dataset_manifest.h"
 #include "core/error.h"
+#include "core/geometry.h"
 #include "core/json_io.h"
+#include "core/person_view_context.h"
 
 namespace csrd {
 
@@ -61,7 +63,8 @@ ReidCropSummary write_reid_crops(const ReidCropRequest& r) {
     int frame, view;
     const ViewDetections* detections;
     std::filesystem::path image;
-    std::vector<int> identities;  // per detection; -1 = skipped (false or too small)
+    std::vector<int> identities;     // per detection; -1 = skipped (false or too small)
+    std::vector<double> facing_deg;  // per detection (core/person_view_context.h)
   };
   std::vector<Job> jobs;
   ReidCropSummary summary;
@@ -76,7 +79,11 @@ ReidCropSummary write_reid_crops(const ReidCropRequest& r) {
     const FrameAnnotation ann = read_frame_annotation(frame_annotation_path(r.dataset, mf.frame));
     ++summary.frames;
     for (const ViewDetections& vd : fd->views) {
-      Job job{mf.frame, vd.view, &vd, {}, {}};
+      Job job{mf.frame, vd.view, &vd, {}, {}, {}};
+      const CameraAnnotation* camera = ann.find_camera(vd.view);
+      if (!camera)
+        throw InputError(frame_annotation_path(r.dataset, mf.frame).string(), "cameras",
+                         "no camera for view " + std::to_string(vd.view));
       const std::string prefix =
           "images/view" + std::to_string(vd.view) + "/" + frame_stem(mf.frame) + ".";
       for (const auto& [rel, sha] : mf.files_sha256)
@@ -97,6 +104,7 @@ ReidCropSummary write_reid_crops(const ReidCropRequest& r) {
         } else {
           job.identities.push_back(s->identity);
         }
+        job.facing_deg.push_back(s ? facing_deg(*s, *camera) : 0.0);
       }
       jobs.push_back(std::move(job));
     }
@@ -125,7 +133,8 @@ ReidCropSummary write_reid_crops(const ReidCropRequest& r) {
                       {"identity", job.identities[i]},
                       {"frame", job.frame},
                       {"view", job.view},
-                      {"detection", i}});
+                      {"detection", i},
+                      {"facing_deg", round_to(job.facing_deg[i], 1e-3)}});
       identities.insert(job.identities[i]);
       ++summary.crops;
     }

@@ -34,8 +34,10 @@ struct ReidCropSummary {
 
 // Writes <out>/crops/<identity>_c<view>_f<frame>_d<index>.png (Market-1501-like names) and,
 // last, <out>/crops.json listing every crop with its identity (the annotations' appearance
-// identity, from the id sidecar's subject), frame, view and detection index. Labels come
-// from ground truth: this is training data, never a method's input.
+// identity, from the id sidecar's subject), frame, view, detection index and facing_deg
+// (the person's heading relative to the camera, core/person_view_context.h: the label a
+// facing estimator trains on). Labels come from ground truth: this is training data, never
+// a method's input.
 ReidCropSummary write_reid_crops(const ReidCropRequest& request);
 
 }  // namespace csrd

@@ -17,6 +17,13 @@ run "$csrd" detect --dataset "$work/data" --out "$work/data/detections.jsonl"
 run "$csrd" crops --dataset "$work/data" --out "$work/crops"
 crops=$("$python" -c "import json,sys; print(len(json.load(open(sys.argv[1]))['crops']))" "$work/crops/crops.json")
 ((crops >= 50)) || fail "expected >= 50 crops of 8 frames, got $crops"
+# Every crop carries its facing label; people face every way, so both sides and the back show.
+"$python" - "$work/crops/crops.json" <<'PY' || fail "facing_deg labels missing or implausible"
+import json, sys
+f = [c["facing_deg"] for c in json.load(open(sys.argv[1]))["crops"]]
+assert all(-180 < a <= 180 for a in f), "outside (-180, 180]"
+assert min(f) < -90 and max(f) > 90 and any(abs(a) < 45 for a in f), (min(f), max(f))
+PY
 
 run "$python" "$script" --crops "$work/crops" --quick --threads 1 --out "$work/a/reid.onnx" --fixture "$work/a/fixture"
 run "$python" "$script" --crops "$work/crops" --quick --threads 1 --out "$work/b/reid.onnx"
