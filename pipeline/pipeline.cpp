@@ -320,32 +320,29 @@ std::map<int, std::map<int, Pose2>> read_camera_truth(const std::filesystem::pat
                                                       const DatasetManifest& manifest,
                                                       const Split& split) {
   std::map<int, std::map<int, Pose2>> out;
-  for (const FrameAnnotation& fa : read_dataset_frames(root, manifest, split))
+  for (const FrameAnnotation& fa : read_dataset_frames(root, manifest, split)) {
     for (const CameraAnnotation& c : fa.cameras) out[fa.frame][c.view] = c.ground_pose();
+    for (int view = 1; view <= manifest.num_views; ++view)
+      if (!out[fa.frame].count(view))
+        throw InputError(frame_annotation_path(root, fa.frame).string(), "/cameras",
+                         "no camera for view " + std::to_string(view) +
+                             " (oracle-cameras reads every view's annotated pose)");
+  }
   return out;
 }
 
 namespace {
 
-// Each non-reference view's annotated pose in the reference view's ego frame.
+// Each non-reference view's annotated pose in the reference view's ego frame
+// (read_camera_truth has checked that every frame of the split has every view's camera).
 std::map<int, RelativePose> true_cameras_of(const FrameObservation& obs,
                                             const std::map<int, std::map<int, Pose2>>& truth) {
   std::map<int, RelativePose> out;
   if (obs.views.empty()) return out;
-  const auto frame = truth.find(obs.frame);
-  if (frame == truth.end())
-    throw InputError("annotations", "frame " + std::to_string(obs.frame),
-                     "missing: oracle-cameras reads the annotated camera poses");
-  auto camera = [&](int view) {
-    const auto it = frame->second.find(view);
-    if (it == frame->second.end())
-      throw InputError("annotations", "frame " + std::to_string(obs.frame),
-                       "no camera for view " + std::to_string(view));
-    return it->second;
-  };
-  const Pose2 ego = camera(obs.views.front().view);
+  const std::map<int, Pose2>& cameras = truth.at(obs.frame);
+  const Pose2& ego = cameras.at(obs.views.front().view);
   for (size_t v = 1; v < obs.views.size(); ++v) {
-    const Pose2 p = pose_in_ego(ego, camera(obs.views[v].view));
+    const Pose2 p = pose_in_ego(ego, cameras.at(obs.views[v].view));
     out[obs.views[v].view] = RelativePose{p.position.x(), p.position.y(), p.yaw_deg};
   }
   return out;
