@@ -31,6 +31,8 @@ import tempfile
 import cv2
 import numpy as np
 
+from reid_breakdown import embed  # the same ONNX batches as the breakdown
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
@@ -83,15 +85,10 @@ def unmatched_points(args, work):
 
 def embeddings(args):
     card = json.load(open(os.path.splitext(args.onnx)[0] + ".json"))
-    net = cv2.dnn.readNetFromONNX(args.onnx)
-    w, h = card["input"]["width"], card["input"]["height"]
     crops = json.load(open(os.path.join(args.crops, "crops.json")))["crops"]
-    images = [cv2.imread(os.path.join(args.crops, c["file"])) for c in crops]
-    out = []
-    for k in range(0, len(images), 256):
-        net.setInput(cv2.dnn.blobFromImages(images[k:k + 256], 1.0, (w, h), (0, 0, 0), False, False))
-        out.append(net.forward().reshape(len(images[k:k + 256]), -1))
-    emb = np.concatenate(out)
+    emb = embed(cv2.dnn.readNetFromONNX(args.onnx),
+                [cv2.imread(os.path.join(args.crops, c["file"])) for c in crops])
+    emb = emb.reshape(len(crops), -1)
     emb /= np.linalg.norm(emb, axis=1, keepdims=True)
     index = {(c["frame"], c["view"], c["detection"]): i for i, c in enumerate(crops)}
     cal = card["calibration"]

@@ -59,9 +59,7 @@ lane2() {
   stage csrd5_seed41 gen "$work/csrd5_seed41" --preset csrd5 --seed 41 --frame-range 0:50
 }
 
-# Seeds of the re-id network's extra crop sets: with five of them (3,419 train identities
-# instead of 1,140) cross-view rank-1 on unseen people rose 0.674 -> 0.685, AUC 0.879 -> 0.887,
-# at 50 epochs in 58 minutes on 2 cores (docs/reid.md).
+# Seeds of the re-id network's extra crop sets (more people to learn from; docs/reid.md).
 reid_seeds="11 12 13 14 15"
 
 lane1 &
