@@ -104,7 +104,7 @@ void BM_Similarity(benchmark::State& state) {
   for (auto _ : state) {
     const size_t f = k++ % d.inputs.size();
     const FrameObservation obs =
-        make_observation(d.inputs[f].frame, d.features[f], d.bevsee.appearance, d.tuned, nullptr);
+        make_observation(d.inputs[f].frame, d.features[f], d.bevsee, d.tuned, nullptr);
     benchmark::DoNotOptimize(obs.similarity.size());
   }
   frame_rates(state, k, 0);
@@ -119,11 +119,13 @@ void BM_ReidSimilarity(benchmark::State& state) {
     state.SkipWithError("the shipped registration parameters have no re-id metric");
     return;
   }
+  MethodSpec learned = d.bevsee;
+  learned.appearance = AppearanceMode::kLearnedMetric;
   size_t k = 0;
   for (auto _ : state) {
     const size_t f = k++ % d.inputs.size();
-    const FrameObservation obs = make_observation(d.inputs[f].frame, d.features[f],
-                                                  AppearanceMode::kLearnedMetric, d.tuned, nullptr);
+    const FrameObservation obs =
+        make_observation(d.inputs[f].frame, d.features[f], learned, d.tuned, nullptr);
     benchmark::DoNotOptimize(obs.similarity.size());
   }
   frame_rates(state, k, 0);

@@ -91,7 +91,7 @@ SpeedData make_speed_data(const SpeedOptions& options) {
     d.images.push_back(std::move(images));
     d.features.push_back(extract_features(in, d.loconet, d.tuned.reid_network.get()));
     d.observations.push_back(
-        make_observation(in.frame, d.features.back(), d.bevsee.appearance, d.tuned, nullptr));
+        make_observation(in.frame, d.features.back(), d.bevsee, d.tuned, nullptr));
     d.selfsup_frames.push_back(
         {d.features.back(), register_frame(d.observations.back(), d.bevsee.params)});
   }

@@ -213,6 +213,9 @@ void add_tune(CLI::App& app) {
   cmd->add_option("--cnn-network", a->cnn_network,
                   "The re-id network (default assets/models/reid_<preset>.onnx; it must lie "
                   "beside --out, which names it)");
+  cmd->add_option("--facing-network", a->facing_network,
+                  "The facing network the parameters name for the -facing methods (default "
+                  "assets/models/facing_<preset>.onnx when it lies beside --out)");
   cmd->add_option("--from", a->from,
                   "Start from this parameters file (keeping what it holds) instead of the "
                   "histogram gate search; with --no-selfsup --no-reid only the network's part "
@@ -234,6 +237,7 @@ void add_tune(CLI::App& app) {
     check_outputs_avoid_inputs(
         {{a->out, "--out"}}, {{a->dataset, "--dataset", InputKind::kDataset},
                               {a->cnn_network, "--cnn-network", InputKind::kFile},
+                              {a->facing_network, "--facing-network", InputKind::kFile},
                               {a->detections, "--detections", InputKind::kFile},
                               {a->loconet, "--loconet", InputKind::kFile},
                               {a->multiview_dataset, "--multiview-dataset", InputKind::kDataset},
@@ -263,6 +267,17 @@ void add_tune(CLI::App& app) {
                          path.string() + " must lie beside the parameters file " + out.string() +
                              ", which names it by its file name");
       req.cnn_network = path.string();
+    }
+    if (!a->facing_network.empty()) {
+      if (resolved_path(std::filesystem::path(a->facing_network).parent_path()) !=
+          resolved_path(out.parent_path()))
+        throw InputError("command line", "--facing-network",
+                         a->facing_network + " must lie beside the parameters file " +
+                             out.string() + ", which names it by its file name");
+    } else if (const auto shipped = default_facing_network_path(preset);
+               std::filesystem::exists(shipped) &&
+               resolved_path(shipped.parent_path()) == resolved_path(out.parent_path())) {
+      req.facing_network = shipped.string();
     }
     req.log = &std::cerr;
     const TuneResult r = tune_dataset(req);

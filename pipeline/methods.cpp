@@ -218,6 +218,11 @@ const MethodDefinition& find_method(const std::string& name, const std::string& 
 
 MethodSpec method_spec(const std::string& name, const TunedParams& tuned) {
   const MethodSpec m = resolve(find_method(name), name, tuned);
+  if (m.params.observation.crop_facing && !tuned.facing_network)
+    throw InputError("command line", "--method",
+                     name +
+                         " needs the facing network (scripts/train_facing.py; the registration "
+                         "parameters name it under \"facing\")");
   if (m.appearance == AppearanceMode::kLearnedMetric && tuned.reid_metric.empty())
     throw InputError("command line", "--method",
                      name +

@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "core/geometry.h"
 #include "pipeline/methods.h"
+#include "pipeline/reid_crops.h"
 
 namespace csrd {
 
@@ -113,6 +114,15 @@ TunedParams tuned_params_from_json(const Json& j, const std::string& file, bool 
                   " weights, the network's embedding size");
     }
   }
+  if (v.has("facing")) {
+    const JsonView f = v.at("facing");
+    const std::string network = f.at("network").as_string();
+    if (network.empty() || network.find('/') != std::string::npos)
+      f.at("network").fail("expected a file name beside the parameters file");
+    if (load_network)
+      t.facing_network = std::make_shared<const FacingNetwork>(
+          FacingNetwork::load(std::filesystem::path(file).parent_path() / network));
+  }
   return t;
 }
 
@@ -149,6 +159,7 @@ void write_tuned_params(const std::filesystem::path& path, const TunedParams& t,
     }
     j["cnn"] = c;
   }
+  if (t.facing_network) j["facing"] = {{"network", t.facing_network->path().filename().string()}};
   j["provenance"] = provenance;
   write_json_atomic(path, j);
 }
@@ -166,7 +177,7 @@ std::string model_preset(const std::string& dataset_preset) {
 // ---- per-frame work ----------------------------------------------------------------
 
 std::vector<ViewFeatures> extract_features(const FrameInputs& in, const LocoNet& loconet,
-                                           const ReidNetwork* reid) {
+                                           const ReidNetwork* reid, const FacingNetwork* facing) {
   std::vector<ViewFeatures> out;
   const AssumedPinhole pinhole = AssumedPinhole::for_image(in.width, in.height);
   for (size_t v = 0; v < in.detections->views.size(); ++v) {
@@ -183,7 +194,12 @@ std::vector<ViewFeatures> extract_features(const FrameInputs& in, const LocoNet&
                              std::to_string(image.height) + " px but the dataset's views are " +
                              std::to_string(in.width) + "x" + std::to_string(in.height) + " px");
       f.appearance = appearance_features(image, vd.detections);
-      if (reid) f.reid = reid->embed(image, vd.detections);
+      if (reid || facing) {
+        std::vector<BgrImage> crops;
+        for (const Detection& d : vd.detections) crops.push_back(reid_crop(image, d));
+        if (reid) f.reid = reid->embed_crops(crops);
+        if (facing) f.crop_facing = facing->facing_of_crops(crops);
+      }
     }
     out.push_back(std::move(f));
   }
@@ -191,8 +207,10 @@ std::vector<ViewFeatures> extract_features(const FrameInputs& in, const LocoNet&
 }
 
 FrameObservation make_observation(int frame, const std::vector<ViewFeatures>& views,
-                                  AppearanceMode mode, const TunedParams& tuned,
+                                  const MethodSpec& method, const TunedParams& tuned,
                                   const FrameDetectionIds* oracle_ids) {
+  const AppearanceMode mode = method.appearance;
+  const ObservationOptions& options = method.params.observation;
   CSRD_CHECK(mode != AppearanceMode::kLearnedMetric || !tuned.reid_metric.empty(),
              "kLearnedMetric needs a metric");
   CSRD_CHECK(
@@ -208,7 +226,13 @@ FrameObservation make_observation(int frame, const std::vector<ViewFeatures>& vi
   for (const auto& v : views) order.push_back(&v);
   std::stable_sort(order.begin(), order.end(),
                    [](const ViewFeatures* a, const ViewFeatures* b) { return a->view < b->view; });
-  for (const auto* v : order) obs.views.push_back({v->view, v->points});
+  for (const auto* v : order) {
+    obs.views.push_back({v->view, v->points});
+    if (options.crop_facing && !v->crop_facing.empty())
+      for (size_t i = 0; i < v->points.size(); ++i)
+        obs.views.back().points[i].yaw_deg =
+            fused_yaw_deg(v->points[i], v->crop_facing[i], options.crop_facing_weight);
+  }
   // The learned metric compares embeddings, computed once per detection.
   std::vector<std::vector<VecX>> embedded(order.size());
   if (mode == AppearanceMode::kLearnedMetric)
@@ -360,14 +384,17 @@ std::vector<Predictions> run_methods(const std::vector<MethodSpec>& methods,
                                      const std::vector<FrameInputs>& frames, const LocoNet& loconet,
                                      const std::string& dataset_id, const TunedParams& tuned,
                                      const OracleTruth* oracle) {
-  bool any_ids = false, any_cameras = false, any_cnn = false;
+  bool any_ids = false, any_cameras = false, any_cnn = false, any_facing = false;
   for (const MethodSpec& m : methods) {
     any_ids |= reads_detection_ids(m);
     any_cameras |= reads_camera_truth(m);
     any_cnn |= uses_reid_network(m.appearance);
+    any_facing |= m.params.observation.crop_facing;
   }
   CSRD_CHECK(!any_cnn || tuned.reid_network, "a network method without the network");
+  CSRD_CHECK(!any_facing || tuned.facing_network, "a crop-facing method without the network");
   const ReidNetwork* reid = any_cnn ? tuned.reid_network.get() : nullptr;
+  const FacingNetwork* facing = any_facing ? tuned.facing_network.get() : nullptr;
   CSRD_CHECK((any_ids || any_cameras) == (oracle != nullptr),
              "ground truth is for the oracle methods only");
   CSRD_CHECK(!any_ids || oracle->ids, "oracle-ids needs the id sidecar");
@@ -381,13 +408,13 @@ std::vector<Predictions> run_methods(const std::vector<MethodSpec>& methods,
   // Each frame writes only its own slots, so the result is the same for any schedule.
   tbb::parallel_for(size_t{0}, frames.size(), [&](size_t f) {
     const FrameInputs& in = frames[f];
-    const std::vector<ViewFeatures> views = extract_features(in, loconet, reid);
+    const std::vector<ViewFeatures> views = extract_features(in, loconet, reid, facing);
     for (size_t m = 0; m < methods.size(); ++m) {
       const bool read_ids = reads_detection_ids(methods[m]);
       const FrameDetectionIds* ids = read_ids ? oracle->ids->find_frame(in.frame) : nullptr;
       if (read_ids && !ids)
         throw InputError("id sidecar", "frame " + std::to_string(in.frame), "frame missing");
-      FrameObservation obs = make_observation(in.frame, views, methods[m].appearance, tuned, ids);
+      FrameObservation obs = make_observation(in.frame, views, methods[m], tuned, ids);
       if (reads_camera_truth(methods[m])) obs.true_cameras = true_cameras_of(obs, *oracle->cameras);
       out[m].frames[f] =
           to_frame_prediction(in.frame, views, register_frame(obs, methods[m].params));

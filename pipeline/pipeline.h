@@ -18,6 +18,7 @@
 #include "core/split.h"
 #include "pipeline/appearance.h"
 #include "pipeline/appearance_metric.h"
+#include "pipeline/facing_network.h"
 #include "pipeline/loconet.h"
 #include "pipeline/registration.h"
 #include "pipeline/reid_network.h"
@@ -69,11 +70,13 @@ struct TunedParams {
   double cnn_selfsup_min_similarity = 0.5;
   double cnn_selfsup_max_angle_deg = 180.0;
   VecX cnn_selfsup_weights;  // per-dimension weights of the embedding's cosine; empty = none
+  // The facing network the file names ("facing"/"network"; the -facing methods); null = none.
+  std::shared_ptr<const FacingNetwork> facing_network;
 };
-// Defaults when `path` does not exist. The re-id network the file names ("cnn"/"network")
-// is loaded from beside the file.
+// Defaults when `path` does not exist. The networks the file names ("cnn"/"network",
+// "facing"/"network") are loaded from beside the file.
 TunedParams read_tuned_params(const std::filesystem::path& path);
-// `load_network` false leaves reid_network null (the file's other fields still checked).
+// `load_network` false leaves the networks null (the file's other fields still checked).
 TunedParams tuned_params_from_json(const Json& json, const std::string& file,
                                    bool load_network = true);
 void write_tuned_params(const std::filesystem::path& path, const TunedParams& tuned,
@@ -102,15 +105,20 @@ struct ViewFeatures {
   std::vector<BevPoint> points;
   std::vector<VecX> appearance;  // empty without an image
   std::vector<VecX> reid;  // the re-id network's embeddings; empty without an image or network
+  // The facing network's vector per detection (FacingNetwork::facing_of_crops); empty
+  // without an image or network.
+  std::vector<Vec2> crop_facing;
 };
-// `reid` null: no network embeddings.
+// `reid` null: no network embeddings; `facing` null: no crop facing.
 std::vector<ViewFeatures> extract_features(const FrameInputs& in, const LocoNet& loconet,
-                                           const ReidNetwork* reid = nullptr);
+                                           const ReidNetwork* reid = nullptr,
+                                           const FacingNetwork* facing = nullptr);
 
-// The similarity matrices of `mode`; `tuned` supplies the self-supervised weights or the
-// learned metric.
+// The method's observation of a frame: its points (face yaws fused with the crop facing
+// when its observation options say so) and the similarity matrices of its appearance mode;
+// `tuned` supplies the self-supervised weights or the learned metric.
 FrameObservation make_observation(int frame, const std::vector<ViewFeatures>& views,
-                                  AppearanceMode mode, const TunedParams& tuned,
+                                  const MethodSpec& method, const TunedParams& tuned,
                                   const FrameDetectionIds* oracle_ids);
 
 FramePrediction to_frame_prediction(int frame, const std::vector<ViewFeatures>& views,

@@ -724,6 +724,12 @@ std::string RayNoiseModel::check() const {
   return c.why;
 }
 
+std::string ObservationOptions::check() const {
+  Checker c;
+  c.require(crop_facing_weight >= 0, "crop_facing_weight", ">= 0");
+  return c.why;
+}
+
 std::string PoseOptions::check() const {
   Checker c;
   c.require(top_k >= 1, "top_k", ">= 1");
@@ -759,7 +765,8 @@ std::string MatchingOptions::check() const {
 }
 
 std::string RegistrationParams::check() const {
-  const std::pair<const char*, std::string> stages[] = {{"pose", pose.check()},
+  const std::pair<const char*, std::string> stages[] = {{"observation", observation.check()},
+                                                        {"pose", pose.check()},
                                                         {"refinement", refinement.check()},
                                                         {"matching", matching.check()},
                                                         {"ray_noise", ray_noise.check()}};

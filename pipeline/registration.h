@@ -134,12 +134,22 @@ struct MatchingOptions {
   std::string check() const;
 };
 
+// Stage 0: the observation registration starts from (pipeline.h make_observation).
+struct ObservationOptions {
+  // Each point's face yaw fused with the facing network's reading of its crop
+  // (facing_network.h fused_yaw_deg); LocoNet's yaw alone otherwise.
+  bool crop_facing = false;
+  double crop_facing_weight = 1.0;  // of the crop's vector against LocoNet's unit vector
+  std::string check() const;
+};
+
 // Stage 4: one point per cluster.
 struct FusionOptions {
   SubjectFusion method = SubjectFusion::kCentroidMember;
 };
 
 struct RegistrationParams {
+  ObservationOptions observation;
   PoseOptions pose;
   RefinementOptions refinement;
   MatchingOptions matching;

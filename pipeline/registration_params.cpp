@@ -49,6 +49,7 @@ ParamField choice(const char* group, const char* key, Enum Stage::*m, StageOf<St
           }};
 }
 
+ObservationOptions& observation(RegistrationParams& p) { return p.observation; }
 PoseOptions& pose(RegistrationParams& p) { return p.pose; }
 RefinementOptions& refinement(RegistrationParams& p) { return p.refinement; }
 MatchingOptions& matching(RegistrationParams& p) { return p.matching; }
@@ -61,6 +62,9 @@ const std::vector<ParamField>& fields() {
   using M = MatchingOptions;
   using N = RayNoiseModel;
   static const std::vector<ParamField> list = {
+      flag("observation", "crop_facing", &ObservationOptions::crop_facing, &observation),
+      number("observation", "crop_facing_weight", &ObservationOptions::crop_facing_weight,
+             &observation),
       choice("pose", "estimator", &P::estimator, &pose,
              {{"sam", PoseEstimator::kSam},
               {"consensus", PoseEstimator::kConsensus},

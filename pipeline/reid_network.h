@@ -1,7 +1,6 @@
 // The learned person re-id network (paper §3.5's supervised re-id, trained on csrd's train
-// identities by scripts/train_reid.py): an ONNX file run by OpenCV DNN, with a JSON card
-// beside it (<name>.json) that records its training data, scores on held-out people, the
-// ONNX file's SHA-256 and the calibration of its cosine similarity. No Python at run time.
+// identities by scripts/train_reid.py): a crop network (crop_network.h) whose card also
+// records its scores on held-out people and the calibration of its cosine similarity.
 #pragma once
 
 #include <filesystem>

@@ -31,8 +31,7 @@ double association_f1(const std::vector<FrameInputs>& frames,
                       std::vector<FrameRegistration>* regs) {
   Predictions p;
   for (size_t f = 0; f < frames.size(); ++f) {
-    const auto obs =
-        make_observation(frames[f].frame, features[f], m.appearance, *models[f], nullptr);
+    const auto obs = make_observation(frames[f].frame, features[f], m, *models[f], nullptr);
     FrameRegistration r = register_frame(obs, m.params);
     p.frames.push_back(to_frame_prediction(frames[f].frame, features[f], r));
     if (regs) regs->push_back(std::move(r));
@@ -498,6 +497,10 @@ TuneResult tune_dataset(const TuneRequest& req) {
   }
   if (req.cnn)
     prov["cnn"] = tune_cnn(req, log, manifest, frames, features, ids, loconet, network, tuned);
+  // The -facing methods use their bases' gates: nothing here is chosen with the network.
+  if (!req.facing_network.empty())
+    tuned.facing_network =
+        std::make_shared<const FacingNetwork>(FacingNetwork::load(req.facing_network));
   return {std::move(tuned), std::move(prov), preset};
 }
 

@@ -23,6 +23,7 @@ struct TuneRequest {
   bool reid = true;                 // fit the re-id metric and csrd-reid's gates
   bool cnn = true;                  // the re-id network's gates and self-supervised weights
   std::string cnn_network;          // empty: the preset's shipped network
+  std::string facing_network;       // named in the parameters (the -facing methods); empty: none
   std::string multiview_dataset, multiview_detections;  // csrd-reid's > 2-view gate
   std::string heldout_dataset, heldout_detections;      // unseen people to report re-id on
   std::ostream* log = nullptr;                          // progress lines; none when null

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Which matching gate turns away the true cross-view pairs when the cameras are perfect.
 
-Runs `csrd register --method oracle-cameras` (the annotated camera poses) with its similarity
+Runs `csrd register --method oracle-cameras` (the annotated camera poses; --method
+oracle-cameras-facing for the face yaws fused with the facing network's) with its similarity
 gate closed, so that every detection comes back unmatched as its own point in the reference
 view's ego frame. Then, for every pair of detections of the same person in two views (the id
 sidecar) and for every other pair, it checks the three gates the paper's matching applies:
@@ -15,6 +16,7 @@ method's input.
 
   python3 scripts/association_gates.py --dataset D --detections D/detections.jsonl --crops C
       [--onnx assets/models/reid_csrd2.onnx] [--params assets/models/registration_csrd2.json]
+      [--method oracle-cameras-facing] [--split train]
 
 C is `csrd crops --dataset D --split test --min-height 0 --out C` (a crop per detection of a
 person). Needs python3-numpy and python3-opencv (scripts/setup_reid.sh).
@@ -43,6 +45,10 @@ def parse_args():
     p.add_argument("--crops", required=True, help="folder written by csrd crops (crops.json)")
     p.add_argument("--onnx", default=os.path.join(ROOT, "assets/models/reid_csrd2.onnx"))
     p.add_argument("--params", default=os.path.join(ROOT, "assets/models/registration_csrd2.json"))
+    p.add_argument("--method", default="oracle-cameras",
+                   choices=["oracle-cameras", "oracle-cameras-facing"],
+                   help="oracle-cameras-facing: the face yaws fused with the facing network's")
+    p.add_argument("--split", default="test", help="the split csrd register runs on")
     p.add_argument("--max-distance-m", type=float, default=2.0,
                    help="the distance gate (bevsee's matching/max_distance_m)")
     p.add_argument("--csrd", default=os.path.join(
@@ -64,12 +70,17 @@ def unmatched_points(args, work):
     params["cnn"]["network"] = os.path.basename(args.onnx)
     shutil.copy(args.onnx, work)
     shutil.copy(os.path.splitext(args.onnx)[0] + ".json", work)
+    if "facing" in params:  # the facing network, named beside the parameters
+        facing = os.path.join(os.path.dirname(os.path.abspath(args.params)),
+                              params["facing"]["network"])
+        shutil.copy(facing, work)
+        shutil.copy(os.path.splitext(facing)[0] + ".json", work)
     with open(os.path.join(work, "params.json"), "w") as f:
         json.dump(params, f)
     pred_file = os.path.join(work, "predictions.json")
     run = subprocess.run([args.csrd, "register", "--dataset", args.dataset, "--detections",
-                          args.detections, "--method", "oracle-cameras", "--params",
-                          os.path.join(work, "params.json"), "--out", pred_file],
+                          args.detections, "--method", args.method, "--split", args.split,
+                          "--params", os.path.join(work, "params.json"), "--out", pred_file],
                          capture_output=True, text=True)
     if run.returncode != 0:
         fail(f"csrd register failed:\n{run.stderr}")
@@ -163,7 +174,8 @@ def main():
     print(f"true pairs inside all three gates: {true_inside / true_pairs:.3f}; other pairs inside "
           f"them: {other_inside} ({other_inside / len(frames):.2f} per frame, of {other_pairs})")
     yaw, pos = np.array(yaw_err), np.array(pos_err)
-    print(f"LocoNet per detection ({len(yaw)}): position error median {np.median(pos):.2f} m, mean "
+    source = "LocoNet" if args.method == "oracle-cameras" else "LocoNet + crop facing"
+    print(f"{source} per detection ({len(yaw)}): position error median {np.median(pos):.2f} m, mean "
           f"{pos.mean():.2f} m; face yaw error median {np.median(yaw):.1f} deg, mean {yaw.mean():.1f} "
           f"deg, beyond 90 deg {np.mean(yaw > 90):.3f}, beyond 150 deg {np.mean(yaw > 150):.3f}")
 

@@ -5,8 +5,9 @@
 #
 #   scripts/remeasure.sh [WORK_DIR]      (default out/remeasure; several hours on 2 cores)
 #
-# Writes assets/models/loconet_csrd2.bin, reid_csrd2.onnx (+ its card), registration_csrd2.json,
-# tests/data/reid/ (the network's test fixture) and
+# Writes assets/models/loconet_csrd2.bin, reid_csrd2.onnx and facing_csrd2.onnx (+ their
+# cards), registration_csrd2.json, tests/data/reid/ and tests/data/facing/ (the networks' test
+# fixtures) and
 # WORK_DIR/bench_*/ (leaderboard.md, report.html, methods/*/metrics.json; bench_real_*: on the
 # real detector's detections). Two lanes run in
 # parallel, one thread each (csrd train uses one core); logs go to WORK_DIR/logs/. Stages whose
@@ -84,6 +85,9 @@ for d in c2_train600 $(for seed in $reid_seeds; do echo "c2s${seed}_train300"; d
 done
 stage reid_train "$python" "$root/scripts/train_reid.py" "${crop_args[@]}" --epochs 50 \
   --out "$models/reid_csrd2.onnx" --fixture "$root/tests/data/reid"
+# The facing network (docs/reid.md) on the same crops, their facing_deg labels.
+stage facing_train "$python" "$root/scripts/train_facing.py" "${crop_args[@]}" --epochs 20 \
+  --out "$models/facing_csrd2.onnx" --fixture "$root/tests/data/facing"
 # Chosen on the train split only; the re-id metric's rank-1 on unseen people is reported on
 # the test split's people (never used to choose anything).
 stage tune "$csrd" tune --dataset "$work/c2_train600" \

@@ -136,13 +136,18 @@ Fixture make_fixture() {
   t.reid_metric.bias = 1.0;
   t.reid_metric.scale = 2.0;
   t.reid_min_similarity = 0.2;
-  // The shipped re-id network, beside the parameters that name it.
-  const std::filesystem::path net = default_reid_network_path("csrd2");
-  std::filesystem::copy_file(net, f.root / net.filename());
-  std::filesystem::copy_file(
-      std::filesystem::path(net).replace_extension(".json"),
-      f.root / std::filesystem::path(net.filename()).replace_extension(".json"));
-  t.reid_network = std::make_shared<const ReidNetwork>(ReidNetwork::load(f.root / net.filename()));
+  // The shipped re-id and facing networks, beside the parameters that name them.
+  for (const std::filesystem::path& net :
+       {default_reid_network_path("csrd2"), default_facing_network_path("csrd2")}) {
+    std::filesystem::copy_file(net, f.root / net.filename());
+    std::filesystem::copy_file(
+        std::filesystem::path(net).replace_extension(".json"),
+        f.root / std::filesystem::path(net.filename()).replace_extension(".json"));
+  }
+  t.reid_network = std::make_shared<const ReidNetwork>(
+      ReidNetwork::load(f.root / default_reid_network_path("csrd2").filename()));
+  t.facing_network = std::make_shared<const FacingNetwork>(
+      FacingNetwork::load(f.root / default_facing_network_path("csrd2").filename()));
   t.cnn_selfsup_weights = VecX::LinSpaced(t.reid_network->dims(), 0.5, 1.5);
   write_tuned_params(f.root / "params.json", t, Json::object());
   return f;

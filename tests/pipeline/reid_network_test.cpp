@@ -216,6 +216,7 @@ TEST_F(ReidNetworkFiles, BytesOpenCvCannotRunAreRefused) {
 TEST_F(ReidNetworkFiles, ParamsNamingAMissingNetworkFail) {
   Json params = read_json_file(default_tuned_params_path("csrd2"));
   ASSERT_TRUE(params.contains("cnn"));
+  params.erase("facing");  // only the re-id network lies beside the copy
   params["cnn"]["network"] = "absent.onnx";
   write_json_atomic(dir_ / "params.json", params);
   const std::string e = expect_input_error([&] { read_tuned_params(dir_ / "params.json"); });

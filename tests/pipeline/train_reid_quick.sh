@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# The re-id chain from crops to a registration, with a network trained here: a small
-# dataset, its crops (csrd crops), two quick trainings with the same seed (they must write
-# the same ONNX bytes; the script itself fails when OpenCV DNN and torch disagree), then
-# csrd tune names the network in a parameters file and csrd register runs bevsee with it.
+# The re-id and facing chain from crops to a registration, with networks trained here: a
+# small dataset, its crops (csrd crops), two quick trainings of each network with the same
+# seed (they must write the same ONNX bytes; the scripts themselves fail when OpenCV DNN and
+# torch disagree), then csrd tune names both networks in a parameters file and csrd register
+# runs bevsee and bevsee-facing with them.
 #   train_reid_quick.sh CSRD_BINARY PYTHON3 SCRIPT WORK_DIR
 set -euo pipefail
 csrd="$1" python="$2" script="$3" work="$4"
@@ -30,10 +31,28 @@ run "$python" "$script" --crops "$work/crops" --quick --threads 1 --out "$work/b
 cmp -s "$work/a/reid.onnx" "$work/b/reid.onnx" || fail "two quick trainings with one seed wrote different ONNX files"
 grep -q '"quick": true' "$work/a/reid.json" || fail "the card does not record quick mode"
 
+facing_script="$(dirname "$script")/train_facing.py"
+run "$python" "$facing_script" --crops "$work/crops" --quick --threads 1 --out "$work/a/facing.onnx"
+run "$python" "$facing_script" --crops "$work/crops" --quick --threads 1 --out "$work/b/facing.onnx"
+cmp -s "$work/a/facing.onnx" "$work/b/facing.onnx" || fail "two quick facing trainings with one seed wrote different ONNX files"
+grep -q '"format": "csrd-facing-card 1"' "$work/a/facing.json" || fail "no facing card"
+
 run "$csrd" tune --dataset "$work/data" --detections "$work/data/detections.jsonl" --no-selfsup \
-  --no-reid --cnn-network "$work/a/reid.onnx" --out "$work/a/params.json"
+  --no-reid --cnn-network "$work/a/reid.onnx" --facing-network "$work/a/facing.onnx" \
+  --out "$work/a/params.json"
 grep -q '"network": "reid.onnx"' "$work/a/params.json" || fail "the parameters do not name the network"
+grep -q '"network": "facing.onnx"' "$work/a/params.json" || fail "the parameters do not name the facing network"
 run "$csrd" register --dataset "$work/data" --detections "$work/data/detections.jsonl" --split train \
   --method bevsee --params "$work/a/params.json" --out "$work/pred.json"
 [[ -s "$work/pred.json" ]] || fail "no predictions"
-echo "train_reid_quick: $crops crops, identical ONNX from two runs, bevsee ran with the network"
+run "$csrd" register --dataset "$work/data" --detections "$work/data/detections.jsonl" --split train \
+  --method bevsee-facing --params "$work/a/params.json" --out "$work/pred_facing.json"
+# The fused yaws differ from LocoNet's: the two runs' subjects must not all face alike.
+"$python" - "$work/pred.json" "$work/pred_facing.json" <<'PY' || fail "bevsee-facing gave bevsee's yaws"
+import json, sys
+a, b = (json.load(open(p))["frames"] for p in sys.argv[1:])
+ya = [s["yaw_deg"] for f in a for s in f["subjects"]]
+yb = [s["yaw_deg"] for f in b for s in f["subjects"]]
+assert ya and yb and ya != yb
+PY
+echo "train_reid_quick: $crops crops, identical ONNX from two runs of each network, bevsee and bevsee-facing ran with them"

@@ -1,0 +1,100 @@
+#include "pipeline/crop_network.h"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <opencv2/core.hpp>
+#include <opencv2/dnn.hpp>
+
+#include "core/error.h"
+#include "core/sha256.h"
+#include "pipeline/reid_crops.h"
+
+namespace csrd {
+
+struct CropNetwork::Impl {
+  std::filesystem::path path;
+  std::string onnx_bytes;
+  Json card;
+  int outputs = 0;
+  // cv::dnn::Net::forward is not re-entrant: one network per thread, made on first use.
+  mutable tbb::enumerable_thread_specific<std::unique_ptr<cv::dnn::Net>> nets;
+
+  cv::dnn::Net& net() const {
+    auto& slot = nets.local();
+    if (!slot) {
+      slot = std::make_unique<cv::dnn::Net>(
+          cv::dnn::readNetFromONNX(onnx_bytes.data(), onnx_bytes.size()));
+      slot->setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
+      slot->setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
+    }
+    return *slot;
+  }
+
+  cv::Mat forward(const std::vector<BgrImage>& crops) const {
+    std::vector<cv::Mat> mats;
+    for (const BgrImage& c : crops) {
+      CSRD_CHECK(c.width == kReidCropWidth && c.height == kReidCropHeight, "crop size");
+      mats.emplace_back(c.height, c.width, CV_8UC3, const_cast<unsigned char*>(c.bgr.data()));
+    }
+    const cv::Mat blob = cv::dnn::blobFromImages(
+        mats, 1.0, cv::Size(kReidCropWidth, kReidCropHeight), cv::Scalar(), false, false, CV_32F);
+    cv::dnn::Net& n = net();
+    n.setInput(blob);
+    return n.forward().clone();
+  }
+};
+
+CropNetwork CropNetwork::load(const std::filesystem::path& onnx_path, const CropNetworkKind& kind,
+                              const std::function<int(const JsonView& card)>& outputs_per_crop) {
+  auto impl = std::make_shared<Impl>();
+  impl->path = onnx_path;
+  const std::filesystem::path card_path =
+      std::filesystem::path(onnx_path).replace_extension(".json");
+  if (!std::filesystem::exists(onnx_path))
+    throw InputError(onnx_path.string(), "", kind.what + " not found (" + kind.how_to_make + ")");
+  if (!std::filesystem::exists(card_path))
+    throw InputError(card_path.string(), "", "the " + kind.what + "'s card is missing");
+  impl->card = read_json_file(card_path);
+  const JsonView v(impl->card, card_path.string());
+  if (v.at("format").as_string() != kind.card_format)
+    v.at("format").fail("expected \"" + kind.card_format + "\"");
+  const JsonView input = v.at("input");
+  if (input.at("width").as_int() != kReidCropWidth ||
+      input.at("height").as_int() != kReidCropHeight)
+    input.fail("expected a " + std::to_string(kReidCropWidth) + "x" +
+               std::to_string(kReidCropHeight) + " input");
+  impl->outputs = outputs_per_crop(v);
+  impl->onnx_bytes = read_file_bytes(onnx_path, size_t{256} << 20);
+  if (sha256_hex(impl->onnx_bytes) != v.at("onnx_sha256").as_string())
+    throw InputError(onnx_path.string(), "",
+                     "SHA-256 differs from the card's onnx_sha256 (" + card_path.string() +
+                         "): corrupt or replaced without its card");
+  // Parse and run once here, so a bad file fails at load, not inside a frame.
+  try {
+    const BgrImage grey{kReidCropWidth, kReidCropHeight,
+                        std::vector<unsigned char>(kReidCropWidth * kReidCropHeight * 3, 128)};
+    const cv::Mat out = impl->forward({grey});
+    if (out.dims != 2 || out.rows != 1 || out.cols != impl->outputs)
+      throw InputError(onnx_path.string(), "",
+                       "output is not 1 x " + std::to_string(impl->outputs) + " for one crop");
+  } catch (const cv::Exception& e) {
+    throw InputError(onnx_path.string(), "", std::string("OpenCV DNN cannot run it: ") + e.what());
+  }
+  CropNetwork n;
+  n.impl_ = std::move(impl);
+  return n;
+}
+
+MatX CropNetwork::forward(const std::vector<BgrImage>& crops) const {
+  if (crops.empty()) return MatX(0, impl_->outputs);
+  const cv::Mat m = impl_->forward(crops);
+  CSRD_CHECK(m.rows == static_cast<int>(crops.size()) && m.cols == impl_->outputs, "output shape");
+  MatX out(m.rows, m.cols);
+  for (int i = 0; i < m.rows; ++i)
+    for (int k = 0; k < m.cols; ++k) out(i, k) = m.at<float>(i, k);
+  return out;
+}
+int CropNetwork::outputs() const { return impl_->outputs; }
+const Json& CropNetwork::card() const { return impl_->card; }
+const std::filesystem::path& CropNetwork::path() const { return impl_->path; }
+
+}  // namespace csrd
