@@ -1,10 +1,11 @@
 // The registration pipeline on the speed frames, module by module (LocoNet, image
-// decoding, appearance features, re-id network embeddings, similarity matrices, SAM candidates,
-// registration, self-supervised appearance training) and whole (`run_method` of bevsee per frame,
-// images read from disk as `csrd register` does).
+// decoding, appearance features, re-id and facing network outputs, similarity matrices, SAM
+// candidates, registration, self-supervised appearance training) and whole (`run_method` of bevsee
+// and bevsee-facing per frame, images read from disk as `csrd register` does).
 #include <benchmark/benchmark.h>
 
 #include "benchmarks/speed_data.h"
+#include "pipeline/reid_crops.h"
 
 namespace csrd::speed {
 namespace {
@@ -96,6 +97,37 @@ void BM_ReidEmbed(benchmark::State& state) {
   state.counters["crops/s"] = benchmark::Counter(dets, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_ReidEmbed)->Name("pipeline/reid_embed")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The facing network on the same crops, as extract_features runs it for the -facing methods.
+void BM_FacingCrops(benchmark::State& state) {
+  const SpeedData& d = speed_data();
+  if (!d.tuned.facing_network) {
+    state.SkipWithError("the shipped registration parameters name no facing network");
+    return;
+  }
+  std::vector<std::vector<std::vector<BgrImage>>> crops(d.inputs.size());
+  for (size_t f = 0; f < d.inputs.size(); ++f)
+    for (size_t v = 0; v < d.inputs[f].detections->views.size(); ++v) {
+      crops[f].emplace_back();
+      for (const Detection& det : d.inputs[f].detections->views[v].detections)
+        crops[f].back().push_back(reid_crop(d.images[f][v], det));
+    }
+  size_t k = 0, dets = 0;
+  for (auto _ : state) {
+    const size_t f = k++ % d.inputs.size();
+    for (const auto& view_crops : crops[f]) {
+      const std::vector<Vec2> facing = d.tuned.facing_network->facing_of_crops(view_crops);
+      benchmark::DoNotOptimize(facing.data());
+    }
+    dets += detection_count(d.inputs[f]);
+  }
+  frame_rates(state, k, 0);
+  state.counters["crops/s"] = benchmark::Counter(dets, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_FacingCrops)
+    ->Name("pipeline/facing_crops")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // The cross-view similarity matrices of a frame (self-supervised weighted metric).
 void BM_Similarity(benchmark::State& state) {
@@ -210,6 +242,18 @@ void whole_method_frames(benchmark::State& state, const MethodSpec& method) {
 void BM_BevseeFrame(benchmark::State& state) { whole_method_frames(state, speed_data().bevsee); }
 BENCHMARK(BM_BevseeFrame)
     ->Name("pipeline/bevsee_frame")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+void BM_BevseeFacingFrame(benchmark::State& state) {
+  if (!speed_data().tuned.facing_network) {
+    state.SkipWithError("the shipped registration parameters name no facing network");
+    return;
+  }
+  whole_method_frames(state, method_spec("bevsee-facing", speed_data().tuned));
+}
+BENCHMARK(BM_BevseeFacingFrame)
+    ->Name("pipeline/bevsee_facing_frame")
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
