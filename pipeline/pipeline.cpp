@@ -20,6 +20,10 @@ namespace csrd {
 bool uses_reid_network(AppearanceMode mode) {
   return mode == AppearanceMode::kCnn || mode == AppearanceMode::kCnnSelfSupervised;
 }
+bool uses_histograms(AppearanceMode mode) {
+  return mode == AppearanceMode::kHistogram || mode == AppearanceMode::kSelfSupervised ||
+         mode == AppearanceMode::kLearnedMetric;
+}
 
 TunedParams read_tuned_params(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path)) return TunedParams{};
@@ -177,7 +181,8 @@ std::string model_preset(const std::string& dataset_preset) {
 // ---- per-frame work ----------------------------------------------------------------
 
 std::vector<ViewFeatures> extract_features(const FrameInputs& in, const LocoNet& loconet,
-                                           const ReidNetwork* reid, const FacingNetwork* facing) {
+                                           const ReidNetwork* reid, const FacingNetwork* facing,
+                                           bool histograms) {
   std::vector<ViewFeatures> out;
   const AssumedPinhole pinhole = AssumedPinhole::for_image(in.width, in.height);
   for (size_t v = 0; v < in.detections->views.size(); ++v) {
@@ -193,7 +198,7 @@ std::vector<ViewFeatures> extract_features(const FrameInputs& in, const LocoNet&
                          "image is " + std::to_string(image.width) + "x" +
                              std::to_string(image.height) + " px but the dataset's views are " +
                              std::to_string(in.width) + "x" + std::to_string(in.height) + " px");
-      f.appearance = appearance_features(image, vd.detections);
+      if (histograms) f.appearance = appearance_features(image, vd.detections);
       if (reid || facing) {
         std::vector<BgrImage> crops;
         for (const Detection& d : vd.detections) crops.push_back(reid_crop(image, d));
@@ -385,7 +390,9 @@ std::vector<Predictions> run_methods(const std::vector<MethodSpec>& methods,
                                      const std::string& dataset_id, const TunedParams& tuned,
                                      const OracleTruth* oracle) {
   bool any_ids = false, any_cameras = false, any_cnn = false, any_facing = false;
+  bool any_histograms = false;
   for (const MethodSpec& m : methods) {
+    any_histograms |= uses_histograms(m.appearance);
     any_ids |= reads_detection_ids(m);
     any_cameras |= reads_camera_truth(m);
     any_cnn |= uses_reid_network(m.appearance);
@@ -408,7 +415,8 @@ std::vector<Predictions> run_methods(const std::vector<MethodSpec>& methods,
   // Each frame writes only its own slots, so the result is the same for any schedule.
   tbb::parallel_for(size_t{0}, frames.size(), [&](size_t f) {
     const FrameInputs& in = frames[f];
-    const std::vector<ViewFeatures> views = extract_features(in, loconet, reid, facing);
+    const std::vector<ViewFeatures> views =
+        extract_features(in, loconet, reid, facing, any_histograms);
     for (size_t m = 0; m < methods.size(); ++m) {
       const bool read_ids = reads_detection_ids(methods[m]);
       const FrameDetectionIds* ids = read_ids ? oracle->ids->find_frame(in.frame) : nullptr;

@@ -37,6 +37,7 @@ enum class AppearanceMode {
   kOracleIds
 };
 bool uses_reid_network(AppearanceMode mode);
+bool uses_histograms(AppearanceMode mode);  // the HSV part histograms (appearance.h)
 
 struct MethodSpec {
   std::string name;
@@ -109,10 +110,12 @@ struct ViewFeatures {
   // without an image or network.
   std::vector<Vec2> crop_facing;
 };
-// `reid` null: no network embeddings; `facing` null: no crop facing.
+// `reid` null: no network embeddings; `facing` null: no crop facing; `histograms` false: no
+// HSV histograms (`appearance` empty; for runs whose methods all use the networks).
 std::vector<ViewFeatures> extract_features(const FrameInputs& in, const LocoNet& loconet,
                                            const ReidNetwork* reid = nullptr,
-                                           const FacingNetwork* facing = nullptr);
+                                           const FacingNetwork* facing = nullptr,
+                                           bool histograms = true);
 
 // The method's observation of a frame: its points (face yaws fused with the crop facing
 // when its observation options say so) and the similarity matrices of its appearance mode;

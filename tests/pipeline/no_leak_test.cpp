@@ -188,6 +188,25 @@ TEST(NoLeak, OracleCamerasPredictsTheAnnotatedCameras) {
   fs::remove_all(f.root);
 }
 
+// A method alone computes only the features it reads (no histograms for the network
+// methods), yet predicts byte for byte what it predicts among all the methods, whose
+// features are computed once for all of them.
+TEST(NoLeak, EachMethodAlonePredictsWhatItPredictsAmongAll) {
+  const Fixture f = make_fixture();
+  RegisterRequest r;
+  r.dataset = f.root;
+  r.detections = f.dets;
+  r.methods = method_names();
+  r.split = Split::all();
+  r.loconet = f.root / "loconet.bin";
+  r.params = f.root / "params.json";
+  const std::vector<Predictions> all = register_dataset(r);
+  ASSERT_EQ(all.size(), method_names().size());
+  for (size_t m = 0; m < all.size(); ++m)
+    EXPECT_EQ(run(f, method_names()[m]), dump_json(to_json(all[m]))) << method_names()[m];
+  fs::remove_all(f.root);
+}
+
 TEST(NoLeak, GroundTruthChangesLeaveNonOraclePredictionsIdentical) {
   const Fixture f = make_fixture();
   std::map<std::string, std::string> before;
