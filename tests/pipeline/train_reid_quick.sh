@@ -42,6 +42,16 @@ run "$csrd" tune --dataset "$work/data" --detections "$work/data/detections.json
   --out "$work/a/params.json"
 grep -q '"network": "reid.onnx"' "$work/a/params.json" || fail "the parameters do not name the network"
 grep -q '"network": "facing.onnx"' "$work/a/params.json" || fail "the parameters do not name the facing network"
+# A facing network elsewhere than the parameters file cannot be named by its file name.
+set +e
+"$csrd" tune --dataset "$work/data" --detections "$work/data/detections.jsonl" --no-selfsup --no-reid \
+  --cnn-network "$work/a/reid.onnx" --facing-network "$work/b/facing.onnx" --out "$work/a/p2.json" \
+  >"$work/misplaced.log" 2>&1
+status=$?
+set -e
+((status == 2)) || fail "a misplaced --facing-network exited $status, expected 2"
+grep -q -- "--facing-network" "$work/misplaced.log" || fail "the error does not name --facing-network"
+[[ ! -e "$work/a/p2.json" ]] || fail "a parameters file was written despite the error"
 run "$csrd" register --dataset "$work/data" --detections "$work/data/detections.jsonl" --split train \
   --method bevsee --params "$work/a/params.json" --out "$work/pred.json"
 [[ -s "$work/pred.json" ]] || fail "no predictions"
