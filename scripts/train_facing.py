@@ -17,7 +17,6 @@ compare OpenCV against. Needs Debian's python3-torch, python3-numpy and python3-
 (scripts/setup_reid.sh).
 """
 import argparse
-import hashlib
 import json
 import math
 import os
@@ -80,31 +79,11 @@ def load_crops(folders, quick):
 
 
 def augment(batch, facing, rng):
-    """Flips (negating the facing), shifts up to 8 px, colour jitter, random erasing."""
-    n = batch.shape[0]
-    out = np.empty((n, 3, CROP_H, CROP_W), np.float32)
-    label = facing.copy()
-    for k in range(n):
-        img = batch[k].astype(np.float32)
-        if rng.random() < 0.5:
-            img = img[:, ::-1]
-            label[k] = -label[k]
-        padded = np.pad(img, ((8, 8), (4, 4), (0, 0)), constant_values=128.0)
-        dy, dx = rng.integers(0, 17), rng.integers(0, 9)
-        img = padded[dy:dy + CROP_H, dx:dx + CROP_W]
-        img = (img - 128.0) * rng.uniform(0.8, 1.2) + 128.0 + rng.uniform(-20, 20)
-        img = np.clip(img * rng.uniform(0.95, 1.05, size=3), 0, 255)
-        if rng.random() < 0.3:
-            area = rng.uniform(0.02, 0.15) * CROP_H * CROP_W
-            aspect = math.exp(rng.uniform(math.log(0.3), math.log(3.3)))
-            h, w = int(round(math.sqrt(area * aspect))), int(round(math.sqrt(area / aspect)))
-            if h < CROP_H and w < CROP_W:
-                y, x = rng.integers(0, CROP_H - h), rng.integers(0, CROP_W - w)
-                img = img.copy()
-                img[y:y + h, x:x + w] = rng.uniform(0, 255, size=(h, w, 3))
-        out[k] = img.transpose(2, 0, 1)
+    """The re-id augmentation with lighter erasing; flips negate the facing."""
+    x, flipped = train_reid.augment(batch, rng, erase_share=0.3, erase_max_area=0.15)
+    label = np.where(flipped, -facing, facing)
     target = np.stack([np.cos(label), np.sin(label)], 1).astype(np.float32)
-    return torch.from_numpy(out), torch.from_numpy(target)
+    return x, torch.from_numpy(target)
 
 
 class FacingNet(nn.Module):
@@ -189,22 +168,7 @@ def main():
     held = scores(predict(model, images[heldout]), facing[heldout]) if heldout.any() else {}
     print(f"train_facing: held out {held}", flush=True)
 
-    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
-    torch.onnx.export(model, train_reid.to_tensor(images[:2]), args.out, opset_version=11,
-                      input_names=["x"], output_names=["facing"],
-                      dynamic_axes={"x": {0: "n"}, "facing": {0: "n"}})
-    net = cv2.dnn.readNetFromONNX(args.out)
-    probe = images[:16]
-    net.setInput(cv2.dnn.blobFromImages(list(probe), 1.0, (CROP_W, CROP_H), (0, 0, 0), False, False))
-    with torch.no_grad():
-        want = model(train_reid.to_tensor(probe)).numpy()
-    diff = float(np.abs(net.forward() - want).max())
-    print(f"train_facing: OpenCV DNN vs torch, largest difference {diff:.2e}", flush=True)
-    if diff > 1e-3:
-        sys.exit(f"{args.out}: OpenCV DNN output differs from torch by {diff}")
-
-    with open(args.out, "rb") as f:
-        onnx_sha = hashlib.sha256(f.read()).hexdigest()
+    onnx_sha, diff = train_reid.export_onnx(model, images, args.out, "facing", "train_facing")
     card = {
         "format": "csrd-facing-card 1",
         "onnx": os.path.basename(args.out),
@@ -227,24 +191,11 @@ def main():
         "held_out": {k: (round(v, 4) if isinstance(v, float) else v) for k, v in held.items()},
         "opencv_vs_torch_max_abs_diff": diff,
     }
-    card_path = os.path.splitext(args.out)[0] + ".json"
-    with open(card_path, "w") as f:
-        json.dump(card, f, indent=1)
-        f.write("\n")
+    card_path = train_reid.write_card(args.out, card)
     if args.fixture:
-        os.makedirs(args.fixture, exist_ok=True)
         picks = np.where(heldout)[0][:4] if heldout.any() else np.arange(4)
-        rows = []
-        for n, k in enumerate(picks):
-            name = f"crop{n}.png"
-            cv2.imwrite(os.path.join(args.fixture, name), images[k])
-            rows.append(name)
-        with torch.no_grad():
-            want = model(train_reid.to_tensor(images[picks])).numpy()
-        with open(os.path.join(args.fixture, "torch_facing.json"), "w") as f:
-            json.dump({"format": "csrd-facing-fixture 1", "onnx_sha256": onnx_sha, "crops": rows,
-                       "facing": [[float(v) for v in r] for r in want]}, f)
-            f.write("\n")
+        train_reid.write_fixture(args.fixture, model, images, picks, "torch_facing.json",
+                                 "csrd-facing-fixture 1", "facing", onnx_sha)
     print(f"train_facing: {args.out} and {card_path} in {time.time() - started:.0f} s", flush=True)
 
 

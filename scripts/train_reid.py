@@ -81,14 +81,17 @@ def load_crops(folders, quick):
             np.array([frame_index[k] for k in frames]), np.array(views), sources)
 
 
-def augment(batch, rng):
-    """Flips, shifts up to 8 px, mild colour jitter, random erasing (uint8 NHWC -> float NCHW)."""
+def augment(batch, rng, erase_share=0.5, erase_max_area=0.25):
+    """Flips, shifts up to 8 px, mild colour jitter, random erasing (uint8 NHWC -> float NCHW,
+    and which crops were flipped)."""
     n = batch.shape[0]
     out = np.empty((n, 3, CROP_H, CROP_W), np.float32)
+    flipped = np.zeros(n, bool)
     for k in range(n):
         img = batch[k].astype(np.float32)
         if rng.random() < 0.5:
             img = img[:, ::-1]
+            flipped[k] = True
         padded = np.pad(img, ((8, 8), (4, 4), (0, 0)), constant_values=128.0)
         dy, dx = rng.integers(0, 17), rng.integers(0, 9)
         img = padded[dy:dy + CROP_H, dx:dx + CROP_W]
@@ -96,8 +99,8 @@ def augment(batch, rng):
         img = (img - 128.0) * rng.uniform(0.8, 1.2) + 128.0 + rng.uniform(-20, 20)
         img = img * rng.uniform(0.95, 1.05, size=3)
         img = np.clip(img, 0, 255)
-        if rng.random() < 0.5:
-            area = rng.uniform(0.02, 0.25) * CROP_H * CROP_W
+        if rng.random() < erase_share:
+            area = rng.uniform(0.02, erase_max_area) * CROP_H * CROP_W
             aspect = math.exp(rng.uniform(math.log(0.3), math.log(3.3)))
             h = int(round(math.sqrt(area * aspect)))
             w = int(round(math.sqrt(area / aspect)))
@@ -106,7 +109,7 @@ def augment(batch, rng):
                 img = img.copy()
                 img[y:y + h, x:x + w] = rng.uniform(0, 255, size=(h, w, 3))
         out[k] = img.transpose(2, 0, 1)
-    return torch.from_numpy(out)
+    return torch.from_numpy(out), flipped
 
 
 def to_tensor(batch):
@@ -181,6 +184,52 @@ def batch_hard_triplet(features, labels, margin):
     hardest_neg = (d + 1e3 * same.float()).min(dim=1).values
     return F.relu(hardest_pos - hardest_neg + margin).mean(), \
         (hardest_neg > hardest_pos).float().mean().item()
+
+
+# ---- files -----------------------------------------------------------------------------
+
+def export_onnx(model, images, path, output_name, tag):
+    """Writes the ONNX file (batch size dynamic), fails unless OpenCV DNN gives what torch
+    gives on a few crops; returns the file's SHA-256 and the largest difference."""
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    torch.onnx.export(model, to_tensor(images[:2]), path, opset_version=11, input_names=["x"],
+                      output_names=[output_name],
+                      dynamic_axes={"x": {0: "n"}, output_name: {0: "n"}})
+    net = cv2.dnn.readNetFromONNX(path)
+    probe = images[:16]
+    net.setInput(cv2.dnn.blobFromImages(list(probe), 1.0, (CROP_W, CROP_H), (0, 0, 0), False, False))
+    with torch.no_grad():
+        want = model(to_tensor(probe)).numpy()
+    diff = float(np.abs(net.forward() - want).max())
+    print(f"{tag}: OpenCV DNN vs torch, largest difference {diff:.2e}", flush=True)
+    if diff > 1e-3:
+        sys.exit(f"{path}: OpenCV DNN output differs from torch by {diff}")
+    with open(path, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest(), diff
+
+
+def write_card(onnx_path, card):
+    card_path = os.path.splitext(onnx_path)[0] + ".json"
+    with open(card_path, "w") as f:
+        json.dump(card, f, indent=1)
+        f.write("\n")
+    return card_path
+
+
+def write_fixture(folder, model, images, picks, file_name, fixture_format, key, onnx_sha):
+    """A few crops and torch's outputs for them, which the C++ tests compare OpenCV against."""
+    os.makedirs(folder, exist_ok=True)
+    rows = []
+    for n, k in enumerate(picks):
+        name = f"crop{n}.png"
+        cv2.imwrite(os.path.join(folder, name), images[k])
+        rows.append(name)
+    with torch.no_grad():
+        want = model(to_tensor(images[picks])).numpy()
+    with open(os.path.join(folder, file_name), "w") as f:
+        json.dump({"format": fixture_format, "onnx_sha256": onnx_sha, "crops": rows,
+                   key: [[float(v) for v in r] for r in want]}, f)
+        f.write("\n")
 
 
 # ---- evaluation ------------------------------------------------------------------------
@@ -317,7 +366,7 @@ def main():
                 pick = rng.choice(len(pool), size=K, replace=len(pool) < K)
                 batch_idx.extend(pool[j] for j in pick)
                 labels.extend([i] * K)
-            x = augment(images[batch_idx], rng)
+            x, _ = augment(images[batch_idx], rng)
             y = torch.tensor(labels)
             lr = args.lr * (min(1.0, (step + 1) / steps_per_epoch) *
                             0.5 * (1 + math.cos(math.pi * step / total_steps)))
@@ -351,32 +400,15 @@ def main():
     calibration = fit_calibration(pos, neg)
     print(f"train_reid: held out {scores}", flush=True)
 
-    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     exported = Exported(model).eval()
-    example = to_tensor(images[:2])
-    torch.onnx.export(exported, example, args.out, opset_version=11, input_names=["x"],
-                      output_names=["embedding"], dynamic_axes={"x": {0: "n"}, "embedding": {0: "n"}})
-    # OpenCV DNN must give what torch gives.
-    net = cv2.dnn.readNetFromONNX(args.out)
-    probe = images[:16]
-    net.setInput(cv2.dnn.blobFromImages(list(probe), 1.0, (CROP_W, CROP_H), (0, 0, 0), False, False))
-    with torch.no_grad():
-        want = exported(to_tensor(probe)).numpy()
-    got = net.forward()
-    diff = float(np.abs(got - want).max())
-    print(f"train_reid: OpenCV DNN vs torch, largest difference {diff:.2e}", flush=True)
-    if diff > 1e-3:
-        sys.exit(f"{args.out}: OpenCV DNN output differs from torch by {diff}")
-
-    with open(args.out, "rb") as f:
-        onnx_sha = hashlib.sha256(f.read()).hexdigest()
+    onnx_sha, diff = export_onnx(exported, images, args.out, "embedding", "train_reid")
     card = {
         "format": "csrd-reid-card 1",
         "onnx": os.path.basename(args.out),
         "onnx_sha256": onnx_sha,
         "input": {"width": CROP_W, "height": CROP_H, "channels": "BGR", "range": "0-255",
                   "crop": "csrd crops (pipeline/reid_crops.h)"},
-        "embedding_dims": int(want.shape[1]),
+        "embedding_dims": int(model.fc.out_features),
         "similarity": "sigmoid(bias + scale * cosine) of the L2-normalised embeddings",
         "calibration": calibration,
         "data": sources,
@@ -395,24 +427,11 @@ def main():
         "held_out": {k: (round(v, 4) if isinstance(v, float) else v) for k, v in scores.items()},
         "opencv_vs_torch_max_abs_diff": diff,
     }
-    card_path = os.path.splitext(args.out)[0] + ".json"
-    with open(card_path, "w") as f:
-        json.dump(card, f, indent=1)
-        f.write("\n")
+    card_path = write_card(args.out, card)
     if args.fixture:
-        os.makedirs(args.fixture, exist_ok=True)
         picks = np.where(heldout)[0][:4] if heldout.any() else np.arange(4)
-        rows = []
-        for n, k in enumerate(picks):
-            name = f"crop{n}.png"
-            cv2.imwrite(os.path.join(args.fixture, name), images[k])
-            rows.append(name)
-        with torch.no_grad():
-            want = exported(to_tensor(images[picks])).numpy()
-        with open(os.path.join(args.fixture, "torch_embeddings.json"), "w") as f:
-            json.dump({"format": "csrd-reid-fixture 1", "onnx_sha256": onnx_sha, "crops": rows,
-                       "embeddings": [[float(v) for v in r] for r in want]}, f)
-            f.write("\n")
+        write_fixture(args.fixture, exported, images, picks, "torch_embeddings.json",
+                      "csrd-reid-fixture 1", "embeddings", onnx_sha)
     print(f"train_reid: {args.out} and {card_path} in {time.time() - started:.0f} s", flush=True)
 
 
