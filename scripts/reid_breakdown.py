@@ -30,12 +30,16 @@ import numpy as np
 CROP_W, CROP_H = 64, 128
 
 
-def embed(net, images):
+def embed(net, images, layers=None):
+    """The network's output for every crop, in batches; with `layers`, the outputs of those
+    layers instead, one array each."""
     out = []
     for k in range(0, len(images), 256):
         net.setInput(cv2.dnn.blobFromImages(images[k:k + 256], 1.0, (CROP_W, CROP_H), (0, 0, 0),
                                             False, False))
-        out.append(net.forward().copy())
+        out.append([b.copy() for b in net.forward(layers)] if layers else net.forward().copy())
+    if layers:
+        return [np.concatenate([o[i] for o in out]) for i in range(len(layers))]
     return np.concatenate(out)
 
 
@@ -94,14 +98,7 @@ def keypoint_pooled(net, images, dets, share, min_confidence, dilation):
         sys.exit("--keypoint-pooling: the network has not the layers of scripts/train_reid.py "
                  "(global average pooling, fc, neck)")
     feature_layer = names[names.index(gap[0]) - 1]
-    maps, outs = [], []
-    for k in range(0, len(images), 256):
-        net.setInput(cv2.dnn.blobFromImages(images[k:k + 256], 1.0, (CROP_W, CROP_H), (0, 0, 0),
-                                            False, False))
-        f, e = net.forward([feature_layer, "embedding"])
-        maps.append(f.copy())
-        outs.append(e.copy())
-    maps, outs = np.concatenate(maps), np.concatenate(outs)
+    maps, outs = embed(net, images, [feature_layer, "embedding"])
     weight, bias = net.getParam(fc[0], 0), net.getParam(fc[0], 1).reshape(1, -1)
     mean, var, gamma, beta = [net.getParam(bn[0], i).reshape(1, -1) for i in range(4)]
 
