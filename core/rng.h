@@ -36,7 +36,8 @@ enum StreamTag : uint64_t {
   kIdentityStream = 0x4944454e54ull,
   kRenderStream = 0x52454e444552ull,
   kDetectStream = 0x444554454354ull,
-  kRigStream = 0x524947ull,  // static cameras: one rig per (layout, split)
+  kDetectBoxStream = 0x444554424f58ull,  // detector box noise, apart so joints do not move
+  kRigStream = 0x524947ull,              // static cameras: one rig per (layout, split)
 };
 
 }  // namespace csrd

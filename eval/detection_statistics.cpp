@@ -131,7 +131,7 @@ DetectionStatistics detection_statistics(const std::vector<FrameAnnotation>& fra
   std::map<int, const FrameAnnotation*> by_frame;
   for (const FrameAnnotation& f : frames) by_frame[f.frame] = &f;
   std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> errors;
-  std::vector<double> all_visible_errors;
+  std::vector<double> all_visible_errors, box_ious, box_height_ratios;
   for (const auto& [number, fd] : detections.frames) {
     auto it = by_frame.find(number);
     if (it == by_frame.end())
@@ -179,6 +179,10 @@ DetectionStatistics detection_statistics(const std::vector<FrameAnnotation>& fra
         }
         if (!hit) continue;
         const Detection& det = *d->second;
+        const Box det_box = {det.bbox[0], det.bbox[1], det.bbox[2], det.bbox[3]};
+        box_ious.push_back(iou(det_box, c.visible_box));
+        if (c.visible_height_px > 0)
+          box_height_ratios.push_back((det_box[3] - det_box[1]) / c.visible_height_px);
         const int swap = left_right_swap_decision(a, det);
         const bool on_other = swap >= 0 && keypoints_on_other_person(view, k, det);
         if (swap >= 0) s.on_other_person.add(on_other);
@@ -209,6 +213,8 @@ DetectionStatistics detection_statistics(const std::vector<FrameAnnotation>& fra
     s.joint_error_px[group] = {distribution_of(errors[group].first),
                                distribution_of(errors[group].second)};
   s.joint_error_visible_px = distribution_of(all_visible_errors);
+  s.box_iou_visible = distribution_of(box_ious);
+  s.box_height_ratio = distribution_of(box_height_ratios);
   return s;
 }
 
@@ -262,6 +268,13 @@ std::string detection_statistics_table(const std::vector<DetectionStatistics>& c
     });
   }
   row("in-image joints dropped", [](const auto& c) { return rate(c.dropped_joints); });
+  row("box IoU with the visible box (median / p10)", [](const auto& c) {
+    return fmt(c.box_iou_visible.median, 3) + " / " + fmt(c.box_iou_visible.p10, 3);
+  });
+  row("box height / visible height (p10 / median / p90)", [](const auto& c) {
+    return fmt(c.box_height_ratio.p10, 2) + " / " + fmt(c.box_height_ratio.median, 2) + " / " +
+           fmt(c.box_height_ratio.p90, 2);
+  });
 
   size_t label_width = 0;
   std::vector<size_t> widths(columns.size(), 0);
@@ -317,6 +330,13 @@ Json to_json(const DetectionStatistics& s) {
   for (const auto& [group, e] : s.joint_error_px)
     j["joint_error_px"][group] = {{"visible", dist(e.visible)}, {"occluded", dist(e.occluded)}};
   j["dropped_joints"] = r(s.dropped_joints);
+  auto spread = [](const Distribution& d) {
+    auto num = [](double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); };
+    return Json{
+        {"count", d.count}, {"p10", num(d.p10)}, {"median", num(d.median)}, {"p90", num(d.p90)}};
+  };
+  j["box_iou_visible"] = spread(s.box_iou_visible);
+  j["box_height_ratio"] = spread(s.box_height_ratio);
   return j;
 }
 

@@ -53,6 +53,8 @@ struct DetectionStatistics {
   std::map<std::string, JointErrors> joint_error_px;  // by joint group, in kJointGroups order
   Distribution joint_error_visible_px;                // every group, vis 2
   RateCount dropped_joints;  // in-image joints (vis >= 1) of detected people not detected
+  // Detected people's boxes against their visible boxes: IoU, and height over visible height.
+  Distribution box_iou_visible, box_height_ratio;
   double precision_percent() const;
   double false_positives_per_image() const;
 };

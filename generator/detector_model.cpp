@@ -145,6 +145,28 @@ const std::vector<ParamField>& param_fields() {
       {{"box_margin_frac", "",
         "Box of the detected joints grown on every side by this share of its height"},
        &P::box_margin_frac},
+      {{"box_offset_x_frac", "",
+        "Visible-box model (box_from_keypoints 0): mean outward move of the left and right "
+        "edges, as a share of the visible box height"},
+       &P::box_offset_x_frac},
+      {{"box_offset_top_frac", "", "The same for the top edge (outward = up)"},
+       &P::box_offset_top_frac},
+      {{"box_offset_bottom_frac", "", "The same for the bottom edge (outward = down)"},
+       &P::box_offset_bottom_frac},
+      {{"box_sigma_x_frac", "",
+        "Visible-box model: sd of the left and right edges' moves (share of the visible box "
+        "height) for a fully visible person"},
+       &P::box_sigma_x_frac},
+      {{"box_sigma_top_frac", "", "The same for the top edge"}, &P::box_sigma_top_frac},
+      {{"box_sigma_bottom_frac", "", "The same for the bottom edge"}, &P::box_sigma_bottom_frac},
+      {{"box_sigma_occluded_scale", "",
+        "Visible-box model: the edge sds grow by this factor per unit of hidden fraction "
+        "(x (1 + scale (1 - visible_fraction)))"},
+       &P::box_sigma_occluded_scale},
+      {{"box_outlier_prob", "", "Visible-box model: probability that an edge's move is an outlier"},
+       &P::box_outlier_prob},
+      {{"box_outlier_sigma_scale", "", "Visible-box model: sd multiplier of outlier edge moves"},
+       &P::box_outlier_sigma_scale},
       {{"instance_threshold", "", "Detections with a lower score are discarded"},
        &P::instance_threshold},
       {{"duplicate_prob", "",
@@ -230,6 +252,35 @@ bool keypoint_box(const std::array<DetectedKeypoint, kNumCocoJoints>& kps, doubl
   return true;
 }
 
+// The visible box as a box detector reports it: each edge moved outward by
+// (offset + sigma * z) * visible height. Edges on the image border stay there (the detector
+// sees the person cut by it); a move that would empty the box leaves that axis exact.
+Box noisy_visible_box(const Box& visible, double visible_fraction, const DetectorParams& p,
+                      const PinholeCamera& camera, Rng& rng) {
+  const double h = visible[3] - visible[1];
+  const double grow =
+      1.0 + p.box_sigma_occluded_scale * (1.0 - std::clamp(visible_fraction, 0.0, 1.0));
+  const double offsets[4] = {p.box_offset_x_frac, p.box_offset_top_frac, p.box_offset_x_frac,
+                             p.box_offset_bottom_frac};
+  const double sigmas[4] = {p.box_sigma_x_frac, p.box_sigma_top_frac, p.box_sigma_x_frac,
+                            p.box_sigma_bottom_frac};
+  const double border[4] = {0.0, 0.0, static_cast<double>(camera.width),
+                            static_cast<double>(camera.height)};
+  Box box = visible;
+  for (int e = 0; e < 4; ++e) {
+    // Fixed draws per edge keep the stream aligned.
+    const double z = rng.normal(), u = rng.uniform();
+    if (std::abs(visible[e] - border[e]) < 0.5) continue;
+    const double sigma =
+        sigmas[e] * grow * (u < p.box_outlier_prob ? p.box_outlier_sigma_scale : 1.0);
+    const double outward = (offsets[e] + sigma * z) * h;
+    box[e] = std::clamp(visible[e] + (e < 2 ? -outward : outward), 0.0, border[e & 1 ? 3 : 2]);
+  }
+  for (int lo = 0; lo < 2; ++lo)
+    if (box[lo + 2] - box[lo] < 1.0) box[lo] = visible[lo], box[lo + 2] = visible[lo + 2];
+  return box;
+}
+
 // Poisson draw by inversion; lambda is small.
 int poisson(Rng& rng, double lambda) {
   if (lambda <= 0.0) return 0;
@@ -305,7 +356,16 @@ bool duplicate_of(const Detection& d, const DetectorParams& p, double height_px,
   }
   const double score = d.bbox[4] * rng.uniform(0.3, 0.9);
   Box box;
-  if (!keypoint_box(dup.keypoints, p.box_margin_frac, camera, box)) return false;
+  if (p.box_from_keypoints) {
+    if (!keypoint_box(dup.keypoints, p.box_margin_frac, camera, box)) return false;
+  } else {
+    // A box detector's second box on the person: its edges moved as much as the joints.
+    const double limits[4] = {double(camera.width), double(camera.height), double(camera.width),
+                              double(camera.height)};
+    for (int e = 0; e < 4; ++e)
+      box[e] = std::clamp(d.bbox[e] + sigma * rng.normal(), 0.0, limits[e]);
+    if (box[2] - box[0] < 1.0 || box[3] - box[1] < 1.0) return false;
+  }
   dup.bbox = {box[0], box[1], box[2], box[3], score};
   return true;
 }
@@ -456,7 +516,7 @@ void validate_detector_params(const DetectorParams& p, const std::string& source
     // Logits and offsets are signed.
     const bool is_signed =
         (f.info.name.rfind("recall_", 0) == 0 && f.info.name != "recall_model") ||
-        f.info.name.rfind("offset_", 0) == 0;
+        f.info.name.rfind("offset_", 0) == 0 || f.info.name.rfind("box_offset_", 0) == 0;
     if (!is_signed && v < 0.0) throw InputError(source, f.info.name, "must not be negative");
   }
   const auto prob = [&](double v, const char* name) {
@@ -467,7 +527,7 @@ void validate_detector_params(const DetectorParams& p, const std::string& source
   prob(p.outlier_prob_overlap_1, "outlier_prob_overlap_1");
   prob(p.outlier_prob_overlap_2, "outlier_prob_overlap_2");
   prob(p.swap_prob_side, "swap_prob_side"), prob(p.swap_prob_back, "swap_prob_back");
-  prob(p.duplicate_prob, "duplicate_prob");
+  prob(p.duplicate_prob, "duplicate_prob"), prob(p.box_outlier_prob, "box_outlier_prob");
   prob(p.visible_conf_min, "visible_conf_min"), prob(p.visible_conf_max, "visible_conf_max");
   prob(p.visible_drop_prob, "visible_drop_prob"), prob(p.occluded_drop_prob, "occluded_drop_prob");
   prob(p.occluded_conf_min, "occluded_conf_min"), prob(p.occluded_conf_max, "occluded_conf_max");
@@ -626,6 +686,12 @@ FrameDetectionResult simulate_frame_detections(const FrameAnnotation& frame,
         }
       }
       Box box = vbox;
+      if (!p.box_from_keypoints) {
+        Rng box_rng = Rng::stream({seed, kDetectBoxStream, static_cast<uint64_t>(frame.frame),
+                                   static_cast<uint64_t>(view.view), static_cast<uint64_t>(a.id)});
+        box = noisy_visible_box(vbox, context.has_visible_fraction ? context.visible_fraction : 1.0,
+                                p, camera, box_rng);
+      }
       if (detected < p.min_detected_joints ||
           (p.box_from_keypoints && !keypoint_box(d.keypoints, p.box_margin_frac, camera, box))) {
         person.miss = MissReason::kTooFewJoints;

@@ -89,8 +89,16 @@ struct DetectorParams {
   int min_detected_joints = 3;  // after drops; fewer = no detection
 
   // Box and score.
-  int box_from_keypoints = 1;        // 0: the ground-truth visible box (model none)
-  double box_margin_frac = 0.1;      // box of the detected joints grown by this share of its height
+  int box_from_keypoints = 1;    // 0: the ground-truth visible box (model none)
+  double box_margin_frac = 0.1;  // box of the detected joints grown by this share of its height
+  // With box_from_keypoints = 0, a box detector's error around the visible box: each edge
+  // moves outward by (offset + sigma * z) * visible height, z standard normal (times
+  // box_outlier_sigma_scale with box_outlier_prob), sigma grown by box_sigma_occluded_scale
+  // per unit of hidden fraction. All zero: the exact visible box.
+  double box_offset_x_frac = 0.0, box_offset_top_frac = 0.0, box_offset_bottom_frac = 0.0;
+  double box_sigma_x_frac = 0.0, box_sigma_top_frac = 0.0, box_sigma_bottom_frac = 0.0;
+  double box_sigma_occluded_scale = 0.0;
+  double box_outlier_prob = 0.0, box_outlier_sigma_scale = 1.0;
   double instance_threshold = 0.15;  // detections with a lower score are discarded
 
   // Duplicates: a second, lower-scored detection of a detected person (box detectors'

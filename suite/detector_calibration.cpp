@@ -271,6 +271,97 @@ void fit_recall(const std::vector<PersonSample>& samples, DetectorParams& p) {
   for (int i = 0; i < kRecallTerms; ++i) *terms[i] = w[i];
 }
 
+// CDF of |z| when z is N(0, 1) with probability 1 - q and N(0, k^2) with q.
+double abs_mixture_cdf(double z, double q, double k) {
+  return (1.0 - q) * std::erf(z / std::sqrt(2.0)) + q * std::erf(z / (k * std::sqrt(2.0)));
+}
+
+// Box error around the visible box (box_from_keypoints = 0): each edge's outward move over
+// the visible box height, for matched people, leaving out edges on the image border (the
+// simulation keeps those). Offsets and core sds are the medians and MADs of the people >= 90 %
+// visible; the sds' growth with the hidden fraction comes from the others' MADs by hidden-
+// fraction bin; the heavy tail matches the 95th and 99th percentiles of the standardised moves.
+void fit_box(const std::vector<PersonSample>& samples, DetectorParams& p) {
+  struct EdgeMove {
+    int group;  // 0 left/right, 1 top, 2 bottom
+    double move, hidden;
+  };
+  std::vector<EdgeMove> moves;
+  for (const PersonSample& s : samples) {
+    if (!s.detection) continue;
+    const Box& v = s.context.visible_box;
+    const double h = v[3] - v[1];
+    if (!(h >= 20.0) || !(v[2] > v[0])) continue;
+    const PinholeCamera& camera = s.camera->camera;
+    const double border[4] = {0.0, 0.0, double(camera.width), double(camera.height)};
+    const double hidden = s.context.has_visible_fraction
+                              ? 1.0 - std::clamp(s.context.visible_fraction, 0.0, 1.0)
+                              : 0.0;
+    for (int e = 0; e < 4; ++e) {
+      if (std::abs(v[e] - border[e]) < 0.5) continue;
+      const double d = s.detection->bbox[e] - v[e];
+      moves.push_back({e == 0 || e == 2 ? 0 : e == 1 ? 1 : 2, (e < 2 ? -d : d) / h, hidden});
+    }
+  }
+  std::array<std::vector<double>, 3> clean;
+  for (const EdgeMove& m : moves)
+    if (m.hidden <= 0.1) clean[m.group].push_back(m.move);
+  for (const auto& c : clean)
+    if (c.size() < 50)
+      throw InputError("calibration", "frames",
+                       "fewer than 50 box edges of visible people to fit on");
+  std::array<double, 3> offset, sigma;
+  for (int g = 0; g < 3; ++g) {
+    offset[g] = median_of(clean[g]);
+    std::vector<double> dev;
+    for (double m : clean[g]) dev.push_back(std::abs(m - offset[g]));
+    sigma[g] = std::max(1e-4, 1.4826 * median_of(dev));
+  }
+  // Growth with occlusion: robust scale by hidden-fraction bin, a line through 1 at 0.
+  const double bins[] = {0.1, 0.3, 0.5, 0.7, 1.01};
+  double num = 0.0, den = 0.0;
+  for (int b = 0; b + 1 < 5; ++b) {
+    std::vector<double> z, hidden;
+    for (const EdgeMove& m : moves)
+      if (m.hidden > bins[b] && m.hidden <= bins[b + 1]) {
+        z.push_back(std::abs(m.move - offset[m.group]) / sigma[m.group]);
+        hidden.push_back(m.hidden);
+      }
+    if (z.size() < 30) continue;
+    const double scale = median_of(z) / 0.6745, x = median_of(hidden);
+    num += z.size() * x * (scale - 1.0);
+    den += z.size() * x * x;
+  }
+  const double occluded_scale = den > 0 ? std::clamp(num / den, 0.0, 10.0) : 0.0;
+  std::vector<double> z;
+  for (const EdgeMove& m : moves)
+    z.push_back(std::abs(m.move - offset[m.group]) /
+                (sigma[m.group] * (1.0 + occluded_scale * m.hidden)));
+  const double z95 = quantile_of(z, 0.95), z99 = quantile_of(z, 0.99);
+  double best_q = 0.0, best_k = 1.0, best = 1e300;
+  for (int qi = 0; qi <= 150; ++qi)
+    for (int ki = 0; ki <= 280; ++ki) {
+      const double q = 0.002 * qi, k = 1.0 + 0.05 * ki;
+      const double e95 = abs_mixture_cdf(z95, q, k) - 0.95, e99 = abs_mixture_cdf(z99, q, k) - 0.99;
+      const double err = e95 * e95 + 4.0 * e99 * e99;
+      if (err < best) best = err, best_q = q, best_k = k;
+    }
+  // The MAD measured the mixture; the core's sd is smaller by the mixture's median |z|.
+  double lo = 0.0, hi = 10.0;
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (abs_mixture_cdf(mid, best_q, best_k) < 0.5 ? lo : hi) = mid;
+  }
+  const double core = 0.6745 / (0.5 * (lo + hi));
+  p.box_from_keypoints = 0;
+  p.box_offset_x_frac = offset[0], p.box_offset_top_frac = offset[1];
+  p.box_offset_bottom_frac = offset[2];
+  p.box_sigma_x_frac = sigma[0] * core, p.box_sigma_top_frac = sigma[1] * core;
+  p.box_sigma_bottom_frac = sigma[2] * core;
+  p.box_sigma_occluded_scale = occluded_scale;
+  p.box_outlier_prob = best_q, p.box_outlier_sigma_scale = best_k;
+}
+
 DetectionStatistics simulate(const std::vector<FrameAnnotation>& frames, const DetectorParams& p,
                              uint64_t seed) {
   const DatasetDetections sim = simulate_dataset_detections(frames, p, seed);
@@ -343,6 +434,7 @@ DetectorCalibration calibrate_detector(std::vector<DetectorFitSet> sets,
   fit_keypoint_noise(samples, p);
   fit_drops(samples, p);
   fit_recall(samples, p);
+  fit_box(samples, p);
 
   const DetectionStatistics real = detection_statistics(frames, detections, ids, "real");
   const double real_recall = rate_or(real.recall, 0.5);

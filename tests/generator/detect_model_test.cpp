@@ -92,6 +92,65 @@ TEST(DetectModel, NoneIsTheGroundTruth) {
   }
 }
 
+// The visible-box model draws from its own stream: switching it on moves the boxes of
+// detected people and nothing else (joints, scores, ids, order of equal-score detections
+// aside), and with all its terms zero the box is exactly the visible box.
+TEST(DetectModel, VisibleBoxNoiseMovesOnlyTheBoxes) {
+  DetectorParams exact = detector_params_for_model("pifpaf", "test");
+  exact.box_from_keypoints = 0;
+  exact.duplicate_prob = 0.0, exact.false_positives_per_image = 0.0;
+  DetectorParams noisy = exact;
+  noisy.box_offset_x_frac = 0.01, noisy.box_offset_top_frac = 0.02;
+  noisy.box_offset_bottom_frac = -0.02;
+  noisy.box_sigma_x_frac = noisy.box_sigma_top_frac = noisy.box_sigma_bottom_frac = 0.04;
+  noisy.box_sigma_occluded_scale = 1.0, noisy.box_outlier_prob = 0.05;
+  noisy.box_outlier_sigma_scale = 3.0;
+  int moved = 0, boxes = 0;
+  for (const auto& f : frames()) {
+    const FrameDetectionResult a = simulate_frame_detections(f, exact, 3);
+    const FrameDetectionResult b = simulate_frame_detections(f, noisy, 3);
+    ASSERT_EQ(a.detections.views.size(), b.detections.views.size());
+    for (size_t v = 0; v < a.detections.views.size(); ++v) {
+      const int view = a.detections.views[v].view;
+      const auto& ids_a = a.ids.ids_by_view.at(view);
+      const auto& ids_b = b.ids.ids_by_view.at(view);
+      ASSERT_EQ(std::multiset<int>(ids_a.begin(), ids_a.end()),
+                std::multiset<int>(ids_b.begin(), ids_b.end()));
+      for (size_t i = 0; i < ids_a.size(); ++i) {
+        const size_t k = std::find(ids_b.begin(), ids_b.end(), ids_a[i]) - ids_b.begin();
+        const Detection& da = a.detections.views[v].detections[i];
+        const Detection& db = b.detections.views[v].detections[k];
+        for (int j = 0; j < kNumCocoJoints; ++j) {
+          EXPECT_EQ(da.keypoints[j].u, db.keypoints[j].u);
+          EXPECT_EQ(da.keypoints[j].v, db.keypoints[j].v);
+          EXPECT_EQ(da.keypoints[j].conf, db.keypoints[j].conf);
+        }
+        EXPECT_EQ(da.bbox[4], db.bbox[4]);
+        Box visible;
+        const ViewSubjectAnnotation* truth = nullptr;
+        for (const auto& va : f.views)
+          if (va.view == view)
+            for (const auto& ann : va.annotations)
+              if (ann.id == ids_a[i]) truth = &ann;
+        ASSERT_NE(truth, nullptr);
+        const PinholeCamera& camera = f.find_camera(view)->camera;
+        ASSERT_TRUE(detector_visible_box(*truth, camera, visible));
+        for (int c = 0; c < 4; ++c) EXPECT_DOUBLE_EQ(da.bbox[c], visible[c]);
+        ++boxes;
+        moved += db.bbox[0] != da.bbox[0] || db.bbox[3] != da.bbox[3];
+        EXPECT_LT(db.bbox[0], db.bbox[2]);
+        EXPECT_LT(db.bbox[1], db.bbox[3]);
+        EXPECT_GE(db.bbox[0], 0.0);
+        EXPECT_LE(db.bbox[2], camera.width);
+        EXPECT_GE(db.bbox[1], 0.0);
+        EXPECT_LE(db.bbox[3], camera.height);
+      }
+    }
+  }
+  ASSERT_GT(boxes, 20);
+  EXPECT_GT(moved, boxes / 2);
+}
+
 TEST(DetectModel, PifpafNoiseStatisticsAreInTheDocumentedRange) {
   const auto fs_ = frames();
   const DetectorParams p = detector_params_for_model("pifpaf", "test");

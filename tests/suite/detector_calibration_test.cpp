@@ -40,6 +40,10 @@ DetectorParams known_detector() {
   p.false_positives_per_image = 0.5;
   p.outlier_prob = 0.01, p.outlier_prob_overlap_1 = 0.05, p.outlier_prob_overlap_2 = 0.15;
   p.occluded_scale_overlap_2 = 3.0;
+  p.box_from_keypoints = 0;
+  p.box_offset_x_frac = 0.01, p.box_offset_top_frac = 0.03, p.box_offset_bottom_frac = -0.02;
+  p.box_sigma_x_frac = 0.03, p.box_sigma_top_frac = 0.04, p.box_sigma_bottom_frac = 0.05;
+  p.box_outlier_prob = 0.05, p.box_outlier_sigma_scale = 4.0;
   return p;
 }
 
@@ -63,6 +67,18 @@ TEST(DetectorCalibration, RecoversAKnownSimulatedDetector) {
   EXPECT_NEAR(fit.false_positives_per_image, truth.false_positives_per_image, 0.2);
   EXPECT_NEAR(fit.visible_drop_prob, truth.visible_drop_prob, 0.02);
   EXPECT_NEAR(fit.occluded_drop_prob, truth.occluded_drop_prob, 0.05);
+  // Boxes: a box detector's edges around the visible box, with a heavy tail.
+  EXPECT_EQ(fit.box_from_keypoints, 0);
+  EXPECT_NEAR(fit.box_offset_x_frac, truth.box_offset_x_frac, 0.003);
+  EXPECT_NEAR(fit.box_offset_top_frac, truth.box_offset_top_frac, 0.004);
+  EXPECT_NEAR(fit.box_offset_bottom_frac, truth.box_offset_bottom_frac, 0.005);
+  EXPECT_NEAR(fit.box_sigma_x_frac, truth.box_sigma_x_frac, 0.15 * truth.box_sigma_x_frac);
+  EXPECT_NEAR(fit.box_sigma_top_frac, truth.box_sigma_top_frac, 0.15 * truth.box_sigma_top_frac);
+  EXPECT_NEAR(fit.box_sigma_bottom_frac, truth.box_sigma_bottom_frac,
+              0.15 * truth.box_sigma_bottom_frac);
+  EXPECT_NEAR(fit.box_outlier_prob, truth.box_outlier_prob, 0.03);
+  EXPECT_GT(fit.box_outlier_sigma_scale, 2.5);
+  EXPECT_NEAR(c.simulated.box_iou_visible.median, c.real.box_iou_visible.median, 0.02);
   // Crowds: more far-off joints, worse occluded joints.
   EXPECT_LT(fit.outlier_prob, fit.outlier_prob_overlap_1);
   EXPECT_LT(fit.outlier_prob_overlap_1, fit.outlier_prob_overlap_2);
