@@ -9,8 +9,8 @@
 # cards), registration_csrd2.json, tests/data/reid/ and tests/data/facing/ (the networks' test
 # fixtures) and
 # WORK_DIR/bench_*/ (leaderboard.md, report.html, methods/*/metrics.json; bench_real_*: on the
-# real detector's detections). Two lanes run in
-# parallel, one thread each (csrd train uses one core); logs go to WORK_DIR/logs/. Stages whose
+# real detector's detections). The data stages run in two lanes, one thread each; LocoNet
+# trains beside the re-id network; logs go to WORK_DIR/logs/. Stages whose
 # output exists are skipped, so an interrupted run resumes. `scripts/update_leaderboards.sh
 # WORK_DIR` then replaces the boards' measured rows with these.
 set -euo pipefail
@@ -27,7 +27,7 @@ gen() { rm -rf "$1" && "$csrd" generate --threads 1 --out "$@"; }
 # and tuning set, as the benches use it.
 detect() { "$csrd" detect --dataset "$1" --out "$1/detections.jsonl"; }
 
-# Lane 1: LocoNet (annotation-only train sets of seeds other than the preset's), then the
+# Lane 1: LocoNet's annotation-only train sets (seeds other than the preset's), then the
 # tuning set (600 csrd2 train frames with images), then half of csrd5's test split.
 lane1() {
   stage tr7 gen "$work/tr7" --preset csrd2 --no-images --set people.crowd_radius_m=0 \
@@ -36,9 +36,6 @@ lane1() {
     --set splits.test=0 --seed 8 --frame-range 0:4000
   stage tr7_detect detect "$work/tr7"
   stage tr8_detect detect "$work/tr8"
-  stage loconet "$csrd" train --dataset "$work/tr7" --detections "$work/tr7/detections.jsonl" \
-    --dataset "$work/tr8" --detections "$work/tr8/detections.jsonl" --epochs 12 \
-    --out "$models/loconet_csrd2.bin"
   stage c2_train600 gen "$work/c2_train600" --preset csrd2 --frame-range 0:600
   stage c2_train600_detect detect "$work/c2_train600"
   stage csrd5_shard1 gen "$work/csrd5_shard1" --preset csrd5 --shard 1/2
@@ -83,9 +80,18 @@ for d in c2_train600 $(for seed in $reid_seeds; do echo "c2s${seed}_train300"; d
   stage "reid_crops_$d" bash -c "rm -rf '$work/reid_crops_$d' && '$csrd' crops --dataset '$work/$d' --out '$work/reid_crops_$d'"
   crop_args+=(--crops "$work/reid_crops_$d")
 done
+# LocoNet (csrd train, one core) trains beside the re-id network (two threads), the facing
+# network (docs/reid.md; the same crops, their facing_deg labels) after it: two PyTorch
+# trainings side by side oversubscribe two cores and each runs several times slower. Each
+# is deterministic whatever else runs.
+stage loconet "$csrd" train --dataset "$work/tr7" --detections "$work/tr7/detections.jsonl" \
+  --dataset "$work/tr8" --detections "$work/tr8/detections.jsonl" --epochs 12 \
+  --out "$models/loconet_csrd2.bin" &
+loconet_pid=$!
 stage reid_train "$python" "$root/scripts/train_reid.py" "${crop_args[@]}" --epochs 50 \
-  --out "$models/reid_csrd2.onnx" --fixture "$root/tests/data/reid"
-# The facing network (docs/reid.md) on the same crops, their facing_deg labels.
+  --out "$models/reid_csrd2.onnx" --fixture "$root/tests/data/reid" || status=1
+wait "$loconet_pid" || status=1
+[[ $status == 0 ]] || exit 1
 stage facing_train "$python" "$root/scripts/train_facing.py" "${crop_args[@]}" --epochs 20 \
   --out "$models/facing_csrd2.onnx" --fixture "$root/tests/data/facing"
 # Chosen on the train split only; the re-id metric's rank-1 on unseen people is reported on
