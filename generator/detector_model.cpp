@@ -138,8 +138,8 @@ const std::vector<ParamField>& param_fields() {
        nullptr,
        &P::min_detected_joints},
       {{"box_from_keypoints", "0/1",
-        "1: box = box of the detected joints + margin (bottom-up detectors); 0: the ground-truth "
-        "visible box"},
+        "1: box = box of the detected joints + margin (bottom-up detectors); 0: the visible box "
+        "moved by the box_* terms (box detectors; with them all zero, the exact visible box)"},
        nullptr,
        &P::box_from_keypoints},
       {{"box_margin_frac", "",
