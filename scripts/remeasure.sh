@@ -11,7 +11,8 @@
 # WORK_DIR/bench_*/ (leaderboard.md, report.html, methods/*/metrics.json; bench_real_*: on the
 # real detector's detections). The data stages run in two lanes, one thread each; LocoNet
 # trains beside the re-id network; logs go to WORK_DIR/logs/. Stages whose
-# output exists are skipped, so an interrupted run resumes. `scripts/update_leaderboards.sh
+# output exists are skipped and the two network trainings continue from their checkpoints,
+# so an interrupted run resumes. `scripts/update_leaderboards.sh
 # WORK_DIR` then replaces the boards' measured rows with these.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -89,11 +90,13 @@ stage loconet "$csrd" train --dataset "$work/tr7" --detections "$work/tr7/detect
   --out "$models/loconet_csrd2.bin" &
 loconet_pid=$!
 stage reid_train "$python" "$root/scripts/train_reid.py" "${crop_args[@]}" --epochs 50 \
-  --out "$models/reid_csrd2.onnx" --fixture "$root/tests/data/reid" || status=1
+  --out "$models/reid_csrd2.onnx" --fixture "$root/tests/data/reid" \
+  --checkpoint "$work/reid_train.ckpt" || status=1
 wait "$loconet_pid" || status=1
 [[ $status == 0 ]] || exit 1
 stage facing_train "$python" "$root/scripts/train_facing.py" "${crop_args[@]}" --epochs 20 \
-  --out "$models/facing_csrd2.onnx" --fixture "$root/tests/data/facing"
+  --out "$models/facing_csrd2.onnx" --fixture "$root/tests/data/facing" \
+  --checkpoint "$work/facing_train.ckpt"
 # Chosen on the train split only; the re-id metric's rank-1 on unseen people is reported on
 # the test split's people (never used to choose anything).
 stage tune "$csrd" tune --dataset "$work/c2_train600" \

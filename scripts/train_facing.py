@@ -48,6 +48,7 @@ def parse_args():
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--quick", action="store_true",
                    help="a few hundred crops and two epochs (tests)")
+    train_reid.add_checkpoint_args(p)
     return p.parse_args()
 
 
@@ -138,9 +139,9 @@ def main():
                             weight_decay=5e-4)
     steps_per_epoch = max(1, len(train_idx) // args.batch)
     total_steps = epochs * steps_per_epoch
-    history = []
-    step = 0
-    for epoch in range(epochs):
+    checkpoint = train_reid.Checkpoint(args, len(images), "train_facing")
+    first_epoch, step, history, seconds_before = checkpoint.load(model, opt, rng)
+    for epoch in range(first_epoch, epochs):
         model.train()
         order = rng.permutation(train_idx)
         total = 0.0
@@ -163,6 +164,13 @@ def main():
                 scores(predict(model, images[heldout]), facing[heldout])["median_error_deg"], 2)
         history.append(row)
         print(f"  epoch {epoch + 1}/{epochs}: {row} ({time.time() - started:.0f} s)", flush=True)
+        checkpoint.save(epoch + 1, step, history, seconds_before + time.time() - started, model,
+                        opt, rng)
+        if (args.stop_after_epoch is not None and epoch + 1 >= args.stop_after_epoch
+                and epoch + 1 < epochs):
+            print(f"train_facing: stopped after epoch {epoch + 1}; {args.checkpoint} continues it",
+                  flush=True)
+            sys.exit(3)
 
     model.eval()
     held = scores(predict(model, images[heldout]), facing[heldout]) if heldout.any() else {}
@@ -186,7 +194,8 @@ def main():
                      "augmentation": "flip (negates the label), shift <= 8 px, brightness/"
                                      "contrast/colour jitter, random erasing",
                      "seed": args.seed, "threads": args.threads, "quick": args.quick,
-                     "seconds": round(time.time() - started, 1), "torch": torch.__version__,
+                     "seconds": round(seconds_before + time.time() - started, 1),
+                     "torch": torch.__version__,
                      "history": history},
         "held_out": {k: (round(v, 4) if isinstance(v, float) else v) for k, v in held.items()},
         "opencv_vs_torch_max_abs_diff": diff,
@@ -196,6 +205,7 @@ def main():
         picks = np.where(heldout)[0][:4] if heldout.any() else np.arange(4)
         train_reid.write_fixture(args.fixture, model, images, picks, "torch_facing.json",
                                  "csrd-facing-fixture 1", "facing", onnx_sha)
+    checkpoint.remove()
     print(f"train_facing: {args.out} and {card_path} in {time.time() - started:.0f} s", flush=True)
 
 

@@ -46,7 +46,61 @@ def parse_args():
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--quick", action="store_true",
                    help="a few hundred crops and two epochs (tests)")
+    add_checkpoint_args(p)
     return p.parse_args()
+
+
+def add_checkpoint_args(p):
+    p.add_argument("--checkpoint",
+                   help="file holding the training state after every epoch; a run finding it "
+                        "continues from it (the same crops and settings), with the same bytes "
+                        "as an uninterrupted run; removed once the network is written")
+    p.add_argument("--stop-after-epoch", type=int,
+                   help="stop (exit status 3) once this many epochs are done, leaving the "
+                        "checkpoint for a later run")
+
+
+class Checkpoint:
+    """The state an interrupted training needs to continue exactly: weights, optimiser, the
+    augmentation and torch generators, the step and the history so far."""
+
+    def __init__(self, args, crop_count, tag):
+        self.path, self.tag = args.checkpoint, tag
+        if args.stop_after_epoch is not None and not self.path:
+            sys.exit(f"{tag}: --stop-after-epoch needs --checkpoint")
+        skip = ("out", "fixture", "checkpoint", "stop_after_epoch", "crops")
+        self.config = {k: v for k, v in sorted(vars(args).items()) if k not in skip}
+        self.config["crops"] = [os.path.realpath(c) for c in args.crops]
+        self.config["crop_count"] = int(crop_count)
+
+    def load(self, model, opt, rng):
+        """Restores a saved state; returns (epochs done, step, history, seconds so far)."""
+        if not self.path or not os.path.exists(self.path):
+            return 0, 0, [], 0.0
+        state = torch.load(self.path)
+        if state.get("config") != self.config:
+            sys.exit(f"{self.tag}: {self.path} is the checkpoint of another training (other crops "
+                     f"or settings); delete it to start over")
+        model.load_state_dict(state["model"])
+        opt.load_state_dict(state["opt"])
+        rng.bit_generator.state = state["rng"]
+        torch.set_rng_state(state["torch_rng"])
+        print(f"{self.tag}: continuing from {self.path} after epoch {state['epoch']}", flush=True)
+        return state["epoch"], state["step"], state["history"], state["seconds"]
+
+    def save(self, epoch, step, history, seconds, model, opt, rng):
+        if not self.path:
+            return
+        os.makedirs(os.path.dirname(os.path.abspath(self.path)), exist_ok=True)
+        tmp = self.path + ".tmp"
+        torch.save({"config": self.config, "epoch": epoch, "step": step, "history": history,
+                    "seconds": seconds, "model": model.state_dict(), "opt": opt.state_dict(),
+                    "rng": rng.bit_generator.state, "torch_rng": torch.get_rng_state()}, tmp)
+        os.replace(tmp, self.path)
+
+    def remove(self):
+        if self.path and os.path.exists(self.path):
+            os.remove(self.path)
 
 
 # ---- data ------------------------------------------------------------------------------
@@ -352,9 +406,9 @@ def main():
     P, K = args.identities_per_batch, args.crops_per_identity
     steps_per_epoch = max(1, len(train_idx) // (P * K))
     total_steps = epochs * steps_per_epoch
-    history = []
-    step = 0
-    for epoch in range(epochs):
+    checkpoint = Checkpoint(args, len(images), "train_reid")
+    first_epoch, step, history, seconds_before = checkpoint.load(model, opt, rng)
+    for epoch in range(first_epoch, epochs):
         model.train()
         order = rng.permutation(id_list)
         sums = {"loss": 0.0, "id": 0.0, "triplet": 0.0, "triplet_acc": 0.0}
@@ -393,6 +447,13 @@ def main():
             row["heldout_cross_view_rank1"] = round(scores["cross_view_rank1"], 4)
         history.append(row)
         print(f"  epoch {epoch + 1}/{epochs}: {row} ({time.time() - started:.0f} s)", flush=True)
+        checkpoint.save(epoch + 1, step, history, seconds_before + time.time() - started, model,
+                        opt, rng)
+        if (args.stop_after_epoch is not None and epoch + 1 >= args.stop_after_epoch
+                and epoch + 1 < epochs):
+            print(f"train_reid: stopped after epoch {epoch + 1}; {args.checkpoint} continues it",
+                  flush=True)
+            sys.exit(3)
 
     model.eval()
     emb = embed(model, images)
@@ -422,7 +483,8 @@ def main():
                      "augmentation": "flip, shift <= 8 px, brightness/contrast/colour jitter, "
                                      "random erasing",
                      "seed": args.seed, "threads": args.threads, "quick": args.quick,
-                     "seconds": round(time.time() - started, 1), "torch": torch.__version__,
+                     "seconds": round(seconds_before + time.time() - started, 1),
+                     "torch": torch.__version__,
                      "history": history},
         "held_out": {k: (round(v, 4) if isinstance(v, float) else v) for k, v in scores.items()},
         "opencv_vs_torch_max_abs_diff": diff,
@@ -432,6 +494,7 @@ def main():
         picks = np.where(heldout)[0][:4] if heldout.any() else np.arange(4)
         write_fixture(args.fixture, exported, images, picks, "torch_embeddings.json",
                       "csrd-reid-fixture 1", "embeddings", onnx_sha)
+    checkpoint.remove()
     print(f"train_reid: {args.out} and {card_path} in {time.time() - started:.0f} s", flush=True)
 
 

@@ -2,7 +2,8 @@
 # The re-id and facing chain from crops to a registration, with networks trained here: a
 # small dataset, its crops (csrd crops), two quick trainings of each network with the same
 # seed (they must write the same ONNX bytes; the scripts themselves fail when OpenCV DNN and
-# torch disagree), then csrd tune names both networks in a parameters file and csrd register
+# torch disagree) and a third stopped after one epoch and continued from its checkpoint (the
+# same bytes again), then csrd tune names both networks in a parameters file and csrd register
 # runs bevsee and bevsee-facing with them.
 #   train_reid_quick.sh CSRD_BINARY PYTHON3 SCRIPT WORK_DIR
 set -euo pipefail
@@ -30,11 +31,43 @@ run "$python" "$script" --crops "$work/crops" --quick --threads 1 --out "$work/a
 run "$python" "$script" --crops "$work/crops" --quick --threads 1 --out "$work/b/reid.onnx"
 cmp -s "$work/a/reid.onnx" "$work/b/reid.onnx" || fail "two quick trainings with one seed wrote different ONNX files"
 grep -q '"quick": true' "$work/a/reid.json" || fail "the card does not record quick mode"
+# An interrupted training continues from its checkpoint to the same bytes; a checkpoint of
+# other settings is refused, naming the file.
+partial() {
+  set +e
+  "$python" "$@" --stop-after-epoch 1 >>"$work/log" 2>&1
+  local status=$?
+  set -e
+  ((status == 3)) || fail "a training stopped after epoch 1 exited $status, expected 3: $*"
+}
+partial "$script" --crops "$work/crops" --quick --threads 1 --out "$work/c/reid.onnx" \
+  --checkpoint "$work/c/reid.ckpt"
+[[ -e "$work/c/reid.ckpt" && ! -e "$work/c/reid.onnx" ]] || fail "a stopped training left no checkpoint or wrote a network"
+set +e
+"$python" "$script" --crops "$work/crops" --quick --threads 1 --seed 7 --out "$work/c/reid.onnx" \
+  --checkpoint "$work/c/reid.ckpt" >"$work/other.log" 2>&1
+status=$?
+set -e
+((status != 0)) && grep -q "reid.ckpt is the checkpoint of another training" "$work/other.log" ||
+  fail "a checkpoint of another seed was not refused by name"
+run "$python" "$script" --crops "$work/crops" --quick --threads 1 --out "$work/c/reid.onnx" \
+  --checkpoint "$work/c/reid.ckpt"
+grep -q "train_reid: continuing from $work/c/reid.ckpt after epoch 1" "$work/log" ||
+  fail "the second run did not continue from the checkpoint"
+cmp -s "$work/a/reid.onnx" "$work/c/reid.onnx" || fail "a resumed training wrote other bytes than an uninterrupted one"
+[[ ! -e "$work/c/reid.ckpt" ]] || fail "the checkpoint outlived the finished training"
 
 facing_script="$(dirname "$script")/train_facing.py"
 run "$python" "$facing_script" --crops "$work/crops" --quick --threads 1 --out "$work/a/facing.onnx"
 run "$python" "$facing_script" --crops "$work/crops" --quick --threads 1 --out "$work/b/facing.onnx"
 cmp -s "$work/a/facing.onnx" "$work/b/facing.onnx" || fail "two quick facing trainings with one seed wrote different ONNX files"
+partial "$facing_script" --crops "$work/crops" --quick --threads 1 --out "$work/c/facing.onnx" \
+  --checkpoint "$work/c/facing.ckpt"
+run "$python" "$facing_script" --crops "$work/crops" --quick --threads 1 --out "$work/c/facing.onnx" \
+  --checkpoint "$work/c/facing.ckpt"
+grep -q "train_facing: continuing from $work/c/facing.ckpt after epoch 1" "$work/log" ||
+  fail "the second facing run did not continue from the checkpoint"
+cmp -s "$work/a/facing.onnx" "$work/c/facing.onnx" || fail "a resumed facing training wrote other bytes"
 grep -q '"format": "csrd-facing-card 1"' "$work/a/facing.json" || fail "no facing card"
 
 run "$csrd" tune --dataset "$work/data" --detections "$work/data/detections.jsonl" --no-selfsup \
