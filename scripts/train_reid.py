@@ -44,6 +44,9 @@ def parse_args():
     p.add_argument("--lr", type=float, default=1e-3)
     p.add_argument("--seed", type=int, default=2024)
     p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--widths", default="24,32,64,128",
+                   help="channels of the stem and the three strided stages (the last stage's "
+                        "block keeps its width); fewer channels embed faster")
     p.add_argument("--quick", action="store_true",
                    help="a few hundred crops and two epochs (tests)")
     add_checkpoint_args(p)
@@ -191,8 +194,9 @@ class Block(nn.Module):
 
 
 class ReidNet(nn.Module):
-    def __init__(self, num_ids, dims=128):
+    def __init__(self, num_ids, dims=128, widths=(24, 32, 64, 128)):
         super().__init__()
+        w0, w1, w2, w3 = widths
         # Input normalisation as a frozen depthwise 1x1 convolution (OpenCV 4.6 cannot run a
         # Sub/Div by a per-channel constant).
         self.norm = nn.Conv2d(3, 3, 1, groups=3, bias=True)
@@ -201,11 +205,11 @@ class ReidNet(nn.Module):
             self.norm.bias.copy_(torch.tensor([-m / s for m, s in zip(MEAN_BGR, STD_BGR)]))
         for p in self.norm.parameters():
             p.requires_grad_(False)
-        self.stem = nn.Sequential(nn.Conv2d(3, 24, 3, 2, 1, bias=False), nn.BatchNorm2d(24),
+        self.stem = nn.Sequential(nn.Conv2d(3, w0, 3, 2, 1, bias=False), nn.BatchNorm2d(w0),
                                   nn.ReLU(inplace=True))
-        self.stages = nn.Sequential(Block(24, 32, 2), Block(32, 64, 2), Block(64, 128, 2),
-                                    Block(128, 128, 1))
-        self.fc = nn.Linear(128, dims)
+        self.stages = nn.Sequential(Block(w0, w1, 2), Block(w1, w2, 2), Block(w2, w3, 2),
+                                    Block(w3, w3, 1))
+        self.fc = nn.Linear(w3, dims)
         self.neck = nn.BatchNorm1d(dims)
         self.classifier = nn.Linear(dims, num_ids, bias=False)
 
@@ -400,7 +404,10 @@ def main():
           f"({len(train_ids)} train, {len(np.unique(ids[heldout]))} held out)", flush=True)
 
     epochs = 2 if args.quick else args.epochs
-    model = ReidNet(len(train_ids))
+    widths = tuple(int(w) for w in args.widths.split(","))
+    if len(widths) != 4 or min(widths) < 1:
+        sys.exit(f"train_reid: --widths {args.widths}: expected four positive channel counts")
+    model = ReidNet(len(train_ids), widths=widths)
     params = [p for p in model.parameters() if p.requires_grad]
     opt = torch.optim.AdamW(params, lr=args.lr, weight_decay=5e-4)
     P, K = args.identities_per_batch, args.crops_per_identity
@@ -470,6 +477,7 @@ def main():
         "input": {"width": CROP_W, "height": CROP_H, "channels": "BGR", "range": "0-255",
                   "crop": "csrd crops (pipeline/reid_crops.h)"},
         "embedding_dims": int(model.fc.out_features),
+        "widths": list(widths),
         "similarity": "sigmoid(bias + scale * cosine) of the L2-normalised embeddings",
         "calibration": calibration,
         "data": sources,
