@@ -164,13 +164,8 @@ def main():
                 scores(predict(model, images[heldout]), facing[heldout])["median_error_deg"], 2)
         history.append(row)
         print(f"  epoch {epoch + 1}/{epochs}: {row} ({time.time() - started:.0f} s)", flush=True)
-        checkpoint.save(epoch + 1, step, history, seconds_before + time.time() - started, model,
-                        opt, rng)
-        if (args.stop_after_epoch is not None and epoch + 1 >= args.stop_after_epoch
-                and epoch + 1 < epochs):
-            print(f"train_facing: stopped after epoch {epoch + 1}; {args.checkpoint} continues it",
-                  flush=True)
-            sys.exit(3)
+        checkpoint.end_of_epoch(epoch + 1, epochs, step, history,
+                                seconds_before + time.time() - started, model, opt, rng)
 
     model.eval()
     held = scores(predict(model, images[heldout]), facing[heldout]) if heldout.any() else {}

@@ -68,7 +68,7 @@ class Checkpoint:
     augmentation and torch generators, the step and the history so far."""
 
     def __init__(self, args, crop_count, tag):
-        self.path, self.tag = args.checkpoint, tag
+        self.path, self.tag, self.stop_after = args.checkpoint, tag, args.stop_after_epoch
         if args.stop_after_epoch is not None and not self.path:
             sys.exit(f"{tag}: --stop-after-epoch needs --checkpoint")
         skip = ("out", "fixture", "checkpoint", "stop_after_epoch", "crops")
@@ -100,6 +100,13 @@ class Checkpoint:
                     "seconds": seconds, "model": model.state_dict(), "opt": opt.state_dict(),
                     "rng": rng.bit_generator.state, "torch_rng": torch.get_rng_state()}, tmp)
         os.replace(tmp, self.path)
+
+    def end_of_epoch(self, done, epochs, step, history, seconds, model, opt, rng):
+        """Saves the state after epoch `done`; exits with status 3 at --stop-after-epoch."""
+        self.save(done, step, history, seconds, model, opt, rng)
+        if self.stop_after is not None and self.stop_after <= done < epochs:
+            print(f"{self.tag}: stopped after epoch {done}; {self.path} continues it", flush=True)
+            sys.exit(3)
 
     def remove(self):
         if self.path and os.path.exists(self.path):
@@ -454,13 +461,8 @@ def main():
             row["heldout_cross_view_rank1"] = round(scores["cross_view_rank1"], 4)
         history.append(row)
         print(f"  epoch {epoch + 1}/{epochs}: {row} ({time.time() - started:.0f} s)", flush=True)
-        checkpoint.save(epoch + 1, step, history, seconds_before + time.time() - started, model,
-                        opt, rng)
-        if (args.stop_after_epoch is not None and epoch + 1 >= args.stop_after_epoch
-                and epoch + 1 < epochs):
-            print(f"train_reid: stopped after epoch {epoch + 1}; {args.checkpoint} continues it",
-                  flush=True)
-            sys.exit(3)
+        checkpoint.end_of_epoch(epoch + 1, epochs, step, history,
+                                seconds_before + time.time() - started, model, opt, rng)
 
     model.eval()
     emb = embed(model, images)
