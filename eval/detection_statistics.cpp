@@ -304,8 +304,8 @@ Json to_json(const DetectionStatistics& s) {
     for (const RateCount& c : array) a.push_back(r(c));
     return a;
   };
-  auto dist = [](const Distribution& d) {
-    auto num = [](double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); };
+  auto num = [](double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); };
+  auto dist = [&](const Distribution& d) {
     return Json{{"count", d.count}, {"median", num(d.median)}, {"p90", num(d.p90)}};
   };
   Json j;
@@ -331,9 +331,8 @@ Json to_json(const DetectionStatistics& s) {
     j["joint_error_px"][group] = {{"visible", dist(e.visible)}, {"occluded", dist(e.occluded)}};
   j["dropped_joints"] = r(s.dropped_joints);
   auto spread = [&](const Distribution& d) {
-    Json with_p10 = dist(d);
-    with_p10["p10"] = std::isfinite(d.p10) ? Json(d.p10) : Json(nullptr);
-    return with_p10;
+    return Json{
+        {"count", d.count}, {"p10", num(d.p10)}, {"median", num(d.median)}, {"p90", num(d.p90)}};
   };
   j["box_iou_visible"] = spread(s.box_iou_visible);
   j["box_height_ratio"] = spread(s.box_height_ratio);
