@@ -257,6 +257,63 @@ BENCHMARK(BM_BevseeFacingFrame)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+// bevsee on two-view frames, every frame of a batch in parallel as `csrd register` runs them
+// (all TBB threads), images read from disk: the paper's setting (CSRD-II) and the rate its
+// association is compared at. The two-view frames are consecutive view pairs of the speed
+// frames (views 1-2, 2-3, ..., last-1), so each keeps the crowd and detections of a real frame.
+struct TwoViewFrames {
+  std::vector<FrameDetections> detections;
+  std::vector<FrameInputs> inputs;
+};
+
+const TwoViewFrames& two_view_frames() {
+  static const TwoViewFrames frames = [] {
+    const SpeedData& d = speed_data();
+    TwoViewFrames t;
+    for (const FrameInputs& in : d.inputs) {
+      const size_t n = in.detections->views.size();
+      for (size_t a = 0; n >= 2 && a < n; ++a) {
+        const size_t b = (a + 1) % n;
+        t.detections.push_back({in.frame, {in.detections->views[a], in.detections->views[b]}});
+      }
+    }
+    size_t k = 0;
+    for (const FrameInputs& in : d.inputs) {
+      const size_t n = in.detections->views.size();
+      for (size_t a = 0; n >= 2 && a < n; ++a, ++k) {
+        FrameInputs two = in;
+        two.detections = &t.detections[k];
+        if (in.images.size() == n) two.images = {in.images[a], in.images[(a + 1) % n]};
+        t.inputs.push_back(std::move(two));
+      }
+    }
+    return t;
+  }();
+  return frames;
+}
+
+void BM_BevseeTwoViewFrames(benchmark::State& state) {
+  const SpeedData& d = speed_data();
+  const TwoViewFrames& t = two_view_frames();
+  if (t.inputs.empty()) {
+    state.SkipWithError("the speed frames have fewer than two views");
+    return;
+  }
+  size_t frames = 0, dets = 0;
+  for (auto _ : state) {
+    const Predictions p =
+        run_method(d.bevsee, t.inputs, d.loconet, d.manifest.dataset_id, d.tuned, nullptr);
+    benchmark::DoNotOptimize(p.frames.data());
+    frames += t.inputs.size();
+    for (const FrameInputs& in : t.inputs) dets += detection_count(in);
+  }
+  frame_rates(state, frames, dets);
+}
+BENCHMARK(BM_BevseeTwoViewFrames)
+    ->Name("pipeline/bevsee_two_view_frames")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
 // csrd's methods: csrd-reid, csrd-joint (more views: greedy merging and the joint
 // refinement on top of csrd-reid), csrd-wearer (camera-wearer cues on top of that) and
 // csrd-ray (ray-aware noise on top of that).
