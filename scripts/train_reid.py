@@ -3,7 +3,8 @@
 
 A small residual CNN (input 128x64 BGR, 128-d embedding) with identity cross-entropy
 (label smoothing) plus batch-hard triplet loss on the normalised embedding, flips, shifts, colour jitter and random
-erasing; seeded, so the same crops and arguments give the same weights. Every tenth
+erasing; with --teacher, also distilled from a trained network (a narrower, faster one learns
+a wider one's embeddings); seeded, so the same crops and arguments give the same weights. Every tenth
 identity is held out of training: the card reports re-id scores on those people and the
 logistic calibration of the cosine similarity fitted on them. Writes the ONNX file that
 csrd runs through OpenCV DNN (pipeline/reid_network.h), its JSON card, and optionally a
@@ -49,6 +50,11 @@ def parse_args():
                         "block keeps its width); fewer channels embed faster")
     p.add_argument("--quick", action="store_true",
                    help="a few hundred crops and two epochs (tests)")
+    p.add_argument("--teacher",
+                   help="a trained re-id network (ONNX) to distil: the network also learns the "
+                        "teacher's embeddings of the crops and their similarities in each batch")
+    p.add_argument("--distill-weight", type=float, default=5.0,
+                   help="weight of the distillation loss (with --teacher)")
     add_checkpoint_args(p)
     return p.parse_args()
 
@@ -178,6 +184,33 @@ def augment(batch, rng, erase_share=0.5, erase_max_area=0.25):
 
 def to_tensor(batch):
     return torch.from_numpy(batch.astype(np.float32).transpose(0, 3, 1, 2).copy())
+
+
+def teacher_embeddings(path, images, dims):
+    """The teacher's L2-normalised embeddings of every crop and of its mirror image (the
+    student sees flipped crops), computed once: the targets of the distillation loss."""
+    net = cv2.dnn.readNetFromONNX(path)
+    out = []
+    for mirror in (False, True):
+        rows = []
+        for k in range(0, len(images), 256):
+            chunk = [im[:, ::-1].copy() if mirror else im for im in images[k:k + 256]]
+            net.setInput(cv2.dnn.blobFromImages(chunk, 1.0, (CROP_W, CROP_H), (0, 0, 0),
+                                                False, False))
+            rows.append(net.forward().copy())
+        out.append(F.normalize(torch.from_numpy(np.concatenate(rows)).float(), dim=1))
+    if out[0].shape[1] != dims:
+        sys.exit(f"--teacher {path}: embeddings of {out[0].shape[1]} dimensions, expected {dims}")
+    return out
+
+
+def distillation_loss(student, teacher):
+    """Cosine distance to the teacher's embeddings plus the squared difference of the
+    batch's similarity matrices (the ranking the association uses)."""
+    s = F.normalize(student, dim=1)
+    cosine = (1 - (s * teacher).sum(dim=1)).mean()
+    relation = ((s @ s.t() - teacher @ teacher.t()) ** 2).mean()
+    return cosine + relation
 
 
 # ---- model -----------------------------------------------------------------------------
@@ -415,6 +448,10 @@ def main():
     if len(widths) != 4 or min(widths) < 1:
         sys.exit(f"train_reid: --widths {args.widths}: expected four positive channel counts")
     model = ReidNet(len(train_ids), widths=widths)
+    teacher = None
+    if args.teacher:
+        teacher = teacher_embeddings(args.teacher, images, model.fc.out_features)
+        print(f"train_reid: distilling {args.teacher} (weight {args.distill_weight})", flush=True)
     params = [p for p in model.parameters() if p.requires_grad]
     opt = torch.optim.AdamW(params, lr=args.lr, weight_decay=5e-4)
     P, K = args.identities_per_batch, args.crops_per_identity
@@ -426,6 +463,8 @@ def main():
         model.train()
         order = rng.permutation(id_list)
         sums = {"loss": 0.0, "id": 0.0, "triplet": 0.0, "triplet_acc": 0.0}
+        if teacher is not None:
+            sums["distill"] = 0.0
         for s in range(steps_per_epoch):
             chosen = [order[(s * P + k) % len(order)] for k in range(P)]
             batch_idx, labels = [], []
@@ -434,7 +473,7 @@ def main():
                 pick = rng.choice(len(pool), size=K, replace=len(pool) < K)
                 batch_idx.extend(pool[j] for j in pick)
                 labels.extend([i] * K)
-            x, _ = augment(images[batch_idx], rng)
+            x, flipped = augment(images[batch_idx], rng)
             y = torch.tensor(labels)
             lr = args.lr * (min(1.0, (step + 1) / steps_per_epoch) *
                             0.5 * (1 + math.cos(math.pi * step / total_steps)))
@@ -446,6 +485,13 @@ def main():
             # the neck carry a common offset that normalising would turn into a collapse).
             l_tri, tri_acc = batch_hard_triplet(e, y, 0.3)
             loss = l_id + l_tri
+            if teacher is not None:
+                idx = torch.tensor(batch_idx)
+                flip = torch.from_numpy(flipped)[:, None]
+                target = torch.where(flip, teacher[1][idx], teacher[0][idx])
+                l_kd = distillation_loss(e, target)
+                loss = loss + args.distill_weight * l_kd
+                sums["distill"] += l_kd.item()
             opt.zero_grad()
             loss.backward()
             opt.step()
@@ -499,6 +545,14 @@ def main():
         "held_out": {k: (round(v, 4) if isinstance(v, float) else v) for k, v in scores.items()},
         "opencv_vs_torch_max_abs_diff": diff,
     }
+    if args.teacher:
+        with open(args.teacher, "rb") as f:
+            teacher_sha = hashlib.sha256(f.read()).hexdigest()
+        card["training"]["losses"] += (" + distillation (weight " + str(args.distill_weight) +
+                                       "): cosine distance to the teacher's embeddings of the "
+                                       "clean crops + squared difference of the batch's "
+                                       "similarity matrices")
+        card["teacher"] = {"onnx": os.path.basename(args.teacher), "onnx_sha256": teacher_sha}
     card_path = write_card(args.out, card)
     if args.fixture:
         picks = np.where(heldout)[0][:4] if heldout.any() else np.arange(4)

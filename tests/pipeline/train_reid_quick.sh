@@ -3,8 +3,9 @@
 # small dataset, its crops (csrd crops), two quick trainings of each network with the same
 # seed (they must write the same ONNX bytes; the scripts themselves fail when OpenCV DNN and
 # torch disagree) and a third stopped after one epoch and continued from its checkpoint (the
-# same bytes again), then csrd tune names both networks in a parameters file and csrd register
-# runs bevsee and bevsee-facing with them.
+# same bytes again), a half-width network distilled from the first one (twice, the same bytes),
+# then csrd tune names both networks in a parameters file and csrd register runs bevsee and
+# bevsee-facing with them.
 #   train_reid_quick.sh CSRD_BINARY PYTHON3 SCRIPT WORK_DIR
 set -euo pipefail
 csrd="$1" python="$2" script="$3" work="$4"
@@ -56,6 +57,22 @@ grep -q "train_reid: continuing from $work/c/reid.ckpt after epoch 1" "$work/log
   fail "the second run did not continue from the checkpoint"
 cmp -s "$work/a/reid.onnx" "$work/c/reid.onnx" || fail "a resumed training wrote other bytes than an uninterrupted one"
 [[ ! -e "$work/c/reid.ckpt" ]] || fail "the checkpoint outlived the finished training"
+# Distillation: a half-width network learns the first one's embeddings. The card names the
+# teacher by its SHA-256, the loss shows in the history, and the run is as reproducible as
+# any other (the teacher's targets come from OpenCV DNN, computed once).
+for d in d e; do
+  run "$python" "$script" --crops "$work/crops" --quick --threads 1 --widths 12,16,32,64 \
+    --teacher "$work/a/reid.onnx" --out "$work/$d/reid.onnx"
+done
+cmp -s "$work/d/reid.onnx" "$work/e/reid.onnx" || fail "two distilled trainings with one seed wrote different ONNX files"
+"$python" - "$work/d/reid.json" "$work/a/reid.onnx" <<'PY' || fail "the distilled network's card does not record its teacher"
+import hashlib, json, sys
+card = json.load(open(sys.argv[1]))
+assert card["teacher"]["onnx_sha256"] == hashlib.sha256(open(sys.argv[2], "rb").read()).hexdigest()
+assert card["widths"] == [12, 16, 32, 64]
+assert all(row["distill"] > 0 for row in card["training"]["history"])
+assert "distillation" in card["training"]["losses"]
+PY
 
 facing_script="$(dirname "$script")/train_facing.py"
 run "$python" "$facing_script" --crops "$work/crops" --quick --threads 1 --out "$work/a/facing.onnx"
