@@ -270,20 +270,19 @@ const TwoViewFrames& two_view_frames() {
   static const TwoViewFrames frames = [] {
     const SpeedData& d = speed_data();
     TwoViewFrames t;
+    size_t pairs = 0;
+    for (const FrameInputs& in : d.inputs)
+      if (in.detections->views.size() >= 2) pairs += in.detections->views.size();
+    t.detections.reserve(pairs);  // the inputs point into it
     for (const FrameInputs& in : d.inputs) {
       const size_t n = in.detections->views.size();
-      for (size_t a = 0; n >= 2 && a < n; ++a) {
+      if (n < 2) continue;
+      for (size_t a = 0; a < n; ++a) {
         const size_t b = (a + 1) % n;
         t.detections.push_back({in.frame, {in.detections->views[a], in.detections->views[b]}});
-      }
-    }
-    size_t k = 0;
-    for (const FrameInputs& in : d.inputs) {
-      const size_t n = in.detections->views.size();
-      for (size_t a = 0; n >= 2 && a < n; ++a, ++k) {
         FrameInputs two = in;
-        two.detections = &t.detections[k];
-        if (in.images.size() == n) two.images = {in.images[a], in.images[(a + 1) % n]};
+        two.detections = &t.detections.back();
+        if (in.images.size() == n) two.images = {in.images[a], in.images[b]};
         t.inputs.push_back(std::move(two));
       }
     }

@@ -186,19 +186,23 @@ def to_tensor(batch):
     return torch.from_numpy(batch.astype(np.float32).transpose(0, 3, 1, 2).copy())
 
 
+def opencv_forward(net, images, batch=256):
+    """OpenCV DNN's output for uint8 NHWC BGR crops, as csrd feeds them (pipeline/crop_network)."""
+    rows = []
+    for k in range(0, len(images), batch):
+        chunk = [np.ascontiguousarray(im) for im in images[k:k + batch]]
+        net.setInput(cv2.dnn.blobFromImages(chunk, 1.0, (CROP_W, CROP_H), (0, 0, 0), False, False))
+        rows.append(net.forward().copy())
+    return np.concatenate(rows)
+
+
 def teacher_embeddings(path, images, dims):
     """The teacher's L2-normalised embeddings of every crop and of its mirror image (the
     student sees flipped crops), computed once: the targets of the distillation loss."""
     net = cv2.dnn.readNetFromONNX(path)
     out = []
-    for mirror in (False, True):
-        rows = []
-        for k in range(0, len(images), 256):
-            chunk = [im[:, ::-1].copy() if mirror else im for im in images[k:k + 256]]
-            net.setInput(cv2.dnn.blobFromImages(chunk, 1.0, (CROP_W, CROP_H), (0, 0, 0),
-                                                False, False))
-            rows.append(net.forward().copy())
-        out.append(F.normalize(torch.from_numpy(np.concatenate(rows)).float(), dim=1))
+    for crops in (images, images[:, :, ::-1]):
+        out.append(F.normalize(torch.from_numpy(opencv_forward(net, crops)).float(), dim=1))
     if out[0].shape[1] != dims:
         sys.exit(f"--teacher {path}: embeddings of {out[0].shape[1]} dimensions, expected {dims}")
     return out
@@ -295,10 +299,9 @@ def export_onnx(model, images, path, output_name, tag):
                       dynamic_axes={"x": {0: "n"}, output_name: {0: "n"}})
     net = cv2.dnn.readNetFromONNX(path)
     probe = images[:16]
-    net.setInput(cv2.dnn.blobFromImages(list(probe), 1.0, (CROP_W, CROP_H), (0, 0, 0), False, False))
     with torch.no_grad():
         want = model(to_tensor(probe)).numpy()
-    diff = float(np.abs(net.forward() - want).max())
+    diff = float(np.abs(opencv_forward(net, probe) - want).max())
     print(f"{tag}: OpenCV DNN vs torch, largest difference {diff:.2e}", flush=True)
     if diff > 1e-3:
         sys.exit(f"{path}: OpenCV DNN output differs from torch by {diff}")
