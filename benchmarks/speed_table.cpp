@@ -100,6 +100,13 @@ std::string display_name(const std::string& run_name) {
   return out;
 }
 
+// The paper's rates for its method on one GPU (BEVSee, supplementary material, time-efficiency
+// table; CSRD-II, two views), the row bevsee_two_view_frames is compared with: its "overall"
+// covers what that benchmark runs (VTM, association, SAM, registration).
+constexpr const char* kPaperSpeedRow =
+    "| paper: BEVSee on an RTX 3090 GPU, two-view frames | | frames/s: overall 35.2, VTM 126, "
+    "association 51.2, SAM 1.49 k, registration 3.42 k |";
+
 }  // namespace
 
 std::string speed_markdown(const Json& results, const std::string& source, bool run_state) {
@@ -149,6 +156,7 @@ std::string speed_markdown(const Json& results, const std::string& source, bool 
   for (const std::string& stage : stages) {
     out << "\n**" << stage << "**\n\n| benchmark | time / iteration | counters |\n|---|---:|---|\n";
     for (const std::string& row : rows[stage]) out << row << "\n";
+    if (stage == "pipeline") out << kPaperSpeedRow << "\n";
   }
   if (has_aggregates) out << "\n(median of the repetitions)\n";
   return out.str();

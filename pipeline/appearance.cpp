@@ -17,10 +17,10 @@ BgrImage read_bgr_image(const std::filesystem::path& path) {
   BgrImage img;
   img.width = m.cols;
   img.height = m.rows;
-  img.bgr.resize(static_cast<size_t>(m.cols) * m.rows * 3);
+  // One copy, no zero-fill first: decoding is most of a frame's time outside the networks.
+  img.bgr.reserve(static_cast<size_t>(m.cols) * m.rows * 3);
   for (int r = 0; r < m.rows; ++r)
-    std::copy(m.ptr<unsigned char>(r), m.ptr<unsigned char>(r) + 3 * m.cols,
-              img.bgr.data() + static_cast<size_t>(r) * 3 * m.cols);
+    img.bgr.insert(img.bgr.end(), m.ptr<unsigned char>(r), m.ptr<unsigned char>(r) + 3 * m.cols);
   return img;
 }
 

@@ -1,5 +1,7 @@
 #include "pipeline/crop_network.h"
 
+#include <array>
+
 #include <tbb/enumerable_thread_specific.h>
 #include <opencv2/core.hpp>
 #include <opencv2/dnn.hpp>
@@ -15,6 +17,10 @@ struct CropNetwork::Impl {
   std::string onnx_bytes;
   Json card;
   int outputs = 0;
+  // The card's per-channel input normalisation, as the network's first layer would apply it:
+  // x * scale + offset with scale = 1 / std and offset = -mean / std (identity without one).
+  std::array<float, 3> scale{1.0f, 1.0f, 1.0f};
+  std::array<float, 3> offset{0.0f, 0.0f, 0.0f};
   // cv::dnn::Net::forward is not re-entrant: one network per thread, made on first use.
   mutable tbb::enumerable_thread_specific<std::unique_ptr<cv::dnn::Net>> nets;
 
@@ -30,13 +36,19 @@ struct CropNetwork::Impl {
   }
 
   cv::Mat forward(const std::vector<BgrImage>& crops) const {
-    std::vector<cv::Mat> mats;
+    constexpr int kPixels = kReidCropWidth * kReidCropHeight;
+    const int shape[] = {static_cast<int>(crops.size()), 3, kReidCropHeight, kReidCropWidth};
+    cv::Mat blob(4, shape, CV_32F);
+    float* out = blob.ptr<float>();
     for (const BgrImage& c : crops) {
       CSRD_CHECK(c.width == kReidCropWidth && c.height == kReidCropHeight, "crop size");
-      mats.emplace_back(c.height, c.width, CV_8UC3, const_cast<unsigned char*>(c.bgr.data()));
+      // NCHW planes, as cv::dnn::blobFromImages writes them, with the normalisation fused in.
+      for (int ch = 0; ch < 3; ++ch, out += kPixels) {
+        const unsigned char* in = c.bgr.data() + ch;
+        for (int i = 0; i < kPixels; ++i)
+          out[i] = static_cast<float>(in[3 * i]) * scale[ch] + offset[ch];
+      }
     }
-    const cv::Mat blob = cv::dnn::blobFromImages(
-        mats, 1.0, cv::Size(kReidCropWidth, kReidCropHeight), cv::Scalar(), false, false, CV_32F);
     cv::dnn::Net& n = net();
     n.setInput(blob);
     return n.forward().clone();
@@ -62,6 +74,17 @@ CropNetwork CropNetwork::load(const std::filesystem::path& onnx_path, const Crop
       input.at("height").as_int() != kReidCropHeight)
     input.fail("expected a " + std::to_string(kReidCropWidth) + "x" +
                std::to_string(kReidCropHeight) + " input");
+  if (input.has("mean") || input.has("std")) {
+    const JsonView mean = input.at("mean"), std_dev = input.at("std");
+    if (mean.size() != 3) mean.fail("expected 3 numbers (B, G, R)");
+    if (std_dev.size() != 3) std_dev.fail("expected 3 numbers (B, G, R)");
+    for (size_t ch = 0; ch < 3; ++ch) {
+      const double m = mean.at(ch).as_number(), sd = std_dev.at(ch).as_number();
+      if (!(sd > 0)) std_dev.at(ch).fail("expected a positive number");
+      impl->scale[ch] = static_cast<float>(1.0 / sd);
+      impl->offset[ch] = static_cast<float>(-m / sd);
+    }
+  }
   impl->outputs = outputs_per_crop(v);
   impl->onnx_bytes = read_file_bytes(onnx_path, size_t{256} << 20);
   if (sha256_hex(impl->onnx_bytes) != v.at("onnx_sha256").as_string())

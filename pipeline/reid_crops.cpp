@@ -34,9 +34,18 @@ BgrImage reid_crop(const BgrImage& image, const Detection& d) {
   const int rh = std::max(1, static_cast<int>(std::lround(h)));
   const cv::Mat src(image.height, image.width, CV_8UC3,
                     const_cast<unsigned char*>(image.bgr.data()));
-  cv::Mat region(rh, rw, CV_8UC3, cv::Scalar(128, 128, 128));
-  const cv::Rect inside = cv::Rect(x0, y0, rw, rh) & cv::Rect(0, 0, image.width, image.height);
-  if (inside.area() > 0) src(inside).copyTo(region(inside - cv::Point(x0, y0)));
+  const cv::Rect wanted(x0, y0, rw, rh);
+  const cv::Rect inside = wanted & cv::Rect(0, 0, image.width, image.height);
+  // A region inside the image is resampled where it lies (cv::resize reads no pixel outside
+  // the view it is given, so the bytes are those of a copy); one that leaves it is copied
+  // onto grey first.
+  cv::Mat region;
+  if (inside == wanted) {
+    region = src(inside);
+  } else {
+    region = cv::Mat(rh, rw, CV_8UC3, cv::Scalar(128, 128, 128));
+    if (inside.area() > 0) src(inside).copyTo(region(inside - cv::Point(x0, y0)));
+  }
   cv::Mat out;
   const bool shrink = rh > kReidCropHeight;
   cv::resize(region, out, cv::Size(kReidCropWidth, kReidCropHeight), 0, 0,

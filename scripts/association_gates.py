@@ -33,6 +33,7 @@ import tempfile
 import cv2
 import numpy as np
 
+import crop_network  # noqa: E402
 from reid_breakdown import embed  # the same ONNX batches as the breakdown
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -97,7 +98,7 @@ def unmatched_points(args, work):
 def embeddings(args):
     card = json.load(open(os.path.splitext(args.onnx)[0] + ".json"))
     crops = json.load(open(os.path.join(args.crops, "crops.json")))["crops"]
-    emb = embed(cv2.dnn.readNetFromONNX(args.onnx),
+    emb = embed(crop_network.load(args.onnx, "association_gates"),
                 [cv2.imread(os.path.join(args.crops, c["file"])) for c in crops])
     emb = emb.reshape(len(crops), -1)
     emb /= np.linalg.norm(emb, axis=1, keepdims=True)

@@ -27,20 +27,13 @@ import sys
 import cv2
 import numpy as np
 
-CROP_W, CROP_H = 64, 128
+import crop_network
 
 
 def embed(net, images, layers=None):
-    """The network's output for every crop, in batches; with `layers`, the outputs of those
-    layers instead, one array each."""
-    out = []
-    for k in range(0, len(images), 256):
-        net.setInput(cv2.dnn.blobFromImages(images[k:k + 256], 1.0, (CROP_W, CROP_H), (0, 0, 0),
-                                            False, False))
-        out.append([b.copy() for b in net.forward(layers)] if layers else net.forward().copy())
-    if layers:
-        return [np.concatenate([o[i] for o in out]) for i in range(len(layers))]
-    return np.concatenate(out)
+    """The network's output for every crop as csrd computes it; `net` is crop_network.load's
+    (network, normalisation)."""
+    return crop_network.forward(net[0], images, net[1], layers)
 
 
 # COCO-17 limbs whose cells count as the person's own (arms, legs, shoulders, hips, torso sides).
@@ -90,7 +83,7 @@ def skeleton_cells(det, rows, cols, min_confidence, dilation):
 def keypoint_pooled(net, images, dets, share, min_confidence, dilation):
     """Embeddings pooled as share x (mean over the skeleton's cells) + (1 - share) x (global
     mean), then the network's own embedding layer and neck."""
-    names = list(net.getLayerNames())
+    names = list(net[0].getLayerNames())
     gap = [n for n in names if n.endswith("GlobalAveragePool")]
     fc = [n for n in names if n.endswith("/fc/Gemm")]
     bn = [n for n in names if "neck" in n and n.endswith("BatchNormalization")]
@@ -99,8 +92,8 @@ def keypoint_pooled(net, images, dets, share, min_confidence, dilation):
                  "(global average pooling, fc, neck)")
     feature_layer = names[names.index(gap[0]) - 1]
     maps, outs = embed(net, images, [feature_layer, "embedding"])
-    weight, bias = net.getParam(fc[0], 0), net.getParam(fc[0], 1).reshape(1, -1)
-    mean, var, gamma, beta = [net.getParam(bn[0], i).reshape(1, -1) for i in range(4)]
+    weight, bias = net[0].getParam(fc[0], 0), net[0].getParam(fc[0], 1).reshape(1, -1)
+    mean, var, gamma, beta = [net[0].getParam(bn[0], i).reshape(1, -1) for i in range(4)]
 
     def head(pooled):
         return (pooled @ weight.T + bias - mean) / np.sqrt(var + 1e-5) * gamma + beta
@@ -158,7 +151,7 @@ def main():
                     detections[(frame["frame"], v["view"], i)] = d
     heights = {k: d["bbox"][3] - d["bbox"][1] for k, d in detections.items()}
 
-    net = cv2.dnn.readNetFromONNX(a.onnx)
+    net = crop_network.load(a.onnx, "reid_breakdown")
     images = [cv2.imread(os.path.join(a.crops, c["file"]), cv2.IMREAD_COLOR) for c in crops]
     if a.keypoint_pooling and a.flip:
         sys.exit("--keypoint-pooling and --flip: choose one")

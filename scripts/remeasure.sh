@@ -1,18 +1,17 @@
 #!/usr/bin/env bash
 # Regenerates everything a generator change invalidates, in one run: the shipped models
-# (LocoNet weights, the re-id network, tuned registration parameters and re-id metric) and the measured
-# leaderboard rows (full test splits of csrd2 and csrd5, plus a second seed of each).
+# (LocoNet weights, the re-id networks, tuned registration parameters and re-id metric) and the
+# measured leaderboard rows (full test splits of csrd2 and csrd5, plus a second seed of each).
 #
 #   scripts/remeasure.sh [WORK_DIR]      (default out/remeasure; several hours on 2 cores)
 #
-# Writes assets/models/loconet_csrd2.bin, reid_csrd2.onnx and facing_csrd2.onnx (+ their
-# cards), registration_csrd2.json, tests/data/reid/ and tests/data/facing/ (the networks' test
-# fixtures) and
-# WORK_DIR/bench_*/ (leaderboard.md, report.html, methods/*/metrics.json; bench_real_*: on the
-# real detector's detections). The data stages run in two lanes, one thread each; LocoNet
-# trains beside the re-id network; logs go to WORK_DIR/logs/. Stages whose
-# output exists are skipped and the two network trainings continue from their checkpoints,
-# so an interrupted run resumes. `scripts/update_leaderboards.sh
+# Writes assets/models/loconet_csrd2.bin, reid_teacher_csrd2.onnx, reid_csrd2.onnx and
+# facing_csrd2.onnx (+ their cards), registration_csrd2.json, tests/data/reid/ and
+# tests/data/facing/ (the networks' test fixtures) and WORK_DIR/bench_*/ (leaderboard.md,
+# report.html, methods/*/metrics.json; bench_real_*: on the real detector's detections). The
+# data stages run in two lanes, one thread each; LocoNet trains beside the re-id networks;
+# logs go to WORK_DIR/logs/. Stages whose output exists are skipped and the network trainings
+# continue from their checkpoints, so an interrupted run resumes. `scripts/update_leaderboards.sh
 # WORK_DIR` then replaces the boards' measured rows with these.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -89,9 +88,14 @@ stage loconet "$csrd" train --dataset "$work/tr7" --detections "$work/tr7/detect
   --dataset "$work/tr8" --detections "$work/tr8/detections.jsonl" --epochs 12 \
   --out "$models/loconet_csrd2.bin" &
 loconet_pid=$!
-stage reid_train "$python" "$root/scripts/train_reid.py" "${crop_args[@]}" --epochs 50 \
-  --out "$models/reid_csrd2.onnx" --fixture "$root/tests/data/reid" \
-  --checkpoint "$work/reid_train.ckpt" || status=1
+# The shipped re-id network is half as wide as the default, for speed, and distilled from a
+# network of the default widths trained first (docs/reid.md).
+stage reid_teacher "$python" "$root/scripts/train_reid.py" "${crop_args[@]}" --epochs 50 \
+  --out "$models/reid_teacher_csrd2.onnx" --checkpoint "$work/reid_teacher.ckpt" || status=1
+[[ $status == 0 ]] && { stage reid_train "$python" "$root/scripts/train_reid.py" \
+  "${crop_args[@]}" --epochs 50 --widths 12,16,32,64 \
+  --teacher "$models/reid_teacher_csrd2.onnx" --out "$models/reid_csrd2.onnx" \
+  --fixture "$root/tests/data/reid" --checkpoint "$work/reid_train.ckpt" || status=1; }
 wait "$loconet_pid" || status=1
 [[ $status == 0 ]] || exit 1
 stage facing_train "$python" "$root/scripts/train_facing.py" "${crop_args[@]}" --epochs 20 \

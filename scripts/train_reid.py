@@ -27,8 +27,12 @@ import torch
 import torch.nn as nn
 import torch.nn.functional as F
 
-CROP_H, CROP_W = 128, 64
-# Per-channel statistics of csrd crops (BGR, 0-255); folded into the first layer.
+import crop_network  # noqa: E402  (the crop geometry and how csrd feeds OpenCV DNN)
+
+CROP_H, CROP_W = crop_network.CROP_H, crop_network.CROP_W
+# Per-channel statistics of csrd crops (BGR, 0-255): a frozen first layer in training; the
+# exported graph leaves it out and the card gives them to csrd, which applies them while it
+# fills the input blob.
 MEAN_BGR = (112.0, 116.0, 119.0)
 STD_BGR = (55.0, 55.0, 57.0)
 
@@ -186,23 +190,14 @@ def to_tensor(batch):
     return torch.from_numpy(batch.astype(np.float32).transpose(0, 3, 1, 2).copy())
 
 
-def opencv_forward(net, images, batch=256):
-    """OpenCV DNN's output for uint8 NHWC BGR crops, as csrd feeds them (pipeline/crop_network)."""
-    rows = []
-    for k in range(0, len(images), batch):
-        chunk = [np.ascontiguousarray(im) for im in images[k:k + batch]]
-        net.setInput(cv2.dnn.blobFromImages(chunk, 1.0, (CROP_W, CROP_H), (0, 0, 0), False, False))
-        rows.append(net.forward().copy())
-    return np.concatenate(rows)
-
-
 def teacher_embeddings(path, images, dims):
     """The teacher's L2-normalised embeddings of every crop and of its mirror image (the
     student sees flipped crops), computed once: the targets of the distillation loss."""
-    net = cv2.dnn.readNetFromONNX(path)
+    net, normalisation = crop_network.load(path, "train_reid --teacher")
     out = []
     for crops in (images, images[:, :, ::-1]):
-        out.append(F.normalize(torch.from_numpy(opencv_forward(net, crops)).float(), dim=1))
+        emb = crop_network.forward(net, crops, normalisation)
+        out.append(F.normalize(torch.from_numpy(emb).float(), dim=1))
     if out[0].shape[1] != dims:
         sys.exit(f"--teacher {path}: embeddings of {out[0].shape[1]} dimensions, expected {dims}")
     return out
@@ -268,7 +263,7 @@ class ReidNet(nn.Module):
 
 
 class Exported(nn.Module):
-    """What csrd runs: BGR 0-255 crops (N x 3 x 128 x 64) -> embeddings (N x dims)."""
+    """What csrd computes: BGR 0-255 crops (N x 3 x 128 x 64) -> embeddings (N x dims)."""
 
     def __init__(self, net):
         super().__init__()
@@ -276,6 +271,21 @@ class Exported(nn.Module):
 
     def forward(self, x):
         return self.net.neck(self.net.features(x))
+
+
+class ExportedGraph(nn.Module):
+    """The ONNX graph: Exported without the input normalisation, which csrd applies while it
+    fills the input blob (the card's input mean and std). As a first layer it costs OpenCV
+    DNN a sixth of a half-width network's time."""
+
+    def __init__(self, net):
+        super().__init__()
+        self.net = net
+
+    def forward(self, x):
+        n = self.net
+        x = n.stages(n.stem(x))
+        return n.neck(n.fc(torch.flatten(F.adaptive_avg_pool2d(x, 1), 1)))
 
 
 def batch_hard_triplet(features, labels, margin):
@@ -290,18 +300,25 @@ def batch_hard_triplet(features, labels, margin):
 
 # ---- files -----------------------------------------------------------------------------
 
-def export_onnx(model, images, path, output_name, tag):
-    """Writes the ONNX file (batch size dynamic), fails unless OpenCV DNN gives what torch
-    gives on a few crops; returns the file's SHA-256 and the largest difference."""
+def export_onnx(model, images, path, output_name, tag, graph=None, card_input=None):
+    """Writes the ONNX file (batch size dynamic) of `graph` (default `model`), which takes the
+    crops normalised as `card_input` says; fails unless OpenCV DNN, fed as csrd feeds it,
+    gives what `model` gives on 0-255 crops. Returns the file's SHA-256 and the largest
+    difference."""
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    torch.onnx.export(model, to_tensor(images[:2]), path, opset_version=11, input_names=["x"],
+    normalisation = crop_network.input_normalisation(card_input or {})
+    example = to_tensor(images[:2])
+    if normalisation is not None:
+        example = (example * torch.from_numpy(normalisation[0]).view(1, 3, 1, 1) +
+                   torch.from_numpy(normalisation[1]).view(1, 3, 1, 1))
+    torch.onnx.export(graph or model, example, path, opset_version=11, input_names=["x"],
                       output_names=[output_name],
                       dynamic_axes={"x": {0: "n"}, output_name: {0: "n"}})
     net = cv2.dnn.readNetFromONNX(path)
     probe = images[:16]
     with torch.no_grad():
         want = model(to_tensor(probe)).numpy()
-    diff = float(np.abs(opencv_forward(net, probe) - want).max())
+    diff = float(np.abs(crop_network.forward(net, probe, normalisation) - want).max())
     print(f"{tag}: OpenCV DNN vs torch, largest difference {diff:.2e}", flush=True)
     if diff > 1e-3:
         sys.exit(f"{path}: OpenCV DNN output differs from torch by {diff}")
@@ -520,13 +537,17 @@ def main():
     print(f"train_reid: held out {scores}", flush=True)
 
     exported = Exported(model).eval()
-    onnx_sha, diff = export_onnx(exported, images, args.out, "embedding", "train_reid")
+    card_input = {"width": CROP_W, "height": CROP_H, "channels": "BGR",
+                  "range": "0-255, then (x - mean) / std per channel",
+                  "mean": list(MEAN_BGR), "std": list(STD_BGR),
+                  "crop": "csrd crops (pipeline/reid_crops.h)"}
+    onnx_sha, diff = export_onnx(exported, images, args.out, "embedding", "train_reid",
+                                 graph=ExportedGraph(model).eval(), card_input=card_input)
     card = {
         "format": "csrd-reid-card 1",
         "onnx": os.path.basename(args.out),
         "onnx_sha256": onnx_sha,
-        "input": {"width": CROP_W, "height": CROP_H, "channels": "BGR", "range": "0-255",
-                  "crop": "csrd crops (pipeline/reid_crops.h)"},
+        "input": card_input,
         "embedding_dims": int(model.fc.out_features),
         "widths": list(widths),
         "similarity": "sigmoid(bias + scale * cosine) of the L2-normalised embeddings",

@@ -213,6 +213,33 @@ TEST_F(ReidNetworkFiles, BytesOpenCvCannotRunAreRefused) {
   EXPECT_NE(e.find("OpenCV DNN"), std::string::npos) << e;
 }
 
+TEST_F(ReidNetworkFiles, InputNormalisationComesFromTheCard) {
+  const Json card = read_json_file(dir_ / "net.json");
+  ASSERT_TRUE(card["input"].contains("mean")) << "the shipped network normalises in csrd";
+  const std::vector<BgrImage> crops =
+      fixture_crops(read_json_file(kFixture / "torch_embeddings.json"));
+  const VecX normalised = shipped().embed_crops(crops)[0];
+  // Without the card's mean and std the same bytes see other numbers.
+  Json raw = card;
+  raw["input"].erase("mean");
+  raw["input"].erase("std");
+  write_json_atomic(dir_ / "net.json", raw);
+  const VecX unnormalised = ReidNetwork::load(dir_ / "net.onnx").embed_crops(crops)[0];
+  EXPECT_GT((normalised - unnormalised).cwiseAbs().maxCoeff(), 1e-3);
+
+  const auto refused = [&](const std::function<void(Json&)>& edit, const std::string& field) {
+    Json bad = card;
+    edit(bad);
+    write_json_atomic(dir_ / "net.json", bad);
+    const std::string e = expect_input_error([&] { ReidNetwork::load(dir_ / "net.onnx"); });
+    EXPECT_NE(e.find("net.json"), std::string::npos) << e;
+    EXPECT_NE(e.find(field), std::string::npos) << e;
+  };
+  refused([](Json& c) { c["input"].erase("std"); }, "std");
+  refused([](Json& c) { c["input"]["std"][1] = 0.0; }, "std");
+  refused([](Json& c) { c["input"]["mean"] = Json::array({112.0, 116.0}); }, "mean");
+}
+
 TEST_F(ReidNetworkFiles, ParamsNamingAMissingNetworkFail) {
   Json params = read_json_file(default_tuned_params_path("csrd2"));
   ASSERT_TRUE(params.contains("cnn"));
