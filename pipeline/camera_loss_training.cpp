@@ -98,7 +98,7 @@ CameraPairEval evaluate_camera_pairs(const LocoNet& net, const std::vector<LocoN
   if (pairs.empty()) return e;
   MatX in(kLocoNetInputs, samples.size());
   for (size_t i = 0; i < samples.size(); ++i) in.col(i) = samples[i].input;
-  const MatX out = net.net_const().forward_eval(in);
+  const MatX out = net.forward(in);
   std::vector<BevPoint> points;
   for (int i = 0; i < out.cols(); ++i) points.push_back(net.decode(out.col(i), in.col(i)));
   std::vector<double> pos, yaw;

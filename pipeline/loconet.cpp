@@ -131,9 +131,13 @@ std::vector<BevPoint> LocoNet::predict(const std::vector<Detection>& detections,
   MatX in(kLocoNetInputs, detections.size());
   for (size_t i = 0; i < detections.size(); ++i)
     in.col(i) = encode_keypoints(detections[i], pinhole);
-  const MatX out = net_.forward_eval(in);
+  const MatX out = forward(in);
   for (int i = 0; i < out.cols(); ++i) points.push_back(decode(out.col(i), in.col(i)));
   return points;
+}
+
+MatX LocoNet::forward(const MatX& input) const {
+  return frozen_ ? frozen_->forward(input) : FrozenMlp(net_).forward(input);
 }
 
 // ---- weight file -------------------------------------------------------------------
@@ -257,6 +261,7 @@ LocoNet LocoNet::from_bytes(const std::string& bytes, const std::string& file) {
         p.value[col * p.rows + r] = f;
       }
   }
+  net.frozen_ = std::make_shared<const FrozenMlp>(net.net_);
   return net;
 }
 
@@ -274,7 +279,7 @@ LocoNetEval evaluate_loconet(const LocoNet& net, const std::vector<LocoNetSample
   if (samples.empty()) return e;
   MatX in(kLocoNetInputs, samples.size());
   for (size_t i = 0; i < samples.size(); ++i) in.col(i) = samples[i].input;
-  const MatX out = net.net_const().forward_eval(in);
+  const MatX out = net.forward(in);
   std::vector<double> pos, yaw;
   const double band_edges[] = {0, 5, 10, 15, 20, 1e9};
   constexpr int kBands = 5;

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -75,13 +76,23 @@ class LocoNet {
   BevPoint decode(const Eigen::Ref<const VecX>& out, const Eigen::Ref<const VecX>& input) const;
   LocoNetFrame frame() const { return frame_; }
 
-  ResidualMlp& net() { return net_; }
+  // The network's outputs for encoded inputs (features x batch), by the float32 inference
+  // (FrozenMlp) that predict runs: a loaded net keeps its frozen copy, any other freezes its
+  // current weights for the call.
+  MatX forward(const MatX& input) const;
+
+  // Mutable access, for training; drops a loaded net's frozen copy.
+  ResidualMlp& net() {
+    frozen_.reset();
+    return net_;
+  }
   const ResidualMlp& net_const() const { return net_; }
   Json& info() { return info_; }  // free-form training provenance stored in the header
   const Json& info_const() const { return info_; }
 
  private:
   ResidualMlp net_;
+  std::shared_ptr<const FrozenMlp> frozen_;
   LocoNetFrame frame_ = LocoNetFrame::kRay;
   Json info_ = Json::object();
 };

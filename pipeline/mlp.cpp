@@ -147,6 +147,41 @@ MatX ResidualMlp::forward_eval(const MatX& input) const {
   return out_.apply(y);
 }
 
+FrozenMlp::Layer FrozenMlp::fold(const DenseBlock& block) {
+  // BN(W x + b) = g * (W x + b - mean) + beta with g = gamma / sqrt(var + eps).
+  const BatchNorm& bn = block.bn;
+  const VecX g = (bn.gamma.array() * (bn.running_var.array() + bn.eps).rsqrt()).matrix();
+  Layer l;
+  l.w = (g.asDiagonal() * block.linear.w).cast<float>();
+  l.b = (g.array() * (block.linear.b - bn.running_mean).array() + bn.beta.array())
+            .matrix()
+            .cast<float>();
+  return l;
+}
+
+FrozenMlp::FrozenMlp(const ResidualMlp& net) {
+  in_ = fold(net.in_);
+  for (const DenseBlock& b : net.stage_blocks_) stage_blocks_.push_back(fold(b));
+  out_.w = net.out_.w.cast<float>();
+  out_.b = net.out_.b.cast<float>();
+}
+
+Eigen::MatrixXf FrozenMlp::Layer::apply(const Eigen::MatrixXf& input, bool relu) const {
+  Eigen::MatrixXf y(w.rows(), input.cols());
+  y.noalias() = w * input;
+  y.colwise() += b;
+  if (relu) y = y.cwiseMax(0.0f);
+  return y;
+}
+
+MatX FrozenMlp::forward(const MatX& input) const {
+  CSRD_CHECK(input.rows() == in_.w.cols(), "FrozenMlp input size");
+  Eigen::MatrixXf y = in_.apply(input.cast<float>(), true);
+  for (size_t s = 0; s + 1 < stage_blocks_.size(); s += 2)
+    y += stage_blocks_[s + 1].apply(stage_blocks_[s].apply(y, true), true);
+  return out_.apply(y, false).cast<double>();
+}
+
 MatX ResidualMlp::backward(const MatX& grad_out) {
   MatX g = out_.backward(grad_out);
   for (int s = config_.stages - 1; s >= 0; --s) {

@@ -101,11 +101,35 @@ class ResidualMlp {
   static size_t param_count(const MlpConfig& config, bool with_running_stats);
 
  private:
+  friend class FrozenMlp;
   MlpConfig config_;
   DenseBlock in_;
   std::vector<DenseBlock> stage_blocks_;  // 2 per stage
   std::vector<MatX> stage_inputs_;
   Linear out_;
+};
+
+// A trained ResidualMlp for inference in float32, the precision of its weight file. Each
+// BatchNorm is folded into the Linear before it (inference uses the fixed running
+// statistics), so a block is one product, a bias and a ReLU. On x86-64's baseline SSE2 a float
+// product runs twice as fast as a double one; the outputs agree with forward_eval's to float
+// precision (tests/pipeline/mlp_test.cpp). A snapshot: later changes to the net do not reach it.
+class FrozenMlp {
+ public:
+  FrozenMlp() = default;
+  explicit FrozenMlp(const ResidualMlp& net);
+  // Features x batch in and out, as ResidualMlp::forward_eval; const and thread-safe.
+  MatX forward(const MatX& input) const;
+
+ private:
+  struct Layer {
+    Eigen::MatrixXf w;  // out x in, the BatchNorm folded in
+    Eigen::VectorXf b;
+    Eigen::MatrixXf apply(const Eigen::MatrixXf& input, bool relu) const;
+  };
+  static Layer fold(const DenseBlock& block);
+  Layer in_, out_;
+  std::vector<Layer> stage_blocks_;  // 2 per stage
 };
 
 // Cosine decay from `lr` at progress 0 to `lr_final` at progress 1.

@@ -140,6 +140,38 @@ TEST(Mlp, ForwardEvalMatchesInferenceForward) {
   EXPECT_GT(expected.cwiseAbs().maxCoeff(), 0.0);
 }
 
+// The float32 inference with every BatchNorm folded in computes what forward_eval does, to
+// float precision, and the shipped LocoNet predicts with it.
+TEST(Mlp, FrozenFloatInferenceMatchesForwardEval) {
+  MlpConfig c;
+  c.input = 6;
+  c.hidden = 32;
+  c.output = 3;
+  c.stages = 2;
+  ResidualMlp net(c, 5);
+  Rng rng(9);
+  // Running statistics away from their initial values, so the folding is exercised.
+  for (int i = 0; i < 3; ++i) net.forward(random_matrix(c.input, 8, 20 + i), true, rng);
+  const MatX in = random_matrix(c.input, 7, 30);
+  const MatX expected = net.forward_eval(in);
+  const MatX got = FrozenMlp(net).forward(in);
+  ASSERT_EQ(got.rows(), expected.rows());
+  ASSERT_EQ(got.cols(), expected.cols());
+  const double scale = expected.cwiseAbs().maxCoeff();
+  ASSERT_GT(scale, 0.0);
+  EXPECT_LT((got - expected).cwiseAbs().maxCoeff(), 1e-5 * scale);
+  EXPECT_GT((got - expected).cwiseAbs().maxCoeff(), 0.0);  // float, not the double path
+
+  const LocoNet shipped = LocoNet::load(default_loconet_path("csrd2"));
+  MatX encoded = random_matrix(kLocoNetInputs, 9, 31);
+  const MatX double_out = shipped.net_const().forward_eval(encoded);
+  const MatX float_out = shipped.forward(encoded);
+  EXPECT_LT((float_out - double_out).cwiseAbs().maxCoeff(),
+            1e-4 * double_out.cwiseAbs().maxCoeff());
+  EXPECT_EQ((float_out - FrozenMlp(shipped.net_const()).forward(encoded)).cwiseAbs().maxCoeff(),
+            0.0);
+}
+
 TEST(LocoNet, TrainingIsDeterministicAndLearns) {
   const auto samples = toy_samples(300);
   LocoNetTrainOptions o;
@@ -174,7 +206,7 @@ TEST(LocoNet, RayErrorBandsSplitAlongAndAcrossTheRay) {
     for (size_t i = 0; i < samples.size(); ++i) m.col(i) = samples[i].input;
     return m;
   }();
-  const MatX out = net.net_const().forward_eval(in);
+  const MatX out = net.forward(in);  // the inference evaluate_loconet runs
   for (size_t i = 0; i < samples.size(); ++i) {
     BevPoint p = net.decode(out.col(i), in.col(i));
     const double d = std::hypot(p.x, p.y);
