@@ -120,18 +120,24 @@ std::vector<LocoNetSample> toy_samples(int n) {
   return s;
 }
 
-// forward_eval (const, no copy) must give the very bits of forward(train = false), with
-// running statistics away from their initial values.
-TEST(Mlp, ForwardEvalMatchesInferenceForward) {
+// A 6 -> 3 net of two residual stages whose batch-norm running statistics have moved away
+// from their initial values (three training-mode passes), so inference has them to apply.
+ResidualMlp net_with_running_stats(int hidden, Rng& rng) {
   MlpConfig c;
   c.input = 6;
-  c.hidden = 16;
+  c.hidden = hidden;
   c.output = 3;
   c.stages = 2;
   ResidualMlp net(c, 5);
-  Rng rng(9);
   for (int i = 0; i < 3; ++i) net.forward(random_matrix(c.input, 8, 20 + i), true, rng);
-  const MatX in = random_matrix(c.input, 5, 30);
+  return net;
+}
+
+// forward_eval (const, no copy) must give the very bits of forward(train = false).
+TEST(Mlp, ForwardEvalMatchesInferenceForward) {
+  Rng rng(9);
+  const ResidualMlp net = net_with_running_stats(16, rng);
+  const MatX in = random_matrix(net.config().input, 5, 30);
   const MatX expected = ResidualMlp(net).forward(in, false, rng);
   const MatX got = net.forward_eval(in);
   ASSERT_EQ(got.rows(), expected.rows());
@@ -143,16 +149,9 @@ TEST(Mlp, ForwardEvalMatchesInferenceForward) {
 // The float32 inference with every BatchNorm folded in computes what forward_eval does, to
 // float precision, and the shipped LocoNet predicts with it.
 TEST(Mlp, FrozenFloatInferenceMatchesForwardEval) {
-  MlpConfig c;
-  c.input = 6;
-  c.hidden = 32;
-  c.output = 3;
-  c.stages = 2;
-  ResidualMlp net(c, 5);
   Rng rng(9);
-  // Running statistics away from their initial values, so the folding is exercised.
-  for (int i = 0; i < 3; ++i) net.forward(random_matrix(c.input, 8, 20 + i), true, rng);
-  const MatX in = random_matrix(c.input, 7, 30);
+  const ResidualMlp net = net_with_running_stats(32, rng);
+  const MatX in = random_matrix(net.config().input, 7, 30);
   const MatX expected = net.forward_eval(in);
   const MatX got = FrozenMlp(net).forward(in);
   ASSERT_EQ(got.rows(), expected.rows());
