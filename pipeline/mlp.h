@@ -112,7 +112,7 @@ class ResidualMlp {
 // A trained ResidualMlp for inference in float32, the precision of its weight file. Each
 // BatchNorm is folded into the Linear before it (inference uses the fixed running
 // statistics), so a block is one product, a bias and a ReLU. On x86-64's baseline SSE2 a float
-// product runs twice as fast as a double one; the outputs agree with forward_eval's to float
+// product runs faster than a double one; the outputs agree with forward_eval's to float
 // precision (tests/pipeline/mlp_test.cpp). A snapshot: later changes to the net do not reach it.
 class FrozenMlp {
  public:

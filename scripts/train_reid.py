@@ -275,8 +275,8 @@ class Exported(nn.Module):
 
 class ExportedGraph(nn.Module):
     """The ONNX graph: Exported without the input normalisation, which csrd applies while it
-    fills the input blob (the card's input mean and std). As a first layer it costs OpenCV
-    DNN a sixth of a half-width network's time."""
+    fills the input blob (the card's input mean and std), cheaper there than as a first layer
+    in OpenCV DNN."""
 
     def __init__(self, net):
         super().__init__()
