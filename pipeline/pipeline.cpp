@@ -213,7 +213,8 @@ std::vector<ViewFeatures> extract_features(const FrameInputs& in, const LocoNet&
 
 FrameObservation make_observation(int frame, const std::vector<ViewFeatures>& views,
                                   const MethodSpec& method, const TunedParams& tuned,
-                                  const FrameDetectionIds* oracle_ids) {
+                                  const FrameDetectionIds* oracle_ids,
+                                  const FrameSubjectTruth* subject_truth) {
   const AppearanceMode mode = method.appearance;
   const ObservationOptions& options = method.params.observation;
   CSRD_CHECK(mode != AppearanceMode::kLearnedMetric || !tuned.reid_metric.empty(),
@@ -237,6 +238,20 @@ FrameObservation make_observation(int frame, const std::vector<ViewFeatures>& vi
       for (size_t i = 0; i < v->points.size(); ++i)
         obs.views.back().points[i].yaw_deg =
             fused_yaw_deg(v->points[i], v->crop_facing[i], options.crop_facing_weight);
+    if (options.subjects != SubjectSource::kLocoNet) {
+      CSRD_CHECK(subject_truth, "a SubjectSource oracle needs the annotated subjects");
+      const auto truth = subject_truth->find(v->view);
+      if (truth == subject_truth->end()) continue;
+      std::vector<BevPoint>& points = obs.views.back().points;
+      CSRD_CHECK(truth->second.size() == points.size(), "subject truth per detection");
+      for (size_t i = 0; i < points.size(); ++i) {
+        if (!truth->second[i]) continue;
+        if (options.subjects == SubjectSource::kTruth)
+          points[i] = *truth->second[i];
+        else
+          points[i].yaw_deg = truth->second[i]->yaw_deg;
+      }
+    }
   }
   // The learned metric compares embeddings, computed once per detection.
   std::vector<std::vector<VecX>> embedded(order.size());
@@ -344,6 +359,9 @@ bool reads_detection_ids(const MethodSpec& method) {
 bool reads_camera_truth(const MethodSpec& method) {
   return method.params.pose.estimator == PoseEstimator::kTruth;
 }
+bool reads_subject_truth(const MethodSpec& method) {
+  return method.params.observation.subjects != SubjectSource::kLocoNet;
+}
 
 std::map<int, std::map<int, Pose2>> read_camera_truth(const std::filesystem::path& root,
                                                       const DatasetManifest& manifest,
@@ -356,6 +374,41 @@ std::map<int, std::map<int, Pose2>> read_camera_truth(const std::filesystem::pat
         throw InputError(frame_annotation_path(root, fa.frame).string(), "/cameras",
                          "no camera for view " + std::to_string(view) +
                              " (oracle-cameras reads every view's annotated pose)");
+  }
+  return out;
+}
+
+std::map<int, FrameSubjectTruth> read_subject_truth(const std::filesystem::path& root,
+                                                    const DatasetManifest& manifest,
+                                                    const Split& split,
+                                                    const DetectionSet& detections,
+                                                    const DetectionIdSet& ids) {
+  std::map<int, FrameSubjectTruth> out;
+  for (const FrameAnnotation& fa : read_dataset_frames(root, manifest, split)) {
+    const FrameDetections* fd = detections.find_frame(fa.frame);
+    if (!fd) continue;
+    const FrameDetectionIds* fi = ids.find_frame(fa.frame);
+    if (!fi)
+      throw InputError("id sidecar", "frame " + std::to_string(fa.frame),
+                       "frame missing (oracle-vtm reads the subject of every detection)");
+    FrameSubjectTruth& frame = out[fa.frame];
+    for (const ViewDetections& vd : fd->views) {
+      std::vector<std::optional<BevPoint>>& points = frame[vd.view];
+      points.resize(vd.detections.size());
+      const CameraAnnotation* cam = fa.find_camera(vd.view);
+      if (!cam)
+        throw InputError(frame_annotation_path(root, fa.frame).string(), "/cameras",
+                         "no camera for view " + std::to_string(vd.view) +
+                             " (oracle-vtm reads the subjects in every view's ego frame)");
+      const Pose2 ego = cam->ground_pose();
+      for (size_t i = 0; i < points.size(); ++i) {
+        const int id = fi->id_of(vd.view, static_cast<int>(i));
+        const SubjectAnnotation* s = id ? fa.find_subject(id) : nullptr;
+        if (!s) continue;
+        const Vec2 p = point_in_ego(ego, s->position);
+        points[i] = BevPoint{p.x(), p.y(), yaw_in_ego_deg(ego, s->yaw_deg)};
+      }
+    }
   }
   return out;
 }
@@ -389,12 +442,14 @@ std::vector<Predictions> run_methods(const std::vector<MethodSpec>& methods,
                                      const std::vector<FrameInputs>& frames, const LocoNet& loconet,
                                      const std::string& dataset_id, const TunedParams& tuned,
                                      const OracleTruth* oracle) {
-  bool any_ids = false, any_cameras = false, any_cnn = false, any_facing = false;
+  bool any_ids = false, any_cameras = false, any_subjects = false, any_cnn = false,
+       any_facing = false;
   bool any_histograms = false;
   for (const MethodSpec& m : methods) {
     any_histograms |= uses_histograms(m.appearance);
     any_ids |= reads_detection_ids(m);
     any_cameras |= reads_camera_truth(m);
+    any_subjects |= reads_subject_truth(m);
     any_cnn |= uses_reid_network(m.appearance);
     any_facing |= m.params.observation.crop_facing;
   }
@@ -402,10 +457,11 @@ std::vector<Predictions> run_methods(const std::vector<MethodSpec>& methods,
   CSRD_CHECK(!any_facing || tuned.facing_network, "a crop-facing method without the network");
   const ReidNetwork* reid = any_cnn ? tuned.reid_network.get() : nullptr;
   const FacingNetwork* facing = any_facing ? tuned.facing_network.get() : nullptr;
-  CSRD_CHECK((any_ids || any_cameras) == (oracle != nullptr),
+  CSRD_CHECK((any_ids || any_cameras || any_subjects) == (oracle != nullptr),
              "ground truth is for the oracle methods only");
   CSRD_CHECK(!any_ids || oracle->ids, "oracle-ids needs the id sidecar");
   CSRD_CHECK(!any_cameras || oracle->cameras, "oracle-cameras needs the annotated cameras");
+  CSRD_CHECK(!any_subjects || oracle->subjects, "oracle-vtm needs the annotated subjects");
   std::vector<Predictions> out(methods.size());
   for (size_t m = 0; m < methods.size(); ++m) {
     out[m].method = methods[m].name;
@@ -422,7 +478,13 @@ std::vector<Predictions> run_methods(const std::vector<MethodSpec>& methods,
       const FrameDetectionIds* ids = read_ids ? oracle->ids->find_frame(in.frame) : nullptr;
       if (read_ids && !ids)
         throw InputError("id sidecar", "frame " + std::to_string(in.frame), "frame missing");
-      FrameObservation obs = make_observation(in.frame, views, methods[m], tuned, ids);
+      const FrameSubjectTruth* subjects = nullptr;
+      if (reads_subject_truth(methods[m])) {
+        const auto it = oracle->subjects->find(in.frame);
+        CSRD_CHECK(it != oracle->subjects->end(), "subject truth for every frame");
+        subjects = &it->second;
+      }
+      FrameObservation obs = make_observation(in.frame, views, methods[m], tuned, ids, subjects);
       if (reads_camera_truth(methods[m])) obs.true_cameras = true_cameras_of(obs, *oracle->cameras);
       out[m].frames[f] =
           to_frame_prediction(in.frame, views, register_frame(obs, methods[m].params));
@@ -437,11 +499,12 @@ std::vector<Predictions> register_dataset(const RegisterRequest& r) {
   const TunedParams tuned =
       read_tuned_params(r.params.empty() ? default_tuned_params_path(preset) : r.params);
   std::vector<MethodSpec> methods;
-  bool need_ids = false, need_cameras = false;
+  bool need_ids = false, need_cameras = false, need_subjects = false;
   for (const std::string& name : r.methods) {
     methods.push_back(method_spec(name, tuned));
     need_ids |= reads_detection_ids(methods.back());
     need_cameras |= reads_camera_truth(methods.back());
+    need_subjects |= reads_subject_truth(methods.back());
   }
   const LocoNet loconet =
       LocoNet::load(r.loconet.empty() ? default_loconet_path(preset) : r.loconet);
@@ -461,11 +524,13 @@ std::vector<Predictions> register_dataset(const RegisterRequest& r) {
   const auto frames = frame_inputs(r.dataset, manifest, detections, r.split, r.use_images);
   // Only the oracles read ground truth; every other method gets a null pointer.
   std::unique_ptr<OracleTruth> oracle;
-  if (need_ids || need_cameras) oracle = std::make_unique<OracleTruth>();
-  if (need_ids)
+  if (need_ids || need_cameras || need_subjects) oracle = std::make_unique<OracleTruth>();
+  if (need_ids || need_subjects)
     oracle->ids = read_detection_ids(
         r.detections_gt.empty() ? default_detection_ids_path(r.detections) : r.detections_gt);
   if (need_cameras) oracle->cameras = read_camera_truth(r.dataset, manifest, r.split);
+  if (need_subjects)
+    oracle->subjects = read_subject_truth(r.dataset, manifest, r.split, detections, *oracle->ids);
   return run_methods(methods, frames, loconet, manifest.dataset_id, tuned, oracle.get());
 }
 

@@ -1,8 +1,9 @@
 // Running a registration method over a dataset: observation of each frame (LocoNet on
 // the keypoints, appearance from the image crops), registration, and the submission
 // record. The methods' inputs are the images, the detections and the image size only;
-// the two oracles alone also read ground truth (and say so in their names): `oracle-ids`
-// the id sidecar, `oracle-cameras` the annotated camera poses.
+// the oracles alone also read ground truth (and say so in their names): `oracle-ids`
+// the id sidecar, `oracle-cameras` the annotated camera poses, `oracle-vtm` the sidecar
+// and the annotated subjects.
 #pragma once
 
 #include <filesystem>
@@ -117,12 +118,18 @@ std::vector<ViewFeatures> extract_features(const FrameInputs& in, const LocoNet&
                                            const FacingNetwork* facing = nullptr,
                                            bool histograms = true);
 
+// The annotated subject of each detection in its view's ego frame (position and face yaw),
+// by view and detection index; nullopt for a detection the id sidecar matches to no subject.
+using FrameSubjectTruth = std::map<int, std::vector<std::optional<BevPoint>>>;
+
 // The method's observation of a frame: its points (face yaws fused with the crop facing
 // when its observation options say so) and the similarity matrices of its appearance mode;
-// `tuned` supplies the self-supervised weights or the learned metric.
+// `tuned` supplies the self-supervised weights or the learned metric. `oracle_ids` is for
+// AppearanceMode::kOracleIds only, `subject_truth` for the SubjectSource oracles only.
 FrameObservation make_observation(int frame, const std::vector<ViewFeatures>& views,
                                   const MethodSpec& method, const TunedParams& tuned,
-                                  const FrameDetectionIds* oracle_ids);
+                                  const FrameDetectionIds* oracle_ids,
+                                  const FrameSubjectTruth* subject_truth = nullptr);
 
 FramePrediction to_frame_prediction(int frame, const std::vector<ViewFeatures>& views,
                                     const FrameRegistration& reg);
@@ -139,13 +146,24 @@ struct OracleTruth {
   // The annotated ground pose in world of each camera, by frame and view: oracle-cameras
   // (PoseEstimator::kTruth).
   std::optional<std::map<int, std::map<int, Pose2>>> cameras;
+  // The annotated subject of each detection, by frame: oracle-vtm (SubjectSource kTruth,
+  // kTruthYaw).
+  std::optional<std::map<int, FrameSubjectTruth>> subjects;
 };
 bool reads_detection_ids(const MethodSpec& method);
 bool reads_camera_truth(const MethodSpec& method);
+bool reads_subject_truth(const MethodSpec& method);
 // The cameras of OracleTruth from the annotations of the split's frames.
 std::map<int, std::map<int, Pose2>> read_camera_truth(const std::filesystem::path& root,
                                                       const DatasetManifest& manifest,
                                                       const Split& split);
+// The subjects of OracleTruth: every detection of the split's frames that the id sidecar
+// matches to an annotated subject, in its camera's ego frame.
+std::map<int, FrameSubjectTruth> read_subject_truth(const std::filesystem::path& root,
+                                                    const DatasetManifest& manifest,
+                                                    const Split& split,
+                                                    const DetectionSet& detections,
+                                                    const DetectionIdSet& ids);
 
 // Runs a method over the frames. `oracle` must hold what an oracle method reads and be
 // null for every other method (so a non-oracle method cannot see ground truth).

@@ -135,7 +135,15 @@ struct MatchingOptions {
 };
 
 // Stage 0: the observation registration starts from (pipeline.h make_observation).
+// Where each detection's point comes from. kLocoNet: LocoNet on the keypoints (the VTM).
+// kTruth, kTruthYaw (oracles): for every detection the id sidecar matches to a subject,
+// the subject's annotated position and face yaw in the view's ego frame, or the annotated
+// yaw alone with LocoNet's position; unmatched detections keep LocoNet's point. They
+// measure the registration apart from the VTM.
+enum class SubjectSource { kLocoNet, kTruth, kTruthYaw };
+
 struct ObservationOptions {
+  SubjectSource subjects = SubjectSource::kLocoNet;
   // Each point's face yaw fused with the facing network's reading of its crop
   // (facing_network.h fused_yaw_deg); LocoNet's yaw alone otherwise.
   bool crop_facing = false;

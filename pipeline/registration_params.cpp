@@ -62,6 +62,10 @@ const std::vector<ParamField>& fields() {
   using M = MatchingOptions;
   using N = RayNoiseModel;
   static const std::vector<ParamField> list = {
+      choice("observation", "subjects", &ObservationOptions::subjects, &observation,
+             {{"loconet", SubjectSource::kLocoNet},
+              {"truth", SubjectSource::kTruth},
+              {"truth_yaw", SubjectSource::kTruthYaw}}),
       flag("observation", "crop_facing", &ObservationOptions::crop_facing, &observation),
       number("observation", "crop_facing_weight", &ObservationOptions::crop_facing_weight,
              &observation),

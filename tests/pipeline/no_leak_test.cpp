@@ -188,6 +188,41 @@ TEST(NoLeak, OracleCamerasPredictsTheAnnotatedCameras) {
   fs::remove_all(f.root);
 }
 
+// SAM on exact points with the true association is exact: oracle-vtm-ids predicts the
+// annotated camera and the annotated subjects, all in the reference view's ego frame. A
+// wrong ego transform of the subjects, or a wrong pose from a matched pair, breaks it.
+TEST(NoLeak, OracleVtmWithTrueIdsPredictsTheAnnotatedCamerasAndSubjects) {
+  const Fixture f = make_fixture();
+  RegisterRequest r;
+  r.dataset = f.root;
+  r.detections = f.dets;
+  r.methods = {"oracle-vtm-ids"};
+  r.split = Split::all();
+  r.loconet = f.root / "loconet.bin";
+  r.params = f.root / "params.json";
+  const Predictions p = register_dataset(r).front();
+  ASSERT_EQ(p.frames.size(), 3u);
+  const FrameAnnotation a = annotation(1, 1.0, 0.0, 0);
+  const Pose2 ego = a.cameras[0].ground_pose();
+  const Pose2 truth = pose_in_ego(ego, a.cameras[1].ground_pose());
+  for (const FramePrediction& fp : p.frames) {
+    ASSERT_EQ(fp.cameras.size(), 1u);
+    EXPECT_NEAR(fp.cameras[0].x, truth.position.x(), 1e-3);
+    EXPECT_NEAR(fp.cameras[0].y, truth.position.y(), 1e-3);
+    EXPECT_NEAR(fp.cameras[0].yaw_deg, truth.yaw_deg, 1e-2);
+    ASSERT_EQ(fp.subjects.size(), a.subjects.size());
+    for (const PredictedSubject& ps : fp.subjects) {
+      ASSERT_EQ(ps.detections.size(), 2u);  // one detection per view, both of one person
+      const SubjectAnnotation& s = a.subjects.at(ps.detections[0].index);
+      const Vec2 q = point_in_ego(ego, s.position);
+      EXPECT_NEAR(ps.x, q.x(), 1e-3);
+      EXPECT_NEAR(ps.y, q.y(), 1e-3);
+      EXPECT_NEAR(angle_diff_deg(ps.yaw_deg, yaw_in_ego_deg(ego, s.yaw_deg)), 0.0, 1e-2);
+    }
+  }
+  fs::remove_all(f.root);
+}
+
 // A method alone computes only the features it reads (no histograms for the network
 // methods), yet predicts byte for byte what it predicts among all the methods, whose
 // features are computed once for all of them.
@@ -230,6 +265,7 @@ TEST(NoLeak, GroundTruthChangesLeaveNonOraclePredictionsIdentical) {
   fs::remove_all(f.root / "frames");
   EXPECT_EQ(run(f, "csrd-consensus"), before["csrd-consensus"]);
   EXPECT_THROW(run(f, "oracle-cameras"), InputError);
+  EXPECT_THROW(run(f, "oracle-vtm"), InputError);
   fs::remove_all(f.root);
 }
 
