@@ -31,6 +31,7 @@ struct TrainArgs {
   double lr = 1e-3;
   uint64_t seed = 1;
   std::string frame = "ray";
+  std::string keypoint_input = "mask";
   bool mirror = true;
   std::string init;  // start from these weights instead of pre-training
   int camera_epochs = 0;
@@ -89,6 +90,11 @@ void add_train(CLI::App& app) {
                   "Output frame: ray (distance and yaw relative to the pixel's ray) or ego")
       ->check(CLI::IsMember({"ray", "ego"}))
       ->capture_default_str();
+  cmd->add_option("--keypoint-input", a->keypoint_input,
+                  "What LocoNet reads beside each joint's position: a 0/1 mask of the detected "
+                  "joints, or their confidences (pipeline/README.md, LocoNet)")
+      ->check(CLI::IsMember({"confidence", "mask"}))
+      ->capture_default_str();
   cmd->add_flag("--mirror,!--no-mirror", a->mirror,
                 "Add every sample's mirror image (left-right flip)")
       ->capture_default_str();
@@ -142,6 +148,8 @@ void add_train(CLI::App& app) {
     req.train.seed = a->seed;
     req.train.frame = a->frame == "ego" ? LocoNetFrame::kEgo : LocoNetFrame::kRay;
     req.train.mirror = a->mirror;
+    req.train.keypoint_input =
+        a->keypoint_input == "confidence" ? KeypointInput::kConfidence : KeypointInput::kMask;
     req.init = a->init;
     req.evaluate_only = a->evaluate_only;
     req.camera_finetune = a->camera_epochs > 0;

@@ -21,20 +21,21 @@ AssumedPinhole AssumedPinhole::for_image(int width, int height) {
   return k;
 }
 
-VecX encode_keypoints(const Detection& detection, const AssumedPinhole& pinhole) {
+VecX encode_keypoints(const Detection& detection, const AssumedPinhole& pinhole,
+                      KeypointInput input) {
   VecX in = VecX::Zero(kLocoNetInputs);
   for (int j = 0; j < kNumCocoJoints; ++j) {
     const DetectedKeypoint& kp = detection.keypoints[j];
     if (!(kp.conf > 0.0)) continue;  // missing: zeros and mask 0
     in(2 * j) = 10.0 * (kp.u - pinhole.cx) / pinhole.fx;
     in(2 * j + 1) = 10.0 * (kp.v - pinhole.cy) / pinhole.fy;
-    in(2 * kNumCocoJoints + j) = 1.0;
+    in(2 * kNumCocoJoints + j) = input == KeypointInput::kMask ? 1.0 : std::min(1.0, kp.conf);
   }
   return in;
 }
 
 double ray_bearing_deg(const Eigen::Ref<const Eigen::VectorXd>& in) {
-  auto present = [&](int j) { return in(2 * kNumCocoJoints + j) > 0.5; };
+  auto present = [&](int j) { return in(2 * kNumCocoJoints + j) > 0.0; };
   const bool torso =
       present(kLeftShoulder) || present(kRightShoulder) || present(kLeftHip) || present(kRightHip);
   double sum = 0;  // of 10 (u - cx) / fx
@@ -130,7 +131,7 @@ std::vector<BevPoint> LocoNet::predict(const std::vector<Detection>& detections,
   if (detections.empty()) return points;
   MatX in(kLocoNetInputs, detections.size());
   for (size_t i = 0; i < detections.size(); ++i)
-    in.col(i) = encode_keypoints(detections[i], pinhole);
+    in.col(i) = encode_keypoints(detections[i], pinhole, input_);
   const MatX out = forward(in);
   for (int i = 0; i < out.cols(); ++i) points.push_back(decode(out.col(i), in.col(i)));
   return points;
@@ -158,8 +159,10 @@ void LocoNet::save(const std::filesystem::path& path) const {
                       {"stages", c.stages},
                       {"dropout", c.dropout}};
   header["input_encoding"] =
-      "17 x (10(u-cx)/fx, 10(v-cy)/fy) interleaved, 0 when conf == 0; then 17 masks (conf > 0); "
-      "assumed pinhole fx = W*5.7/7.2, fy = H*5.7/5.4, cx = W/2, cy = H/2";
+      std::string("17 x (10(u-cx)/fx, 10(v-cy)/fy) interleaved, 0 when conf == 0; then 17 x ") +
+      (input_ == KeypointInput::kMask ? "(1 when conf > 0, else 0)" : "min(conf, 1)") +
+      "; assumed pinhole fx = W*5.7/7.2, fy = H*5.7/5.4, cx = W/2, cy = H/2";
+  header["keypoint_input"] = input_ == KeypointInput::kMask ? "mask" : "confidence";
   header["output_encoding"] =
       frame_ == LocoNetFrame::kRay
           ? "(x/10 m, y/10 m, sin yaw, cos yaw) in the ray frame: the ego BEV frame turned by "
@@ -231,7 +234,15 @@ LocoNet LocoNet::from_bytes(const std::string& bytes, const std::string& file) {
     if (f != "ego" && f != "ray") h.at("output_frame").fail("expected \"ego\" or \"ray\"");
     frame = f == "ray" ? LocoNetFrame::kRay : LocoNetFrame::kEgo;
   }
-  LocoNet net(c, 0, frame);
+  // Files without keypoint_input predate the confidences and read a 0/1 mask.
+  KeypointInput input = KeypointInput::kMask;
+  if (h.has("keypoint_input")) {
+    const std::string k = h.at("keypoint_input").as_string();
+    if (k != "mask" && k != "confidence")
+      h.at("keypoint_input").fail("expected \"mask\" or \"confidence\"");
+    input = k == "mask" ? KeypointInput::kMask : KeypointInput::kConfidence;
+  }
+  LocoNet net(c, 0, frame, input);
   if (header.contains("info")) net.info_ = header["info"];
   std::vector<ParamRef> params = net.net_.params(true);
   const JsonView tensors = h.at("tensors");
@@ -342,7 +353,7 @@ LocoNet train_loconet(const std::vector<LocoNetSample>& given, const LocoNetTrai
   // Targets in the network's output frame, once.
   std::vector<BevPoint> targets;
   for (const LocoNetSample& s : samples) targets.push_back(target_in_output_frame(s, o.frame));
-  LocoNet net(o.net, hash_keys({o.seed, 0x494e4954ull}), o.frame);
+  LocoNet net(o.net, hash_keys({o.seed, 0x494e4954ull}), o.frame, o.keypoint_input);
   Rng shuffle_rng = Rng::stream({o.seed, 0x53485546ull});
   Rng dropout_rng = Rng::stream({o.seed, 0x44524f50ull});
   Adam adam(net.net().params(false), o.lr, o.weight_decay);

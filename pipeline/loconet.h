@@ -4,13 +4,17 @@
 //
 // Input encoding (51 numbers): the 17 keypoints normalised with the *assumed* pinhole of
 // the image size (never the true intrinsics), `10·(u−cx)/fx, 10·(v−cy)/fy`, interleaved
-// (34 numbers; 0 for a missing joint), then a 17-dim mask (1 = joint detected, conf > 0).
-// The mask makes "missing" explicit: a missing joint and a joint on the principal point
-// encode differently. Output: (x/10, y/10, sin yaw, cos yaw), either in the ego frame
-// (the first shipped weights) or in the detection's ray frame: the ego frame turned by
-// the bearing of the body's centre pixel, so the network predicts a distance along the
-// ray and the yaw relative to the ray (what the keypoints actually show), and the
-// bearing, known from the pixel, is added back exactly.
+// (34 numbers; 0 for a missing joint), then 17 numbers, one per joint: 0 for a missing
+// joint, else 1 (KeypointInput::kMask, the shipped weights) or its confidence clamped to
+// (0, 1] (kConfidence). The slot makes "missing" explicit: a missing joint and a joint on
+// the principal point encode differently. The confidence would also tell a joint the
+// detector saw from one it placed behind the body (the face of a person seen from behind),
+// but a network trained on the simulated detector's confidences reads the real detector's
+// wrongly (pipeline/README.md, LocoNet), so the shipped weights read the mask. Output: (x/10, y/10,
+// sin yaw, cos yaw), either in the ego frame (the first shipped weights) or in the detection's ray
+// frame: the ego frame turned by the bearing of the body's centre pixel, so the network predicts a
+// distance along the ray and the yaw relative to the ray (what the keypoints actually show), and
+// the bearing, known from the pixel, is added back exactly.
 #pragma once
 
 #include <filesystem>
@@ -31,10 +35,12 @@ struct AssumedPinhole {
 };
 
 constexpr int kLocoNetInputs = 2 * kNumCocoJoints + kNumCocoJoints;
+enum class KeypointInput { kMask, kConfidence };
 constexpr int kLocoNetOutputs = 4;
 constexpr double kLocoNetPositionScaleM = 10.0;  // output units: 10 m
 
-VecX encode_keypoints(const Detection& detection, const AssumedPinhole& pinhole);
+VecX encode_keypoints(const Detection& detection, const AssumedPinhole& pinhole,
+                      KeypointInput input = KeypointInput::kMask);
 
 // Bearing (degrees, counter-clockwise from the optical axis, as the ego frame's yaw) of
 // the mean of the detected shoulders and hips (else of every detected joint) of an
@@ -60,8 +66,9 @@ BevPoint from_ray_frame(const BevPoint& point_in_ray, double bearing_deg);
 class LocoNet {
  public:
   LocoNet() = default;
-  LocoNet(const MlpConfig& config, uint64_t seed, LocoNetFrame frame = LocoNetFrame::kRay)
-      : net_(config, seed), frame_(frame) {}
+  LocoNet(const MlpConfig& config, uint64_t seed, LocoNetFrame frame = LocoNetFrame::kRay,
+          KeypointInput input = KeypointInput::kMask)
+      : net_(config, seed), frame_(frame), input_(input) {}
 
   // Weight file format: pipeline/README.md ("csrd-mlp 1" + JSON header + float32 tensors).
   static LocoNet load(const std::filesystem::path& path);
@@ -75,6 +82,7 @@ class LocoNet {
   // One network output (for its encoded input) -> the point in the ego frame.
   BevPoint decode(const Eigen::Ref<const VecX>& out, const Eigen::Ref<const VecX>& input) const;
   LocoNetFrame frame() const { return frame_; }
+  KeypointInput keypoint_input() const { return input_; }  // how predict encodes detections
 
   // The network's outputs for encoded inputs (features x batch), by the float32 inference
   // (FrozenMlp) that predict runs: a loaded net keeps its frozen copy, any other freezes its
@@ -94,6 +102,7 @@ class LocoNet {
   ResidualMlp net_;
   std::shared_ptr<const FrozenMlp> frozen_;
   LocoNetFrame frame_ = LocoNetFrame::kRay;
+  KeypointInput input_ = KeypointInput::kMask;
   Json info_ = Json::object();
 };
 
@@ -119,7 +128,8 @@ struct LocoNetTrainOptions {
   double weight_decay = 1e-4;
   uint64_t seed = 1;
   LocoNetFrame frame = LocoNetFrame::kRay;
-  bool mirror = true;  // add every sample's mirror image
+  KeypointInput keypoint_input = KeypointInput::kMask;  // the samples' encoding
+  bool mirror = true;                                   // add every sample's mirror image
 };
 
 // Position errors split along the true point's viewing ray (distance) and across it

@@ -50,6 +50,10 @@ LocoNetTrainResult train_loconet_on_datasets(const LocoNetTrainRequest& req,
   std::vector<LocoNetSample> train, val;
   std::vector<CameraLossPair> train_pairs, val_pairs;  // same-subject cross-view pairs
   LocoNetTrainResult result;
+  // Weights to start from fix the encoding of the samples.
+  if (!req.init.empty()) result.net = LocoNet::load(req.init);
+  const KeypointInput input =
+      req.init.empty() ? req.train.keypoint_input : result.net.keypoint_input();
   Json sources = Json::array();
   for (const LocoNetTrainSource& source : req.sources) {
     const DatasetManifest manifest = read_dataset_manifest(source.dataset);
@@ -57,7 +61,7 @@ LocoNetTrainResult train_loconet_on_datasets(const LocoNetTrainRequest& req,
     const DetectionSet dets = read_detections(source.detections);
     const DetectionIdSet ids = read_detection_ids(default_detection_ids_path(source.detections));
     std::vector<TrainingSample> dataset_train, dataset_val;
-    for (auto& t : loconet_training_samples(source.dataset, manifest, dets, ids, req.split))
+    for (auto& t : loconet_training_samples(source.dataset, manifest, dets, ids, req.split, input))
       (req.val_every > 0 && t.frame % req.val_every == 0 ? dataset_val : dataset_train)
           .push_back(std::move(t));
     // Pairs index into the concatenated sample lists.
@@ -101,10 +105,10 @@ LocoNetTrainResult train_loconet_on_datasets(const LocoNetTrainRequest& req,
     info["seed"] = o.seed;
     info["frame"] = frame_name;
     info["mirror"] = o.mirror;
+    info["keypoint_input"] = input == KeypointInput::kMask ? "mask" : "confidence";
     info["train_seconds"] = round_to(seconds_since(t0), 0.1);
     info["heldout"] = evaluate("pre-trained", result.net);
   } else {
-    result.net = LocoNet::load(req.init);
     info = result.net.info_const();  // the pre-training's provenance, kept
     evaluate("initial", result.net);
     if (req.evaluate_only) return result;

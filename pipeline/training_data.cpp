@@ -9,8 +9,8 @@ namespace csrd {
 std::vector<TrainingSample> loconet_training_samples(const std::filesystem::path& root,
                                                      const DatasetManifest& manifest,
                                                      const DetectionSet& detections,
-                                                     const DetectionIdSet& ids,
-                                                     const Split& split) {
+                                                     const DetectionIdSet& ids, const Split& split,
+                                                     KeypointInput input) {
   std::vector<TrainingSample> out;
   for (const ManifestFrame& mf : manifest.frames) {
     if (!split.contains(mf.split)) continue;
@@ -34,7 +34,7 @@ std::vector<TrainingSample> loconet_training_samples(const std::filesystem::path
         t.view = vd.view;
         t.index = static_cast<int>(i);
         t.subject_id = id;
-        t.sample.input = encode_keypoints(vd.detections[i], pinhole);
+        t.sample.input = encode_keypoints(vd.detections[i], pinhole, input);
         const Vec2 p = point_in_ego(ego, s->position);
         t.sample.target = {p.x(), p.y(), yaw_in_ego_deg(ego, s->yaw_deg)};
         out.push_back(std::move(t));

@@ -20,11 +20,11 @@ struct TrainingSample {
   LocoNetSample sample;
 };
 
-// Frames of `split` that the detections cover.
+// Frames of `split` that the detections cover; keypoints encoded as `input` says.
 std::vector<TrainingSample> loconet_training_samples(const std::filesystem::path& root,
                                                      const DatasetManifest& manifest,
                                                      const DetectionSet& detections,
-                                                     const DetectionIdSet& ids,
-                                                     const Split& split);
+                                                     const DetectionIdSet& ids, const Split& split,
+                                                     KeypointInput input);
 
 }  // namespace csrd

@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "core/geometry.h"
+#include "core/json_io.h"
 #include "pipeline/loconet.h"
 #include "pipeline/mlp.h"
 
@@ -302,7 +303,9 @@ TEST(LocoNet, WeightFileHeaderIsCheckedBeforeAllocating) {
 TEST(LocoNet, EncodingNormalisesAndMasksMissingJoints) {
   Detection d;
   for (int j = 0; j < 17; ++j) d.keypoints[j] = {512.0 + j, 384.0 + 2 * j, 0.9};
-  d.keypoints[kLeftWrist].conf = 0;  // missing
+  d.keypoints[kLeftWrist].conf = 0;   // missing
+  d.keypoints[kLeftEar].conf = 0.3;   // guessed behind the head
+  d.keypoints[kRightEar].conf = 1.7;  // a detector's score above 1
   const AssumedPinhole k = AssumedPinhole::for_image(1024, 768);
   EXPECT_NEAR(k.fx, 1024 * 5.7 / 7.2, 1e-9);
   EXPECT_NEAR(k.fy, 768 * 5.7 / 5.4, 1e-9);
@@ -314,6 +317,14 @@ TEST(LocoNet, EncodingNormalisesAndMasksMissingJoints) {
   EXPECT_EQ(in(2 * kLeftWrist), 0.0);
   EXPECT_EQ(in(34 + kLeftWrist), 0.0);
   EXPECT_EQ(in(34 + kNose), 1.0);  // present at (0, 0): told apart from missing by the mask
+  for (int j = 0; j < kNumCocoJoints; ++j) EXPECT_EQ(in(34 + j), j == kLeftWrist ? 0.0 : 1.0);
+  // The confidences instead: the same positions, each joint's confidence clamped to 1.
+  const VecX confidence = encode_keypoints(d, k, KeypointInput::kConfidence);
+  EXPECT_EQ(confidence.head(34), in.head(34));
+  EXPECT_EQ(confidence(34 + kNose), 0.9);
+  EXPECT_EQ(confidence(34 + kLeftWrist), 0.0);
+  EXPECT_EQ(confidence(34 + kLeftEar), 0.3);
+  EXPECT_EQ(confidence(34 + kRightEar), 1.0);
   // Same image content scaled to 512x384 gives the same encoding.
   Detection half = d;
   for (auto& kp : half.keypoints) kp.u *= 0.5, kp.v *= 0.5;
@@ -386,6 +397,47 @@ TEST(LocoNet, WeightFileRecordsTheOutputFrame) {
   for (LocoNetFrame f : {LocoNetFrame::kEgo, LocoNetFrame::kRay}) {
     LocoNet(c, 3, f).save(dir / "w.bin");
     EXPECT_EQ(LocoNet::load(dir / "w.bin").frame(), f);
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// The keypoint input round-trips; a file without it (written before the option) reads a
+// 0/1 mask, so its predictions are what they were; an unknown value is refused.
+TEST(LocoNet, WeightFileRecordsTheKeypointInput) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("csrd_loconet_input_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  MlpConfig c;
+  c.hidden = 8;
+  for (KeypointInput input : {KeypointInput::kMask, KeypointInput::kConfidence}) {
+    LocoNet(c, 3, LocoNetFrame::kRay, input).save(dir / "w.bin");
+    EXPECT_EQ(LocoNet::load(dir / "w.bin").keypoint_input(), input);
+  }
+  const std::string bytes = read_file_bytes(dir / "w.bin");
+  const std::string field = "\"keypoint_input\":\"confidence\",";
+  ASSERT_NE(bytes.find(field), std::string::npos);
+  std::string old = bytes;
+  old.erase(old.find(field), field.size());
+  const LocoNet confidence = LocoNet::from_bytes(bytes, "new.bin");
+  const LocoNet mask = LocoNet::from_bytes(old, "old.bin");
+  EXPECT_EQ(mask.keypoint_input(), KeypointInput::kMask);
+  Detection d = detection_at(600, 300);
+  for (int j : {kNose, kLeftEye, kRightEye}) d.keypoints[j].conf = 0.2;
+  const AssumedPinhole k = AssumedPinhole::for_image(1024, 768);
+  const BevPoint a = confidence.predict({d}, k)[0], b = mask.predict({d}, k)[0];
+  EXPECT_GT(std::abs(a.x - b.x) + std::abs(a.y - b.y), 1e-6) << "the same weights, two encodings";
+  const BevPoint by_hand =
+      mask.decode(mask.forward(encode_keypoints(d, k, KeypointInput::kMask)).col(0),
+                  encode_keypoints(d, k, KeypointInput::kMask));
+  EXPECT_EQ(b.x, by_hand.x);
+  EXPECT_EQ(b.y, by_hand.y);
+  std::string bad = bytes;
+  bad.replace(bad.find(field), field.size(), "\"keypoint_input\":\"scores\",");
+  try {
+    LocoNet::from_bytes(bad, "bad.bin");
+    ADD_FAILURE() << "an unknown keypoint input was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("keypoint_input"), std::string::npos) << e.what();
   }
   std::filesystem::remove_all(dir);
 }
