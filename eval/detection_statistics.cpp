@@ -131,6 +131,7 @@ DetectionStatistics detection_statistics(const std::vector<FrameAnnotation>& fra
   std::map<int, const FrameAnnotation*> by_frame;
   for (const FrameAnnotation& f : frames) by_frame[f.frame] = &f;
   std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> errors;
+  std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> confidences;
   std::vector<double> all_visible_errors, box_ious, box_height_ratios;
   for (const auto& [number, fd] : detections.frames) {
     auto it = by_frame.find(number);
@@ -195,6 +196,9 @@ DetectionStatistics detection_statistics(const std::vector<FrameAnnotation>& fra
               s.swapped_front_by_visibility[c.visible_fraction >= 0.9 ? 0 : 1].add(swap == 1);
           }
         }
+        if (frame.find_subject(a.id))
+          s.nose_confident_by_facing[static_cast<int>(c.facing)].add(det.keypoints[kNose].conf >=
+                                                                     0.5);
         for (const auto& [group, joints] : joint_groups())
           for (int j : joints) {
             const Keypoint& t = a.keypoints[j];
@@ -204,14 +208,19 @@ DetectionStatistics detection_statistics(const std::vector<FrameAnnotation>& fra
             if (k.conf <= 0) continue;
             const double e = std::hypot(k.u - t.u, k.v - t.v);
             (t.vis == kVisible ? errors[group].first : errors[group].second).push_back(e);
+            (t.vis == kVisible ? confidences[group].first : confidences[group].second)
+                .push_back(k.conf);
             if (t.vis == kVisible) all_visible_errors.push_back(e);
           }
       }
     }
   }
-  for (const auto& [group, joints] : joint_groups())
+  for (const auto& [group, joints] : joint_groups()) {
     s.joint_error_px[group] = {distribution_of(errors[group].first),
                                distribution_of(errors[group].second)};
+    s.joint_conf[group] = {distribution_of(confidences[group].first),
+                           distribution_of(confidences[group].second)};
+  }
   s.joint_error_visible_px = distribution_of(all_visible_errors);
   s.box_iou_visible = distribution_of(box_ious);
   s.box_height_ratio = distribution_of(box_height_ratios);
@@ -267,6 +276,16 @@ std::string detection_statistics_table(const std::vector<DetectionStatistics>& c
       return fmt(e.visible.median) + " / " + fmt(e.occluded.median);
     });
   }
+  for (const auto& [group, joints] : joint_groups()) {
+    row("  " + group + " confidence, visible / occluded (median)", [g = group](const auto& c) {
+      const auto& e = c.joint_conf.at(g);
+      return fmt(e.visible.median, 2) + " / " + fmt(e.occluded.median, 2);
+    });
+  }
+  const char* nose[] = {"nose confidence >= 0.5, facing the camera", "  side on",
+                        "  back to the camera"};
+  for (int b = 0; b < 3; ++b)
+    row(nose[b], [b](const auto& c) { return rate(c.nose_confident_by_facing[b]); });
   row("in-image joints dropped", [](const auto& c) { return rate(c.dropped_joints); });
   row("box IoU with the visible box (median / p10)", [](const auto& c) {
     return fmt(c.box_iou_visible.median, 3) + " / " + fmt(c.box_iou_visible.p10, 3);
@@ -329,6 +348,9 @@ Json to_json(const DetectionStatistics& s) {
   j["joint_error_visible_px"] = dist(s.joint_error_visible_px);
   for (const auto& [group, e] : s.joint_error_px)
     j["joint_error_px"][group] = {{"visible", dist(e.visible)}, {"occluded", dist(e.occluded)}};
+  for (const auto& [group, e] : s.joint_conf)
+    j["joint_conf"][group] = {{"visible", dist(e.visible)}, {"occluded", dist(e.occluded)}};
+  j["nose_confident_by_facing"] = rates(s.nose_confident_by_facing);
   j["dropped_joints"] = r(s.dropped_joints);
   auto spread = [&](const Distribution& d) {
     return Json{

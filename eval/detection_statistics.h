@@ -1,7 +1,8 @@
 // How any detections (simulated or from a real detector) compare with a dataset's ground
 // truth, bucketed the way detectors fail: recall by visible-box height, visible fraction and
-// crowding; left/right swaps by which way the person faces the camera; keypoint error per
-// joint group for visible and occluded joints; dropped joints; false positives split into
+// crowding; left/right swaps by which way the person faces the camera; keypoint error and
+// confidence per joint group for visible and occluded joints, and how often the face is
+// reported confidently by facing; dropped joints; false positives split into
 // duplicates (on an annotated person) and background. `csrd stats --detections` prints it,
 // two files side by side with `--against`. Matching comes from the detections' id sidecar.
 #pragma once
@@ -52,6 +53,12 @@ struct DetectionStatistics {
   };
   std::map<std::string, JointErrors> joint_error_px;  // by joint group, in kJointGroups order
   Distribution joint_error_visible_px;                // every group, vis 2
+  // The confidence of detected joints with vis 2 / vis 1, by joint group: what a network
+  // reading the confidences learns from, and what a simulated detector must reproduce.
+  std::map<std::string, JointErrors> joint_conf;
+  // Detected people whose nose has confidence >= 0.5, by facing (front, side, back): the
+  // cue for front against back that the confidences carry.
+  std::array<RateCount, 3> nose_confident_by_facing;
   RateCount dropped_joints;  // in-image joints (vis >= 1) of detected people not detected
   // Detected people's boxes against their visible boxes: IoU, and height over visible height.
   Distribution box_iou_visible, box_height_ratio;

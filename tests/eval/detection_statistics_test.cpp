@@ -75,6 +75,8 @@ TEST(DetectionStatistics, CountsEveryKindOfSuccessAndFailure) {
   vd.detections.push_back(detection_of(v.annotations[0], false));  // subject 1
   Detection swapped = detection_of(v.annotations[1], true);        // subject 2, swapped
   swapped.keypoints[15].conf = 0;                                  // and an ankle dropped
+  swapped.keypoints[kNose].conf = 0.3;                             // a face seen unsurely
+  swapped.keypoints[kLeftWrist].conf = 0.2;                        // the occluded wrist guessed
   vd.detections.push_back(swapped);
   Detection duplicate = detection_of(v.annotations[0], false);  // a second box on subject 1
   vd.detections.push_back(duplicate);
@@ -115,8 +117,21 @@ TEST(DetectionStatistics, CountsEveryKindOfSuccessAndFailure) {
   EXPECT_DOUBLE_EQ(shoulders.visible.min, 0.0);
   EXPECT_NEAR(shoulders.visible.max, std::hypot(16.0, 5.5), 1e-9);
   EXPECT_EQ(s.joint_error_px.at("wrists").occluded.count, 2u);  // the left wrists, vis 1
+  // Confidences by the truth's visibility: the occluded wrists 0.8 and 0.2 (swapped, the
+  // detection's left wrist sits on the visible right one, but its vis is the annotation's).
+  const auto& wrists = s.joint_conf.at("wrists");
+  EXPECT_EQ(wrists.occluded.count, 2u);
+  EXPECT_DOUBLE_EQ(wrists.occluded.min, 0.2);
+  EXPECT_DOUBLE_EQ(wrists.occluded.max, 0.8);
+  EXPECT_DOUBLE_EQ(wrists.visible.min, 0.8);
+  EXPECT_DOUBLE_EQ(s.joint_conf.at("head").visible.min, 0.3);
+  // Both detected people face the camera; one nose is reported with 0.8, the other 0.3.
+  EXPECT_EQ(s.nose_confident_by_facing[0].hits, 1);
+  EXPECT_EQ(s.nose_confident_by_facing[0].total, 2);
+  EXPECT_EQ(s.nose_confident_by_facing[2].total, 0);
   const std::string table = detection_statistics_table({s, s});
   EXPECT_NE(table.find("left/right swapped, all"), std::string::npos);
+  EXPECT_NE(table.find("nose confidence >= 0.5, facing the camera"), std::string::npos);
   EXPECT_NE(table.find("50.0 % (2)"), std::string::npos) << table;
 }
 
