@@ -153,7 +153,7 @@ Fixture make_fixture() {
   return f;
 }
 
-std::string run(const Fixture& f, const std::string& method) {
+Predictions predictions_of(const Fixture& f, const std::string& method) {
   RegisterRequest r;
   r.dataset = f.root;
   r.detections = f.dets;
@@ -161,20 +161,17 @@ std::string run(const Fixture& f, const std::string& method) {
   r.split = Split::all();
   r.loconet = f.root / "loconet.bin";
   r.params = f.root / "params.json";
-  return dump_json(to_json(register_dataset(r).front()));
+  return register_dataset(r).front();
+}
+
+std::string run(const Fixture& f, const std::string& method) {
+  return dump_json(to_json(predictions_of(f, method)));
 }
 
 // oracle-cameras' cameras are the annotated ones, in the reference view's ego frame.
 TEST(NoLeak, OracleCamerasPredictsTheAnnotatedCameras) {
   const Fixture f = make_fixture();
-  RegisterRequest r;
-  r.dataset = f.root;
-  r.detections = f.dets;
-  r.methods = {"oracle-cameras"};
-  r.split = Split::all();
-  r.loconet = f.root / "loconet.bin";
-  r.params = f.root / "params.json";
-  const Predictions p = register_dataset(r).front();
+  const Predictions p = predictions_of(f, "oracle-cameras");
   ASSERT_EQ(p.frames.size(), 3u);
   const FrameAnnotation a = annotation(1, 1.0, 0.0, 0);
   const Pose2 truth = pose_in_ego(a.cameras[0].ground_pose(), a.cameras[1].ground_pose());
@@ -193,14 +190,7 @@ TEST(NoLeak, OracleCamerasPredictsTheAnnotatedCameras) {
 // wrong ego transform of the subjects, or a wrong pose from a matched pair, breaks it.
 TEST(NoLeak, OracleVtmWithTrueIdsPredictsTheAnnotatedCamerasAndSubjects) {
   const Fixture f = make_fixture();
-  RegisterRequest r;
-  r.dataset = f.root;
-  r.detections = f.dets;
-  r.methods = {"oracle-vtm-ids"};
-  r.split = Split::all();
-  r.loconet = f.root / "loconet.bin";
-  r.params = f.root / "params.json";
-  const Predictions p = register_dataset(r).front();
+  const Predictions p = predictions_of(f, "oracle-vtm-ids");
   ASSERT_EQ(p.frames.size(), 3u);
   const FrameAnnotation a = annotation(1, 1.0, 0.0, 0);
   const Pose2 ego = a.cameras[0].ground_pose();
