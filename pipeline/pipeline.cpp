@@ -12,6 +12,7 @@
 #include "core/geometry.h"
 #include "pipeline/methods.h"
 #include "pipeline/reid_crops.h"
+#include "pipeline/training_data.h"
 
 namespace csrd {
 
@@ -405,8 +406,7 @@ std::map<int, FrameSubjectTruth> read_subject_truth(const std::filesystem::path&
         const int id = fi->id_of(vd.view, static_cast<int>(i));
         const SubjectAnnotation* s = id ? fa.find_subject(id) : nullptr;
         if (!s) continue;
-        const Vec2 p = point_in_ego(ego, s->position);
-        points[i] = BevPoint{p.x(), p.y(), yaw_in_ego_deg(ego, s->yaw_deg)};
+        points[i] = subject_in_ego(ego, *s);
       }
     }
   }

@@ -6,6 +6,11 @@
 
 namespace csrd {
 
+BevPoint subject_in_ego(const Pose2& ego, const SubjectAnnotation& subject) {
+  const Vec2 p = point_in_ego(ego, subject.position);
+  return {p.x(), p.y(), yaw_in_ego_deg(ego, subject.yaw_deg)};
+}
+
 std::vector<TrainingSample> loconet_training_samples(const std::filesystem::path& root,
                                                      const DatasetManifest& manifest,
                                                      const DetectionSet& detections,
@@ -35,8 +40,7 @@ std::vector<TrainingSample> loconet_training_samples(const std::filesystem::path
         t.index = static_cast<int>(i);
         t.subject_id = id;
         t.sample.input = encode_keypoints(vd.detections[i], pinhole, input);
-        const Vec2 p = point_in_ego(ego, s->position);
-        t.sample.target = {p.x(), p.y(), yaw_in_ego_deg(ego, s->yaw_deg)};
+        t.sample.target = subject_in_ego(ego, *s);
         out.push_back(std::move(t));
       }
     }

@@ -1,19 +1,24 @@
-// Training targets from the ground truth — the only place the pipeline reads
-// annotations and the id sidecar (csrd train). A detection with a sidecar id becomes
-// one LocoNet sample: its encoded keypoints, and the subject's position and yaw in the
-// detection's camera ego BEV frame.
+// Training targets from the ground truth (csrd train). A detection with a sidecar id
+// becomes one LocoNet sample: its encoded keypoints, and the subject's position and yaw in
+// the detection's camera ego BEV frame.
 #pragma once
 
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include "core/annotation.h"
 #include "core/dataset_manifest.h"
 #include "core/detections.h"
+#include "core/geometry.h"
 #include "core/split.h"
 #include "pipeline/loconet.h"
 
 namespace csrd {
+
+// The subject's annotated ground position and face yaw in a camera's ego BEV frame (`ego` =
+// CameraAnnotation::ground_pose()): LocoNet's target, and oracle-vtm's point.
+BevPoint subject_in_ego(const Pose2& ego, const SubjectAnnotation& subject);
 
 struct TrainingSample {
   int frame = 0, view = 0, index = 0, subject_id = 0;
